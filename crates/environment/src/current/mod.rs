@@ -1,0 +1,603 @@
+//! The ocean current: a sum of Lamb vortices (thesis §4.2.3, SPEC §2.2) in depth layers that
+//! evolve in time.
+//!
+//! - [`Vortex::velocity`] is the Lamb vortex (4-5) with its exact limit at the centre;
+//!   [`Vortex::vertical`] the vertical bump (4-7).
+//! - [`CurrentModel`] holds the seeded vortex population: layer 0 sampled and scaled so that the
+//!   largest speed over the map at `t = 0` is `max_speed_mps`; deeper layers recursively
+//!   perturbed and damped. [`CurrentModel::snapshot`] gives the field at a time — a pure function
+//!   of `(seed, t)`: the vortices take one Gaussian random-walk step (4-8) every
+//!   `update_period_s`, each step drawn from its own seeded stream, and the field is constant
+//!   between updates (the vehicle's ADCP reports a new field at each update).
+//! - [`CurrentSnapshot`] evaluates the analytic sum; [`CurrentGrid`] is the fast path
+//!   (precomputed per-layer grids, bilinear in the plane and linear in depth).
+
+mod grid;
+
+pub use grid::CurrentGrid;
+
+use rand::RngExt;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+use crate::Vec3;
+use crate::check;
+use crate::error::{ConfigError, Result};
+use crate::seeding::stream;
+
+/// `r²/l²` beyond which `exp(−r²/l²)` is below `f64` resolution next to 1 and is skipped.
+const FAR_FIELD_R2_OVER_L2: f64 = 36.0;
+
+/// One Lamb vortex: centre, core radius `l` and (signed) strength `Γ` in m²/s.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Vortex {
+    /// Centre east, metres.
+    pub x: f64,
+    /// Centre north, metres.
+    pub y: f64,
+    /// Core radius `l`, metres.
+    pub radius_m: f64,
+    /// Strength `Γ`, m²/s (positive: counter-clockwise).
+    pub strength: f64,
+}
+
+impl Vortex {
+    /// Horizontal velocity `(u, v)` at `(x, y)`, thesis eq. (4-5):
+    /// `u = −Γ (y − y0)/(2π r²) · (1 − exp(−r²/l²))`, `v = Γ (x − x0)/(2π r²) · (1 − exp(−r²/l²))`.
+    /// At the centre the limit is `0` (the bracket vanishes like `r²/l²`).
+    #[inline]
+    pub fn velocity(&self, x: f64, y: f64) -> (f64, f64) {
+        let (dx, dy) = (x - self.x, y - self.y);
+        let r2 = dx * dx + dy * dy;
+        let f = self.radial_factor(r2);
+        (-dy * f, dx * f)
+    }
+
+    /// `Γ/(2π r²)·(1 − exp(−r²/l²))`, with its limit `Γ/(2π l²)` as `r → 0`.
+    #[inline]
+    fn radial_factor(&self, r2: f64) -> f64 {
+        let l2 = self.radius_m * self.radius_m;
+        let q = r2 / l2;
+        let bracket_over_r2 = if q > FAR_FIELD_R2_OVER_L2 {
+            1.0 / r2
+        } else if q < 1e-8 {
+            // 1 − e^{−q} = q − q²/2 + …, so the quotient tends to 1/l².
+            (1.0 - 0.5 * q) / l2
+        } else {
+            -(-q).exp_m1() / r2
+        };
+        self.strength * std::f64::consts::FRAC_1_PI * 0.5 * bracket_over_r2
+    }
+
+    /// Vertical velocity at `(x, y)`, SPEC §2.2 form of thesis eq. (4-7):
+    /// `w = γ·Γ/(2π l²)·exp(−r²/(2 l²))`.
+    #[inline]
+    pub fn vertical(&self, x: f64, y: f64, gamma: f64) -> f64 {
+        let (dx, dy) = (x - self.x, y - self.y);
+        let l2 = self.radius_m * self.radius_m;
+        let q = (dx * dx + dy * dy) / l2;
+        if q > 2.0 * FAR_FIELD_R2_OVER_L2 {
+            return 0.0;
+        }
+        gamma * self.strength / (2.0 * std::f64::consts::PI * l2) * (-0.5 * q).exp()
+    }
+
+    /// `(u, v, w)` at `(x, y)` sharing one exponential between (4-5) and (4-7).
+    #[inline]
+    pub fn velocity3(&self, x: f64, y: f64, gamma: f64) -> [f64; 3] {
+        let (dx, dy) = (x - self.x, y - self.y);
+        let r2 = dx * dx + dy * dy;
+        let l2 = self.radius_m * self.radius_m;
+        let q = r2 / l2;
+        if q > FAR_FIELD_R2_OVER_L2 {
+            let f = self.strength * 0.5 * std::f64::consts::FRAC_1_PI / r2;
+            return [-dy * f, dx * f, 0.0];
+        }
+        let half = (-0.5 * q).exp(); // exp(−r²/(2l²)); its square is exp(−r²/l²)
+        let c = self.strength * 0.5 * std::f64::consts::FRAC_1_PI;
+        let f = if q < 1e-8 {
+            c * (1.0 - 0.5 * q) / l2
+        } else {
+            c * (1.0 - half * half) / r2
+        };
+        [-dy * f, dx * f, gamma * c / l2 * half]
+    }
+}
+
+/// Settings of the current field (SPEC §2.2); defaults follow the thesis.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CurrentConfig {
+    /// Number of vortices `N` (thesis: 50); 0 gives still water.
+    pub vortices: usize,
+    /// Smallest vortex radius `l`, metres.
+    pub radius_min_m: f64,
+    /// Largest vortex radius `l`, metres.
+    pub radius_max_m: f64,
+    /// Largest current speed over the map at `t = 0`, m/s (below the vehicle's 2.5 m/s).
+    pub max_speed_mps: f64,
+    /// Number of depth layers spanning `[0, depth_max_m]`.
+    pub layers: usize,
+    /// Depth of the deepest layer, metres.
+    pub depth_max_m: f64,
+    /// Strength damping per layer.
+    pub depth_decay: f64,
+    /// Relative Gaussian perturbation of centre, radius and strength from one layer to the next.
+    pub layer_noise: f64,
+    /// Scale `γ` of the vertical component (4-7).
+    pub vertical_gamma: f64,
+    /// Mission time between field updates, seconds.
+    pub update_period_s: f64,
+    /// Update rate `U_R` scaling each random-walk step (thesis: noise 0.1–0.8); 0 freezes the field.
+    pub update_rate: f64,
+    /// Centre step per update as a fraction of the vortex radius (times `U_R`).
+    pub drift_centre_frac: f64,
+    /// Log-radius step per update (times `U_R`).
+    pub drift_radius_frac: f64,
+    /// Strength step per update as a fraction of the initial strength (times `U_R`).
+    pub drift_strength_frac: f64,
+    /// Spacing of the precomputed fast-path grid, metres (at most `radius_min_m / 5`).
+    pub grid_spacing_m: f64,
+}
+
+impl Default for CurrentConfig {
+    fn default() -> Self {
+        Self {
+            vortices: 50,
+            radius_min_m: 150.0,
+            radius_max_m: 600.0,
+            max_speed_mps: 1.0,
+            layers: 5,
+            depth_max_m: 100.0,
+            depth_decay: 0.85,
+            layer_noise: 0.1,
+            vertical_gamma: 0.01,
+            update_period_s: 60.0,
+            update_rate: 0.3,
+            drift_centre_frac: 0.1,
+            drift_radius_frac: 0.05,
+            drift_strength_frac: 0.05,
+            grid_spacing_m: 20.0,
+        }
+    }
+}
+
+impl CurrentConfig {
+    /// Checks every value; `prefix` is the dotted key of this table (`current`).
+    pub fn validate(&self, prefix: &str) -> Result<(), ConfigError> {
+        let k = |name: &str| format!("{prefix}.{name}");
+        check::count_in_range(&k("vortices"), self.vortices, 0, 2000)?;
+        check::in_range_open_lo(&k("radius_min_m"), self.radius_min_m, 0.0, 1e5)?;
+        check::in_range(
+            &k("radius_max_m"),
+            self.radius_max_m,
+            self.radius_min_m,
+            1e5,
+        )?;
+        check::in_range(&k("max_speed_mps"), self.max_speed_mps, 0.0, 10.0)?;
+        check::count_in_range(&k("layers"), self.layers, 1, 64)?;
+        check::in_range_open_lo(&k("depth_max_m"), self.depth_max_m, 0.0, 11000.0)?;
+        check::in_range_open_lo(&k("depth_decay"), self.depth_decay, 0.0, 1.0)?;
+        check::in_range(&k("layer_noise"), self.layer_noise, 0.0, 1.0)?;
+        check::in_range(&k("vertical_gamma"), self.vertical_gamma, 0.0, 1.0)?;
+        check::in_range_open_lo(&k("update_period_s"), self.update_period_s, 0.0, 1e6)?;
+        check::in_range(&k("update_rate"), self.update_rate, 0.0, 1.0)?;
+        check::in_range(&k("drift_centre_frac"), self.drift_centre_frac, 0.0, 1.0)?;
+        check::in_range(&k("drift_radius_frac"), self.drift_radius_frac, 0.0, 1.0)?;
+        check::in_range(
+            &k("drift_strength_frac"),
+            self.drift_strength_frac,
+            0.0,
+            1.0,
+        )?;
+        check::in_range_open_lo(
+            &k("grid_spacing_m"),
+            self.grid_spacing_m,
+            0.0,
+            self.radius_min_m / 5.0,
+        )
+    }
+
+    /// Depth of layer `k`, metres.
+    pub fn layer_depth(&self, k: usize) -> f64 {
+        if self.layers <= 1 {
+            0.0
+        } else {
+            self.depth_max_m * k as f64 / (self.layers - 1) as f64
+        }
+    }
+}
+
+/// Cumulative perturbation of one vortex in one deeper layer, relative to layer 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LayerOffset {
+    dx: f64,
+    dy: f64,
+    radius_factor: f64,
+    strength_factor: f64,
+}
+
+/// The seeded vortex population of a map and its evolution in time.
+#[derive(Debug, Clone)]
+pub struct CurrentModel {
+    config: CurrentConfig,
+    seed: u64,
+    width_m: f64,
+    height_m: f64,
+    /// Layer-0 vortices at `t = 0`, strengths already scaled.
+    base: Vec<Vortex>,
+    /// `offsets[k - 1][i]`: vortex `i` in layer `k ≥ 1`.
+    offsets: Vec<Vec<LayerOffset>>,
+    /// Factor applied to the raw strengths to reach `max_speed_mps`.
+    scale: f64,
+}
+
+/// The field at one update step: the vortices of every layer.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CurrentSnapshot {
+    /// Update step index (`floor(t / update_period_s)`).
+    pub step: u64,
+    /// Mission time at which this field became valid, seconds.
+    pub valid_from_s: f64,
+    /// Depth of each layer, metres.
+    pub depths: Vec<f64>,
+    /// Vortices of each layer (strengths scaled).
+    pub layers: Vec<Vec<Vortex>>,
+    /// Vertical-component scale `γ`.
+    pub gamma: f64,
+}
+
+/// Anything that gives the current velocity `(u, v, w)` in m/s at a point.
+pub trait CurrentSampler: Sync {
+    /// Velocity at `p = (x, y, z)` (z depth, positive down).
+    fn velocity(&self, p: &Vec3) -> Vec3;
+}
+
+/// A spatially uniform current, for analytic checks and simple scenarios.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UniformCurrent(pub Vec3);
+
+impl CurrentSampler for UniformCurrent {
+    fn velocity(&self, _p: &Vec3) -> Vec3 {
+        self.0
+    }
+}
+
+impl CurrentModel {
+    /// Samples the vortex population over a `width_m` × `height_m` map (SPEC §2.2).
+    ///
+    /// Centres are uniform over the map, radii `U(radius_min_m, radius_max_m)`, signs random;
+    /// each raw strength gives its vortex alone a peak speed `U(0.5, 1)` m/s, then one factor
+    /// scales all strengths so that the largest speed over the map at `t = 0` (over every
+    /// layer) is `max_speed_mps`.
+    pub fn new(config: &CurrentConfig, width_m: f64, height_m: f64, seed: u64) -> Result<Self> {
+        config.validate("current")?;
+        check::in_range_open_lo("map width (m)", width_m, 0.0, 1e7)?;
+        check::in_range_open_lo("map height (m)", height_m, 0.0, 1e7)?;
+        let mut rng = stream(seed, "current-vortices", 0);
+        let mut base = Vec::with_capacity(config.vortices);
+        for _ in 0..config.vortices {
+            let x = rng.random::<f64>() * width_m;
+            let y = rng.random::<f64>() * height_m;
+            let l = config.radius_min_m
+                + rng.random::<f64>() * (config.radius_max_m - config.radius_min_m);
+            let peak = 0.5 + 0.5 * rng.random::<f64>();
+            let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
+            // Peak speed of one vortex ≈ 0.638 Γ/(2π l) at r ≈ 1.12 l.
+            let strength = sign * peak * 2.0 * std::f64::consts::PI * l / 0.638_2;
+            base.push(Vortex {
+                x,
+                y,
+                radius_m: l,
+                strength,
+            });
+        }
+        let mut offsets = Vec::with_capacity(config.layers.saturating_sub(1));
+        let mut prev: Vec<LayerOffset> = vec![
+            LayerOffset {
+                dx: 0.0,
+                dy: 0.0,
+                radius_factor: 1.0,
+                strength_factor: 1.0
+            };
+            base.len()
+        ];
+        for k in 1..config.layers {
+            let mut rng = stream(seed, "current-layer", k as u64);
+            let layer: Vec<LayerOffset> = prev
+                .iter()
+                .zip(&base)
+                .map(|(o, v)| {
+                    let n = config.layer_noise;
+                    let g = |r: &mut crate::seeding::SimRng| -> f64 { StandardNormal.sample(r) };
+                    let l_prev = v.radius_m * o.radius_factor;
+                    LayerOffset {
+                        dx: o.dx + n * l_prev * g(&mut rng),
+                        dy: o.dy + n * l_prev * g(&mut rng),
+                        radius_factor: o.radius_factor * (n * g(&mut rng)).exp(),
+                        strength_factor: o.strength_factor
+                            * config.depth_decay
+                            * (1.0 + n * g(&mut rng)).max(0.1),
+                    }
+                })
+                .collect();
+            offsets.push(layer.clone());
+            prev = layer;
+        }
+        let mut model = Self {
+            config: config.clone(),
+            seed,
+            width_m,
+            height_m,
+            base,
+            offsets,
+            scale: 1.0,
+        };
+        if config.vortices > 0 && config.max_speed_mps > 0.0 {
+            let peak = model.peak_speed(&model.snapshot(0.0));
+            if peak > 0.0 {
+                model.scale = config.max_speed_mps / peak;
+                for v in &mut model.base {
+                    v.strength *= model.scale;
+                }
+            }
+        } else if config.max_speed_mps == 0.0 {
+            for v in &mut model.base {
+                v.strength = 0.0;
+            }
+        }
+        Ok(model)
+    }
+
+    /// The configuration this model was built from.
+    pub fn config(&self) -> &CurrentConfig {
+        &self.config
+    }
+    /// The seed of this model.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+    /// Map size `(width, height)` in metres.
+    pub fn extent(&self) -> (f64, f64) {
+        (self.width_m, self.height_m)
+    }
+    /// The factor that was applied to the raw strengths.
+    pub fn strength_scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// Update step in force at mission time `t_s` (negative times count as step 0).
+    pub fn step_at(&self, t_s: f64) -> u64 {
+        if t_s <= 0.0 || self.config.update_rate == 0.0 {
+            0
+        } else {
+            (t_s / self.config.update_period_s).floor() as u64
+        }
+    }
+
+    /// The field in force at mission time `t_s`: a pure function of `(seed, t)`.
+    pub fn snapshot(&self, t_s: f64) -> CurrentSnapshot {
+        self.snapshot_at_step(self.step_at(t_s))
+    }
+
+    /// The field after `step` updates.
+    pub fn snapshot_at_step(&self, step: u64) -> CurrentSnapshot {
+        let c = &self.config;
+        let mut base = self.base.clone();
+        let initial: Vec<f64> = self.base.iter().map(|v| v.strength.abs()).collect();
+        for s in 1..=step {
+            let mut rng = stream(self.seed, "current-step", s);
+            for (v, g0) in base.iter_mut().zip(&initial) {
+                let n: [f64; 4] = [
+                    StandardNormal.sample(&mut rng),
+                    StandardNormal.sample(&mut rng),
+                    StandardNormal.sample(&mut rng),
+                    StandardNormal.sample(&mut rng),
+                ];
+                let ur = c.update_rate;
+                v.x += ur * c.drift_centre_frac * v.radius_m * n[0];
+                v.y += ur * c.drift_centre_frac * v.radius_m * n[1];
+                v.radius_m = reflect(
+                    v.radius_m * (ur * c.drift_radius_frac * n[2]).exp(),
+                    c.radius_min_m,
+                    c.radius_max_m,
+                );
+                v.strength += ur * c.drift_strength_frac * g0 * n[3];
+            }
+        }
+        let mut layers = Vec::with_capacity(c.layers);
+        layers.push(base.clone());
+        for offs in &self.offsets {
+            layers.push(
+                base.iter()
+                    .zip(offs)
+                    .map(|(v, o)| Vortex {
+                        x: v.x + o.dx,
+                        y: v.y + o.dy,
+                        radius_m: (v.radius_m * o.radius_factor)
+                            .clamp(0.5 * c.radius_min_m, 2.0 * c.radius_max_m),
+                        strength: v.strength * o.strength_factor,
+                    })
+                    .collect(),
+            );
+        }
+        CurrentSnapshot {
+            step,
+            valid_from_s: step as f64 * c.update_period_s,
+            depths: (0..c.layers).map(|k| c.layer_depth(k)).collect(),
+            layers,
+            gamma: c.vertical_gamma,
+        }
+    }
+
+    /// Largest horizontal speed of a snapshot over the map (all layers): a coarse grid search
+    /// followed by a pattern-search refinement of the best local maxima.
+    pub fn peak_speed(&self, snap: &CurrentSnapshot) -> f64 {
+        let h = (self.config.radius_min_m / 3.0).max(1.0);
+        let nx = (self.width_m / h).ceil() as usize + 1;
+        let ny = (self.height_m / h).ceil() as usize + 1;
+        let clamp = |x: f64, y: f64| (x.clamp(0.0, self.width_m), y.clamp(0.0, self.height_m));
+        let mut best = 0.0f64;
+        for k in 0..snap.layers.len() {
+            let speed = |x: f64, y: f64| {
+                let (u, v) = snap.layer_velocity(k, x, y);
+                (u * u + v * v).sqrt()
+            };
+            let mut grid = vec![0.0; nx * ny];
+            for iy in 0..ny {
+                for ix in 0..nx {
+                    let (x, y) = clamp(ix as f64 * h, iy as f64 * h);
+                    grid[iy * nx + ix] = speed(x, y);
+                }
+            }
+            // Local maxima of the coarse grid, best first.
+            let mut cands: Vec<(f64, usize)> = Vec::new();
+            for iy in 0..ny {
+                for ix in 0..nx {
+                    let g = grid[iy * nx + ix];
+                    let mut is_max = true;
+                    for (ddx, ddy) in [
+                        (-1i64, 0i64),
+                        (1, 0),
+                        (0, -1),
+                        (0, 1),
+                        (-1, -1),
+                        (1, 1),
+                        (-1, 1),
+                        (1, -1),
+                    ] {
+                        let (jx, jy) = (ix as i64 + ddx, iy as i64 + ddy);
+                        if jx >= 0
+                            && jy >= 0
+                            && (jx as usize) < nx
+                            && (jy as usize) < ny
+                            && grid[jy as usize * nx + jx as usize] > g
+                        {
+                            is_max = false;
+                            break;
+                        }
+                    }
+                    if is_max {
+                        cands.push((g, iy * nx + ix));
+                    }
+                }
+            }
+            cands.sort_by(|a, b| b.0.total_cmp(&a.0));
+            for &(_, i) in cands.iter().take(64) {
+                let (mut x, mut y) = clamp((i % nx) as f64 * h, (i / nx) as f64 * h);
+                let mut f = speed(x, y);
+                let mut step = h;
+                while step > 0.01 {
+                    let mut moved = false;
+                    for (ddx, ddy) in [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)] {
+                        let (nxp, nyp) = clamp(x + ddx * step, y + ddy * step);
+                        let fn_ = speed(nxp, nyp);
+                        if fn_ > f {
+                            (x, y, f) = (nxp, nyp, fn_);
+                            moved = true;
+                        }
+                    }
+                    if !moved {
+                        step *= 0.5;
+                    }
+                }
+                best = best.max(f);
+            }
+        }
+        best
+    }
+}
+
+/// Reflects `x` into `[lo, hi]`.
+fn reflect(x: f64, lo: f64, hi: f64) -> f64 {
+    if hi <= lo {
+        return lo;
+    }
+    let span = hi - lo;
+    let mut t = (x - lo).rem_euclid(2.0 * span);
+    if t > span {
+        t = 2.0 * span - t;
+    }
+    lo + t
+}
+
+impl CurrentSnapshot {
+    /// Horizontal velocity of layer `k` at `(x, y)`: the analytic sum of (4-5).
+    pub fn layer_velocity(&self, k: usize, x: f64, y: f64) -> (f64, f64) {
+        let mut u = 0.0;
+        let mut v = 0.0;
+        for vx in &self.layers[k] {
+            let (du, dv) = vx.velocity(x, y);
+            u += du;
+            v += dv;
+        }
+        (u, v)
+    }
+
+    /// `(u, v, w)` of layer `k` at `(x, y)`: (4-5) and (4-7) summed over the layer's vortices.
+    pub fn layer_velocity3(&self, k: usize, x: f64, y: f64) -> [f64; 3] {
+        let mut acc = [0.0; 3];
+        for vx in &self.layers[k] {
+            let d = vx.velocity3(x, y, self.gamma);
+            acc[0] += d[0];
+            acc[1] += d[1];
+            acc[2] += d[2];
+        }
+        acc
+    }
+
+    /// The two layers bracketing depth `z` and the weight of the deeper one (depth clamped to
+    /// the layer range).
+    #[inline]
+    pub fn depth_bracket(&self, z: f64) -> (usize, usize, f64) {
+        bracket(&self.depths, z)
+    }
+
+    /// The index of the layer at exactly depth `z`, if there is one.
+    pub fn layer_index(&self, z: f64) -> Option<usize> {
+        self.depths.iter().position(|d| (d - z).abs() < 1e-9)
+    }
+}
+
+/// Bracketing layers of depth `z` in ascending `depths`, and the weight of the deeper one.
+#[inline]
+pub(crate) fn bracket(depths: &[f64], z: f64) -> (usize, usize, f64) {
+    let n = depths.len();
+    if n == 1 || z <= depths[0] {
+        return (0, 0, 0.0);
+    }
+    if z >= depths[n - 1] {
+        return (n - 1, n - 1, 0.0);
+    }
+    let span = depths[n - 1] - depths[0];
+    let mut k = (((z - depths[0]) / span) * (n - 1) as f64) as usize;
+    k = k.min(n - 2);
+    while k > 0 && depths[k] > z {
+        k -= 1;
+    }
+    while k + 1 < n - 1 && depths[k + 1] <= z {
+        k += 1;
+    }
+    let w = (z - depths[k]) / (depths[k + 1] - depths[k]);
+    (k, k + 1, w)
+}
+
+impl CurrentSampler for CurrentSnapshot {
+    /// The analytic field: (4-5)/(4-7) in the bracketing layers, linear in depth.
+    fn velocity(&self, p: &Vec3) -> Vec3 {
+        let (k0, k1, w) = self.depth_bracket(p.z);
+        let a = self.layer_velocity3(k0, p.x, p.y);
+        if k0 == k1 || w == 0.0 {
+            return Vec3::new(a[0], a[1], a[2]);
+        }
+        let b = self.layer_velocity3(k1, p.x, p.y);
+        Vec3::new(
+            a[0] + w * (b[0] - a[0]),
+            a[1] + w * (b[1] - a[1]),
+            a[2] + w * (b[2] - a[2]),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,281 @@
+use std::sync::Arc;
+
+use proptest::prelude::*;
+
+use super::*;
+
+fn model(seed: u64) -> CurrentModel {
+    CurrentModel::new(&CurrentConfig::default(), 10_000.0, 10_000.0, seed).unwrap()
+}
+
+#[test]
+fn lamb_vortex_formula_and_centre_limit() {
+    let v = Vortex {
+        x: 100.0,
+        y: 200.0,
+        radius_m: 300.0,
+        strength: 1500.0,
+    };
+    let (u, w) = v.velocity(100.0, 200.0);
+    assert_eq!((u, w), (0.0, 0.0), "exact zero at the centre");
+    let (u, w) = v.velocity(100.0 + 1e-7, 200.0);
+    assert!(u.is_finite() && w.is_finite() && w.abs() < 1e-6);
+    // Direct evaluation of (4-5) at a generic point.
+    let (x, y) = (350.0, -40.0);
+    let r2: f64 = (x - 100.0f64).powi(2) + (y - 200.0f64).powi(2);
+    let k = 1500.0 / (2.0 * std::f64::consts::PI * r2) * (1.0 - (-r2 / 90_000.0).exp());
+    let (u, w) = v.velocity(x, y);
+    assert!((u - (-(y - 200.0) * k)).abs() < 1e-12);
+    assert!((w - ((x - 100.0) * k)).abs() < 1e-12);
+    let full = v.velocity3(x, y, 0.01);
+    assert!((full[0] - u).abs() < 1e-12 && (full[1] - w).abs() < 1e-12);
+    assert!((full[2] - v.vertical(x, y, 0.01)).abs() < 1e-15);
+}
+
+#[test]
+fn single_vortex_peak_is_where_the_spec_says() {
+    let v = Vortex {
+        x: 0.0,
+        y: 0.0,
+        radius_m: 200.0,
+        strength: 2.0 * std::f64::consts::PI * 200.0,
+    };
+    let (best_r, best) = (1..4000)
+        .map(|i| {
+            let r = i as f64 * 0.1;
+            let (u, w) = v.velocity(r, 0.0);
+            (r, (u * u + w * w).sqrt())
+        })
+        .fold((0.0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+    assert!((best_r / 200.0 - 1.12).abs() < 0.01, "{best_r}");
+    assert!((best - 0.638).abs() < 0.001, "{best}");
+}
+
+#[test]
+fn strengths_scale_to_the_configured_peak() {
+    let m = model(11);
+    let s = m.snapshot(0.0);
+    let mut max = 0.0f64;
+    for k in 0..s.layers.len() {
+        for iy in 0..=400 {
+            for ix in 0..=400 {
+                let (u, v) = s.layer_velocity(k, ix as f64 * 25.0, iy as f64 * 25.0);
+                max = max.max((u * u + v * v).sqrt());
+            }
+        }
+    }
+    assert!(max <= 1.0 + 1e-6, "{max}");
+    assert!(max >= 0.97, "{max}");
+}
+
+#[test]
+fn snapshots_are_a_pure_function_of_seed_and_time() {
+    let a = model(5);
+    let b = model(5);
+    assert_eq!(a.snapshot(3600.0), b.snapshot(3600.0));
+    assert_eq!(a.snapshot(59.0), a.snapshot(0.0));
+    assert_ne!(a.snapshot(60.0), a.snapshot(0.0));
+    assert_eq!(a.snapshot(125.0).step, 2);
+    assert_ne!(model(6).snapshot(0.0), a.snapshot(0.0));
+    let frozen = CurrentModel::new(
+        &CurrentConfig {
+            update_rate: 0.0,
+            ..Default::default()
+        },
+        5000.0,
+        5000.0,
+        1,
+    )
+    .unwrap();
+    assert_eq!(frozen.snapshot(10_000.0), frozen.snapshot(0.0));
+}
+
+#[test]
+fn field_evolves_gradually() {
+    let m = model(2);
+    let s0 = m.snapshot(0.0);
+    let s1 = m.snapshot(60.0);
+    let p = Vec3::new(5000.0, 5000.0, 0.0);
+    let (v0, v1) = (s0.velocity(&p), s1.velocity(&p));
+    assert!(
+        (v0 - v1).norm() < 0.2,
+        "one update moves the field a little"
+    );
+    for (a, b) in s0.layers[0].iter().zip(&s1.layers[0]) {
+        assert!(b.radius_m >= 150.0 && b.radius_m <= 600.0);
+        assert!((a.x - b.x).abs() < 10.0 * a.radius_m * 0.03 + 1.0);
+    }
+}
+
+#[test]
+fn deeper_layers_are_weaker_and_interpolated_linearly() {
+    let m = model(3);
+    let s = m.snapshot(0.0);
+    let mean_speed = |k: usize| {
+        let mut acc = 0.0;
+        for i in 0..400 {
+            let (u, v) = s.layer_velocity(
+                k,
+                (i % 20) as f64 * 500.0 + 3.0,
+                (i / 20) as f64 * 500.0 + 7.0,
+            );
+            acc += (u * u + v * v).sqrt();
+        }
+        acc / 400.0
+    };
+    assert!(mean_speed(4) < mean_speed(0));
+    let p = Vec3::new(4321.0, 1234.0, 37.5); // between layers 1 (25 m) and 2 (50 m)
+    let a = s.velocity(&Vec3::new(p.x, p.y, 25.0));
+    let b = s.velocity(&Vec3::new(p.x, p.y, 50.0));
+    let mid = s.velocity(&p);
+    assert!((mid - (a + b) * 0.5).norm() < 1e-12);
+    let below = s.velocity(&Vec3::new(p.x, p.y, 150.0));
+    assert_eq!(
+        below,
+        s.velocity(&Vec3::new(p.x, p.y, 100.0)),
+        "clamped below the last layer"
+    );
+}
+
+#[test]
+fn grid_matches_analytic_within_one_percent_everywhere() {
+    let m = model(21);
+    let snap = Arc::new(m.snapshot(0.0));
+    let grid = CurrentGrid::build(snap.clone(), [0.0, 0.0, 10_000.0, 10_000.0], 20.0);
+    let mut worst = 0.0f64;
+    // A dense lattice offset from the grid nodes (worst case for bilinear interpolation).
+    for iy in 0..300 {
+        for ix in 0..300 {
+            let p = Vec3::new(
+                ix as f64 * 33.3 + 7.1,
+                iy as f64 * 33.3 + 3.7,
+                (ix % 11) as f64 * 10.0,
+            );
+            let d = (grid.velocity(&p) - snap.velocity(&p)).norm();
+            worst = worst.max(d);
+        }
+    }
+    assert!(worst < 0.01 * m.config().max_speed_mps, "{worst}");
+    // Outside the region the analytic sum answers.
+    let outside = Vec3::new(-50.0, 20.0, 0.0);
+    assert_eq!(grid.velocity(&outside), snap.velocity(&outside));
+}
+
+#[test]
+fn grid_for_a_depth_range_builds_fewer_layers() {
+    let m = model(4);
+    let snap = Arc::new(m.snapshot(0.0));
+    let full = CurrentGrid::build(snap.clone(), [0.0, 0.0, 2000.0, 2000.0], 20.0);
+    let part =
+        CurrentGrid::build_for_depths(snap.clone(), [0.0, 0.0, 2000.0, 2000.0], 20.0, 30.0, 45.0);
+    assert!(part.bytes() * 2 < full.bytes());
+    let p = Vec3::new(1000.0, 1000.0, 37.0);
+    assert!((part.velocity(&p) - full.velocity(&p)).norm() < 1e-6);
+    let deep = Vec3::new(1000.0, 1000.0, 90.0);
+    assert_eq!(part.velocity(&deep), snap.velocity(&deep));
+}
+
+#[test]
+fn bad_config_names_the_key() {
+    let e = CurrentModel::new(
+        &CurrentConfig {
+            max_speed_mps: -1.0,
+            ..Default::default()
+        },
+        1e4,
+        1e4,
+        0,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("current.max_speed_mps"), "{e}");
+    let e = CurrentModel::new(
+        &CurrentConfig {
+            radius_max_m: 100.0,
+            ..Default::default()
+        },
+        1e4,
+        1e4,
+        0,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("current.radius_max_m"), "{e}");
+    let e = CurrentModel::new(
+        &CurrentConfig {
+            grid_spacing_m: 100.0,
+            ..Default::default()
+        },
+        1e4,
+        1e4,
+        0,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("current.grid_spacing_m"), "{e}");
+    let e = CurrentModel::new(
+        &CurrentConfig {
+            depth_decay: f64::NAN,
+            ..Default::default()
+        },
+        1e4,
+        1e4,
+        0,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("NaN"), "{e}");
+}
+
+#[test]
+fn still_water() {
+    let m = CurrentModel::new(
+        &CurrentConfig {
+            vortices: 0,
+            ..Default::default()
+        },
+        1e4,
+        1e4,
+        0,
+    )
+    .unwrap();
+    assert_eq!(
+        m.snapshot(100.0).velocity(&Vec3::new(1.0, 2.0, 3.0)),
+        Vec3::zeros()
+    );
+    let m = CurrentModel::new(
+        &CurrentConfig {
+            max_speed_mps: 0.0,
+            ..Default::default()
+        },
+        1e4,
+        1e4,
+        0,
+    )
+    .unwrap();
+    assert_eq!(
+        m.snapshot(100.0).velocity(&Vec3::new(1.0, 2.0, 3.0)),
+        Vec3::zeros()
+    );
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn field_is_finite_everywhere_including_vortex_centres(seed in 0u64..1000, pick in 0usize..50, t in 0.0f64..7200.0, z in -10.0f64..120.0) {
+        let m = CurrentModel::new(&CurrentConfig::default(), 10_000.0, 10_000.0, seed).unwrap();
+        let s = m.snapshot(t);
+        let c = s.layers[0][pick];
+        for p in [Vec3::new(c.x, c.y, z), Vec3::new(c.x + 1e-9, c.y, z), Vec3::new(c.x, c.y, 0.0)] {
+            let v = s.velocity(&p);
+            prop_assert!(v.iter().all(|x| x.is_finite()));
+            prop_assert!(v.norm() < 10.0);
+        }
+    }
+
+    #[test]
+    fn grid_and_analytic_agree_at_random_points(seed in 0u64..200, x in 0.0f64..3000.0, y in 0.0f64..3000.0, z in 0.0f64..100.0) {
+        let m = CurrentModel::new(&CurrentConfig::default(), 3000.0, 3000.0, seed).unwrap();
+        let snap = Arc::new(m.snapshot(0.0));
+        let g = CurrentGrid::build(snap.clone(), [x - 200.0, y - 200.0, x + 200.0, y + 200.0], 20.0);
+        let p = Vec3::new(x, y, z);
+        prop_assert!((g.velocity(&p) - snap.velocity(&p)).norm() < 0.01 * m.config().max_speed_mps);
+    }
+}

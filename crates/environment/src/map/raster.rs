@@ -1,0 +1,240 @@
+//! Raster primitives shared by the map and its masks: cell traversal along a segment and the
+//! exact Euclidean distance transform.
+
+use std::ops::ControlFlow;
+
+/// Visits, in order, every cell of a `nx` × `ny` grid of square cells of size `cell` that the
+/// segment `a → b` passes through (Amanatides–Woo traversal), with the parameter interval
+/// `[t0, t1] ⊂ [0, 1]` of the segment inside that cell.
+///
+/// Cells outside the grid are reported with `None`; the walk stops as soon as the callback
+/// returns `ControlFlow::Break`. Returns `true` if the walk reached `b`.
+pub fn walk_segment(
+    nx: usize,
+    ny: usize,
+    cell: f64,
+    a: (f64, f64),
+    b: (f64, f64),
+    mut visit: impl FnMut(Option<(usize, usize)>, f64, f64) -> ControlFlow<()>,
+) -> bool {
+    let (ax, ay) = (a.0 / cell, a.1 / cell);
+    let (bx, by) = (b.0 / cell, b.1 / cell);
+    let (dx, dy) = (bx - ax, by - ay);
+    let mut ix = ax.floor() as i64;
+    let mut iy = ay.floor() as i64;
+    let end_x = bx.floor() as i64;
+    let end_y = by.floor() as i64;
+    let step_x: i64 = if dx > 0.0 { 1 } else { -1 };
+    let step_y: i64 = if dy > 0.0 { 1 } else { -1 };
+    // Parameter distance between vertical / horizontal cell boundaries.
+    let t_delta_x = if dx != 0.0 {
+        (1.0 / dx).abs()
+    } else {
+        f64::INFINITY
+    };
+    let t_delta_y = if dy != 0.0 {
+        (1.0 / dy).abs()
+    } else {
+        f64::INFINITY
+    };
+    let mut t_max_x = if dx > 0.0 {
+        ((ix as f64 + 1.0) - ax) / dx
+    } else if dx < 0.0 {
+        (ix as f64 - ax) / dx
+    } else {
+        f64::INFINITY
+    };
+    let mut t_max_y = if dy > 0.0 {
+        ((iy as f64 + 1.0) - ay) / dy
+    } else if dy < 0.0 {
+        (iy as f64 - ay) / dy
+    } else {
+        f64::INFINITY
+    };
+    let mut t = 0.0;
+    // A segment crosses at most |Δix| + |Δiy| + 1 cells; the bound guards against rounding.
+    let max_steps = (end_x - ix).unsigned_abs() + (end_y - iy).unsigned_abs() + 2;
+    for _ in 0..max_steps {
+        let cell_id = if ix >= 0 && iy >= 0 && (ix as usize) < nx && (iy as usize) < ny {
+            Some((ix as usize, iy as usize))
+        } else {
+            None
+        };
+        let last = ix == end_x && iy == end_y;
+        let t_next = if last {
+            1.0
+        } else {
+            t_max_x.min(t_max_y).min(1.0)
+        };
+        if visit(cell_id, t, t_next).is_break() {
+            return false;
+        }
+        if last || t_next >= 1.0 {
+            return true;
+        }
+        t = t_next;
+        if t_max_x < t_max_y {
+            ix += step_x;
+            t_max_x += t_delta_x;
+        } else {
+            iy += step_y;
+            t_max_y += t_delta_y;
+        }
+    }
+    true
+}
+
+/// Squared Euclidean distance, in cells, from every cell centre to the nearest cell for which
+/// `is_source` holds (exact, Felzenszwalb–Huttenlocher). Cells with no source anywhere get
+/// `f64::INFINITY`.
+pub fn squared_distance_transform(
+    nx: usize,
+    ny: usize,
+    is_source: impl Fn(usize) -> bool,
+) -> Vec<f64> {
+    let big = 1e20;
+    let mut grid: Vec<f64> = (0..nx * ny)
+        .map(|i| if is_source(i) { 0.0 } else { big })
+        .collect();
+    let n = nx.max(ny);
+    let mut f = vec![0.0; n];
+    let mut d = vec![0.0; n];
+    let mut v = vec![0usize; n];
+    let mut z = vec![0.0; n + 1];
+    // Columns, then rows.
+    for ix in 0..nx {
+        for iy in 0..ny {
+            f[iy] = grid[iy * nx + ix];
+        }
+        dt_1d(&f[..ny], &mut d[..ny], &mut v, &mut z);
+        for iy in 0..ny {
+            grid[iy * nx + ix] = d[iy];
+        }
+    }
+    for iy in 0..ny {
+        f[..nx].copy_from_slice(&grid[iy * nx..(iy + 1) * nx]);
+        dt_1d(&f[..nx], &mut d[..nx], &mut v, &mut z);
+        grid[iy * nx..(iy + 1) * nx].copy_from_slice(&d[..nx]);
+    }
+    for g in &mut grid {
+        if *g >= big * 0.5 {
+            *g = f64::INFINITY;
+        }
+    }
+    grid
+}
+
+/// One-dimensional squared distance transform of the sampled function `f` (lower envelope of
+/// parabolas).
+fn dt_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
+    let n = f.len();
+    if n == 0 {
+        return;
+    }
+    let mut k = 0usize;
+    v[0] = 0;
+    z[0] = f64::NEG_INFINITY;
+    z[1] = f64::INFINITY;
+    for q in 1..n {
+        let qf = q as f64;
+        loop {
+            let p = v[k];
+            let pf = p as f64;
+            let s = ((f[q] + qf * qf) - (f[p] + pf * pf)) / (2.0 * qf - 2.0 * pf);
+            if s <= z[k] && k > 0 {
+                k -= 1;
+                continue;
+            }
+            if s <= z[k] {
+                // k == 0: replace the only parabola.
+                v[0] = q;
+                z[0] = f64::NEG_INFINITY;
+                z[1] = f64::INFINITY;
+                break;
+            }
+            k += 1;
+            v[k] = q;
+            z[k] = s;
+            z[k + 1] = f64::INFINITY;
+            break;
+        }
+    }
+    k = 0;
+    for q in 0..n {
+        let qf = q as f64;
+        while z[k + 1] < qf {
+            k += 1;
+        }
+        let p = v[k] as f64;
+        d[q] = (qf - p) * (qf - p) + f[v[k]];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn walk_visits_contiguous_cells_and_covers_the_segment() {
+        let mut cells = Vec::new();
+        let mut last_t = 0.0;
+        let done = walk_segment(10, 10, 1.0, (0.5, 0.5), (7.2, 3.9), |c, t0, t1| {
+            assert!((t0 - last_t).abs() < 1e-12);
+            assert!(t1 >= t0);
+            last_t = t1;
+            cells.push(c.unwrap());
+            ControlFlow::Continue(())
+        });
+        assert!(done);
+        assert!((last_t - 1.0).abs() < 1e-12);
+        assert_eq!(cells.first(), Some(&(0, 0)));
+        assert_eq!(cells.last(), Some(&(7, 3)));
+        for w in cells.windows(2) {
+            let dx = w[0].0.abs_diff(w[1].0);
+            let dy = w[0].1.abs_diff(w[1].1);
+            assert_eq!(dx + dy, 1, "4-connected steps");
+        }
+        assert_eq!(cells.len(), 7 + 3 + 1);
+    }
+
+    #[test]
+    fn walk_reports_outside_cells_and_negative_directions() {
+        let mut outside = 0;
+        walk_segment(4, 4, 10.0, (35.0, 35.0), (-5.0, 15.0), |c, _, _| {
+            if c.is_none() {
+                outside += 1;
+            }
+            ControlFlow::Continue(())
+        });
+        assert!(outside >= 1);
+        let mut n = 0;
+        walk_segment(4, 4, 10.0, (5.0, 5.0), (5.0, 5.0), |c, t0, t1| {
+            assert_eq!(c, Some((0, 0)));
+            assert_eq!((t0, t1), (0.0, 1.0));
+            n += 1;
+            ControlFlow::Continue(())
+        });
+        assert_eq!(n, 1);
+    }
+
+    #[test]
+    fn distance_transform_matches_brute_force() {
+        let (nx, ny) = (23, 17);
+        let src = |i: usize| i % 37 == 3 || i == 200;
+        let d = squared_distance_transform(nx, ny, src);
+        for iy in 0..ny {
+            for ix in 0..nx {
+                let mut best = f64::INFINITY;
+                for j in 0..nx * ny {
+                    if src(j) {
+                        let (jx, jy) = ((j % nx) as f64, (j / nx) as f64);
+                        best = best.min((jx - ix as f64).powi(2) + (jy - iy as f64).powi(2));
+                    }
+                }
+                assert!((d[iy * nx + ix] - best).abs() < 1e-9);
+            }
+        }
+        let none = squared_distance_transform(3, 3, |_| false);
+        assert!(none.iter().all(|v| v.is_infinite()));
+    }
+}

@@ -1,0 +1,635 @@
+//! Uncertain obstacles (thesis §4.2.2, SPEC §2.3): true state, sensed estimate, uncertainty
+//! growth and prediction.
+//!
+//! **Decisions.** Obstacles are spheres in 3-D. Each has a *true* trajectory (precomputed at
+//! `step_s` resolution up to `horizon_s`, linear in between; held at the last state past the
+//! horizon) and a constant physical radius; collisions in the simulation use that true state.
+//! The planner sees [`ObstacleEstimate`]s from a sonar with Gaussian noise, within sensor range,
+//! and avoids their *collision boundary*: radius + 2σ (the ≈ 98 % confidence radius), where σ
+//! grows linearly with the time since sensing. The three kinds:
+//! 1. **quasi-static** (4-2): fixed centre; σ(t) = σ0 + g·t grows with mission time;
+//! 2. **moving** (4-3): a random walk whose steps are bounded by `moving_step_m` per axis;
+//! 3. **current-driven** (4-4): self-propelled at a constant random velocity, drifted by the
+//!    local current, with Gaussian noise `drift_noise_m` per step.
+
+use rand::RngExt;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+use crate::Vec3;
+use crate::check;
+use crate::current::{CurrentModel, CurrentSampler, CurrentSnapshot};
+use crate::error::{ConfigError, EnvError, Result};
+use crate::map::TerrainMap;
+use crate::seeding::{SimRng, derive_seed, stream};
+
+/// The three kinds of SPEC §2.3.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ObstacleKind {
+    /// Fixed centre, uncertainty growing with time (4-2).
+    QuasiStatic,
+    /// Random walk with bounded steps (4-3).
+    Moving,
+    /// Self-propelled and drifted by the current (4-4).
+    CurrentDriven,
+}
+
+/// Settings of the obstacle population.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ObstacleConfig {
+    /// Number of quasi-static uncertain obstacles.
+    pub quasi_static: usize,
+    /// Number of moving obstacles.
+    pub moving: usize,
+    /// Number of current-driven obstacles.
+    pub current_driven: usize,
+    /// Smallest physical radius, metres.
+    pub radius_min_m: f64,
+    /// Largest physical radius, metres.
+    pub radius_max_m: f64,
+    /// Initial position uncertainty σ0, metres.
+    pub sigma0_m: f64,
+    /// Growth of the quasi-static uncertainty, metres per second (4-2).
+    pub sigma_growth_mps: f64,
+    /// Bound of a moving obstacle's step per axis, metres per `step_s` (4-3).
+    pub moving_step_m: f64,
+    /// Largest self-propulsion speed of a current-driven obstacle, m/s (4-4).
+    pub self_speed_max_mps: f64,
+    /// Gaussian position noise of a current-driven obstacle per step, metres (4-4).
+    pub drift_noise_m: f64,
+    /// Standard deviation of the sonar's position error, metres.
+    pub sonar_sigma_m: f64,
+    /// Range within which the vehicle senses obstacles, metres (ADCP/sonar range).
+    pub sensor_range_m: f64,
+    /// Time step of the true trajectories, seconds.
+    pub step_s: f64,
+    /// Mission time up to which trajectories are computed, seconds.
+    pub horizon_s: f64,
+    /// Shallowest obstacle centre, metres.
+    pub depth_min_m: f64,
+    /// Deepest obstacle centre, metres.
+    pub depth_max_m: f64,
+    /// Distance an obstacle's boundary keeps from the points it must not cover (waypoints,
+    /// a leg's start and target), metres.
+    pub keep_out_m: f64,
+}
+
+impl Default for ObstacleConfig {
+    fn default() -> Self {
+        Self {
+            quasi_static: 3,
+            moving: 2,
+            current_driven: 2,
+            radius_min_m: 30.0,
+            radius_max_m: 100.0,
+            sigma0_m: 5.0,
+            sigma_growth_mps: 0.005,
+            moving_step_m: 10.0,
+            self_speed_max_mps: 0.3,
+            drift_noise_m: 2.0,
+            sonar_sigma_m: 5.0,
+            sensor_range_m: 1000.0,
+            step_s: 10.0,
+            horizon_s: 14_400.0,
+            depth_min_m: 0.0,
+            depth_max_m: 100.0,
+            keep_out_m: 100.0,
+        }
+    }
+}
+
+impl ObstacleConfig {
+    /// Checks every value; `prefix` is the dotted key of this table.
+    pub fn validate(&self, prefix: &str) -> Result<(), ConfigError> {
+        let k = |n: &str| format!("{prefix}.{n}");
+        check::count_in_range(&k("quasi_static"), self.quasi_static, 0, 500)?;
+        check::count_in_range(&k("moving"), self.moving, 0, 500)?;
+        check::count_in_range(&k("current_driven"), self.current_driven, 0, 500)?;
+        check::in_range_open_lo(&k("radius_min_m"), self.radius_min_m, 0.0, 1e4)?;
+        check::in_range(
+            &k("radius_max_m"),
+            self.radius_max_m,
+            self.radius_min_m,
+            1e4,
+        )?;
+        check::in_range(&k("sigma0_m"), self.sigma0_m, 0.0, 1e4)?;
+        check::in_range(&k("sigma_growth_mps"), self.sigma_growth_mps, 0.0, 10.0)?;
+        check::in_range(&k("moving_step_m"), self.moving_step_m, 0.0, 1e4)?;
+        check::in_range(&k("self_speed_max_mps"), self.self_speed_max_mps, 0.0, 10.0)?;
+        check::in_range(&k("drift_noise_m"), self.drift_noise_m, 0.0, 1e4)?;
+        check::in_range(&k("sonar_sigma_m"), self.sonar_sigma_m, 0.0, 1e4)?;
+        check::in_range(&k("sensor_range_m"), self.sensor_range_m, 0.0, 1e6)?;
+        check::in_range_open_lo(&k("step_s"), self.step_s, 0.0, 3600.0)?;
+        check::in_range(&k("horizon_s"), self.horizon_s, 0.0, 1e7)?;
+        check::in_range(&k("depth_min_m"), self.depth_min_m, 0.0, 11_000.0)?;
+        check::in_range(
+            &k("depth_max_m"),
+            self.depth_max_m,
+            self.depth_min_m,
+            11_000.0,
+        )?;
+        check::in_range(&k("keep_out_m"), self.keep_out_m, 0.0, 1e5)?;
+        if self.horizon_s / self.step_s > 5e6 {
+            return Err(ConfigError::new(
+                k("horizon_s"),
+                self.horizon_s,
+                format!("at most 5e6 × step_s = {}", 5e6 * self.step_s),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Total number of obstacles.
+    pub fn count(&self) -> usize {
+        self.quasi_static + self.moving + self.current_driven
+    }
+}
+
+/// Where obstacles are placed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Placement {
+    /// Uniformly over a rectangle `[x_min, y_min, x_max, y_max]` (a mission area).
+    Region([f64; 4]),
+    /// Between two points, as the thesis places them on an ORPP leg: along the segment at
+    /// `U(0.2, 0.8)` of its length, offset sideways by `N(0, spread_m)`.
+    Between {
+        /// Leg start.
+        a: Vec3,
+        /// Leg target.
+        b: Vec3,
+        /// Standard deviation of the sideways offset, metres.
+        spread_m: f64,
+    },
+}
+
+/// One obstacle's fixed description.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Obstacle {
+    /// Index in the field.
+    pub id: usize,
+    /// Kind.
+    pub kind: ObstacleKind,
+    /// Physical radius, metres.
+    pub radius_m: f64,
+    /// Self-propelled velocity (current-driven kind), m/s.
+    pub self_velocity: [f64; 3],
+}
+
+/// The true state of an obstacle at a time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ObstacleState {
+    /// Obstacle index.
+    pub id: usize,
+    /// Kind.
+    pub kind: ObstacleKind,
+    /// True centre.
+    pub centre: Vec3,
+    /// True velocity (finite difference of the trajectory).
+    pub velocity: Vec3,
+    /// Physical radius, metres.
+    pub radius_m: f64,
+    /// Position uncertainty σ of the obstacle's description at this time, metres.
+    pub sigma_m: f64,
+}
+
+impl ObstacleState {
+    /// Collision boundary: radius + 2σ.
+    pub fn boundary_radius(&self) -> f64 {
+        self.radius_m + 2.0 * self.sigma_m
+    }
+}
+
+/// What the vehicle's sonar reports of an obstacle, and the prediction it supports.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ObstacleEstimate {
+    /// Obstacle index.
+    pub id: usize,
+    /// Kind.
+    pub kind: ObstacleKind,
+    /// Sensed centre.
+    pub centre: Vec3,
+    /// Sensed velocity, m/s.
+    pub velocity: Vec3,
+    /// Radius, metres.
+    pub radius_m: f64,
+    /// Position uncertainty at sensing, metres.
+    pub sigma_m: f64,
+    /// Growth of σ per second after sensing, m/s.
+    pub sigma_growth_mps: f64,
+    /// Mission time of the measurement, seconds.
+    pub sensed_at_s: f64,
+}
+
+impl ObstacleEstimate {
+    /// Predicted centre and collision boundary radius (radius + 2σ) at mission time `t_s`:
+    /// constant-velocity extrapolation, σ growing linearly with the time since sensing.
+    #[inline]
+    pub fn predict(&self, t_s: f64) -> (Vec3, f64) {
+        let dt = (t_s - self.sensed_at_s).max(0.0);
+        (
+            self.centre + self.velocity * dt,
+            self.radius_m + 2.0 * (self.sigma_m + self.sigma_growth_mps * dt),
+        )
+    }
+}
+
+/// A seeded population of obstacles with precomputed true trajectories.
+#[derive(Debug, Clone)]
+pub struct ObstacleField {
+    config: ObstacleConfig,
+    seed: u64,
+    obstacles: Vec<Obstacle>,
+    /// `track[id][k]`: true centre at `k · step_s`.
+    track: Vec<Vec<Vec3>>,
+}
+
+impl ObstacleField {
+    /// A field with no obstacles.
+    pub fn empty() -> Self {
+        Self {
+            config: ObstacleConfig {
+                quasi_static: 0,
+                moving: 0,
+                current_driven: 0,
+                ..Default::default()
+            },
+            seed: 0,
+            obstacles: vec![],
+            track: vec![],
+        }
+    }
+
+    /// Places and simulates the obstacles. Centres lie on free water of `map`, and every
+    /// obstacle's boundary keeps `keep_out_m` from each point of `keep_out` at the start.
+    /// Current-driven obstacles drift with `current` (still water without one).
+    pub fn generate(
+        config: &ObstacleConfig,
+        seed: u64,
+        placement: &Placement,
+        map: &TerrainMap,
+        current: Option<&CurrentModel>,
+        keep_out: &[Vec3],
+    ) -> Result<Self> {
+        config.validate("obstacles")?;
+        let kinds = std::iter::repeat_n(ObstacleKind::QuasiStatic, config.quasi_static)
+            .chain(std::iter::repeat_n(ObstacleKind::Moving, config.moving))
+            .chain(std::iter::repeat_n(
+                ObstacleKind::CurrentDriven,
+                config.current_driven,
+            ));
+        let mut obstacles = Vec::new();
+        let mut starts = Vec::new();
+        for (id, kind) in kinds.enumerate() {
+            let mut rng = stream(seed, "obstacle", id as u64);
+            let radius = config.radius_min_m
+                + rng.random::<f64>() * (config.radius_max_m - config.radius_min_m);
+            let boundary = radius + 2.0 * config.sigma0_m + config.keep_out_m;
+            let mut placed = None;
+            for _ in 0..2000 {
+                let (x, y) = match placement {
+                    Placement::Region([x0, y0, x1, y1]) => (
+                        x0 + rng.random::<f64>() * (x1 - x0),
+                        y0 + rng.random::<f64>() * (y1 - y0),
+                    ),
+                    Placement::Between { a, b, spread_m } => {
+                        let u = 0.2 + 0.6 * rng.random::<f64>();
+                        let d = b - a;
+                        let len = (d.x * d.x + d.y * d.y).sqrt().max(1e-9);
+                        let side: f64 = StandardNormal.sample(&mut rng);
+                        let off = side * spread_m;
+                        (
+                            a.x + u * d.x - d.y / len * off,
+                            a.y + u * d.y + d.x / len * off,
+                        )
+                    }
+                };
+                let z = config.depth_min_m
+                    + rng.random::<f64>() * (config.depth_max_m - config.depth_min_m);
+                let p = Vec3::new(x, y, z);
+                if map.is_free(x, y) && keep_out.iter().all(|k| (k - p).norm() >= boundary) {
+                    placed = Some(p);
+                    break;
+                }
+            }
+            let start = placed.ok_or_else(|| {
+                EnvError::Generation(format!(
+                    "could not place obstacle {id} ({kind:?}, radius {radius:.0} m) on water away from the keep-out points"
+                ))
+            })?;
+            let self_velocity = if kind == ObstacleKind::CurrentDriven {
+                let heading = rng.random::<f64>() * std::f64::consts::TAU;
+                let speed = rng.random::<f64>() * config.self_speed_max_mps;
+                [speed * heading.cos(), speed * heading.sin(), 0.0]
+            } else {
+                [0.0; 3]
+            };
+            obstacles.push(Obstacle {
+                id,
+                kind,
+                radius_m: radius,
+                self_velocity,
+            });
+            starts.push(start);
+        }
+        let n_steps = (config.horizon_s / config.step_s).ceil() as usize + 1;
+        let mut track: Vec<Vec<Vec3>> = starts
+            .iter()
+            .map(|s| {
+                let mut v = Vec::with_capacity(n_steps);
+                v.push(*s);
+                v
+            })
+            .collect();
+        let mut snap: Option<CurrentSnapshot> = None;
+        for k in 1..n_steps {
+            let t = (k - 1) as f64 * config.step_s;
+            if let Some(model) = current {
+                let step = model.step_at(t);
+                if snap.as_ref().is_none_or(|s| s.step != step) {
+                    snap = Some(model.snapshot_at_step(step));
+                }
+            }
+            for (ob, tr) in obstacles.iter().zip(track.iter_mut()) {
+                let p = tr[k - 1];
+                let mut rng: SimRng = stream(
+                    derive_seed(seed, "obstacle-walk", ob.id as u64),
+                    "step",
+                    k as u64,
+                );
+                let next = match ob.kind {
+                    ObstacleKind::QuasiStatic => p,
+                    ObstacleKind::Moving => {
+                        let s = config.moving_step_m;
+                        let mut d = || (2.0 * rng.random::<f64>() - 1.0) * s;
+                        Vec3::new(p.x + d(), p.y + d(), p.z + d())
+                    }
+                    ObstacleKind::CurrentDriven => {
+                        let c = snap.as_ref().map_or(Vec3::zeros(), |s| s.velocity(&p));
+                        let v = Vec3::from(ob.self_velocity) + Vec3::new(c.x, c.y, 0.0);
+                        let n: [f64; 2] = [
+                            StandardNormal.sample(&mut rng),
+                            StandardNormal.sample(&mut rng),
+                        ];
+                        p + v * config.step_s + Vec3::new(n[0], n[1], 0.0) * config.drift_noise_m
+                    }
+                };
+                // Obstacles stay on water, in the map and in their depth band.
+                let mut next = next;
+                next.z = next.z.clamp(config.depth_min_m, config.depth_max_m);
+                tr.push(if map.is_free(next.x, next.y) {
+                    next
+                } else {
+                    Vec3::new(p.x, p.y, next.z)
+                });
+            }
+        }
+        Ok(Self {
+            config: config.clone(),
+            seed,
+            obstacles,
+            track,
+        })
+    }
+
+    /// The configuration of the field.
+    pub fn config(&self) -> &ObstacleConfig {
+        &self.config
+    }
+    /// The obstacles.
+    pub fn obstacles(&self) -> &[Obstacle] {
+        &self.obstacles
+    }
+    /// Number of obstacles.
+    pub fn len(&self) -> usize {
+        self.obstacles.len()
+    }
+    /// Whether the field has no obstacle.
+    pub fn is_empty(&self) -> bool {
+        self.obstacles.is_empty()
+    }
+
+    fn sigma_at(&self, kind: ObstacleKind, t_s: f64) -> f64 {
+        match kind {
+            ObstacleKind::QuasiStatic => {
+                self.config.sigma0_m + self.config.sigma_growth_mps * t_s.max(0.0)
+            }
+            ObstacleKind::Moving | ObstacleKind::CurrentDriven => self.config.sigma0_m,
+        }
+    }
+
+    /// Growth of σ that a planner should assume after sensing an obstacle of this kind, m/s.
+    fn prediction_growth(&self, kind: ObstacleKind) -> f64 {
+        let c = &self.config;
+        match kind {
+            ObstacleKind::QuasiStatic => c.sigma_growth_mps,
+            // A bounded random walk drifts at most `moving_step_m` per axis per step.
+            ObstacleKind::Moving => c.moving_step_m / c.step_s,
+            ObstacleKind::CurrentDriven => c.drift_noise_m / c.step_s + 0.05,
+        }
+    }
+
+    /// True state of obstacle `id` at mission time `t_s`.
+    pub fn true_state(&self, id: usize, t_s: f64) -> ObstacleState {
+        let ob = &self.obstacles[id];
+        let tr = &self.track[id];
+        let f = (t_s.max(0.0) / self.config.step_s).min((tr.len() - 1) as f64);
+        let k = (f as usize).min(tr.len().saturating_sub(2));
+        let (centre, velocity) = if tr.len() < 2 {
+            (tr[0], Vec3::zeros())
+        } else {
+            let w = f - k as f64;
+            let d = tr[k + 1] - tr[k];
+            let v = if t_s / self.config.step_s > (tr.len() - 1) as f64 {
+                Vec3::zeros()
+            } else {
+                d / self.config.step_s
+            };
+            (tr[k] + d * w, v)
+        };
+        ObstacleState {
+            id,
+            kind: ob.kind,
+            centre,
+            velocity,
+            radius_m: ob.radius_m,
+            sigma_m: self.sigma_at(ob.kind, t_s),
+        }
+    }
+
+    /// True states of every obstacle at `t_s`.
+    pub fn true_states(&self, t_s: f64) -> Vec<ObstacleState> {
+        (0..self.obstacles.len())
+            .map(|i| self.true_state(i, t_s))
+            .collect()
+    }
+
+    /// What the sonar reports at `t_s` from a vehicle at `vehicle`: every obstacle whose
+    /// surface is within `sensor_range_m`, with Gaussian position and velocity errors drawn
+    /// from a stream of `(seed, obstacle, trajectory step)`.
+    pub fn sense(&self, vehicle: &Vec3, t_s: f64) -> Vec<ObstacleEstimate> {
+        let step = (t_s.max(0.0) / self.config.step_s) as u64;
+        let sigma = self.config.sonar_sigma_m;
+        self.true_states(t_s)
+            .into_iter()
+            .filter(|s| (s.centre - vehicle).norm() - s.radius_m <= self.config.sensor_range_m)
+            .map(|s| {
+                let mut rng = stream(derive_seed(self.seed, "sonar", s.id as u64), "step", step);
+                let mut g = || -> f64 { StandardNormal.sample(&mut rng) };
+                let noise = Vec3::new(g(), g(), g()) * sigma;
+                let vnoise = Vec3::new(g(), g(), 0.0) * (sigma / self.config.step_s) * 0.1;
+                ObstacleEstimate {
+                    id: s.id,
+                    kind: s.kind,
+                    centre: s.centre + noise,
+                    velocity: s.velocity + vnoise,
+                    radius_m: s.radius_m,
+                    sigma_m: s.sigma_m + sigma,
+                    sigma_growth_mps: self.prediction_growth(s.kind),
+                    sensed_at_s: t_s,
+                }
+            })
+            .collect()
+    }
+
+    /// The first obstacle whose true physical sphere contains `p` at `t_s`, if any.
+    pub fn collision(&self, p: &Vec3, t_s: f64) -> Option<usize> {
+        (0..self.obstacles.len()).find(|&i| {
+            let s = self.true_state(i, t_s);
+            (s.centre - p).norm() < s.radius_m
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::current::CurrentConfig;
+
+    fn water(n: usize) -> TerrainMap {
+        TerrainMap::from_values(n, n, 10.0, vec![1.0; n * n]).unwrap()
+    }
+
+    fn field(seed: u64) -> ObstacleField {
+        let map = water(300);
+        let cur = CurrentModel::new(&CurrentConfig::default(), 3000.0, 3000.0, 1).unwrap();
+        let cfg = ObstacleConfig {
+            horizon_s: 3600.0,
+            ..Default::default()
+        };
+        ObstacleField::generate(
+            &cfg,
+            seed,
+            &Placement::Region([0.0, 0.0, 3000.0, 3000.0]),
+            &map,
+            Some(&cur),
+            &[Vec3::new(100.0, 100.0, 10.0)],
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn kinds_behave_as_modelled() {
+        let f = field(3);
+        assert_eq!(f.len(), 7);
+        for ob in f.obstacles() {
+            let s0 = f.true_state(ob.id, 0.0);
+            let s1 = f.true_state(ob.id, 1800.0);
+            match ob.kind {
+                ObstacleKind::QuasiStatic => {
+                    assert_eq!(s0.centre, s1.centre);
+                    assert!((s1.sigma_m - (5.0 + 0.005 * 1800.0)).abs() < 1e-9);
+                    assert!(s1.boundary_radius() > s0.boundary_radius());
+                }
+                ObstacleKind::Moving => {
+                    assert_ne!(s0.centre, s1.centre);
+                    let step = (f.true_state(ob.id, 10.0).centre - s0.centre).abs();
+                    assert!(step.iter().all(|d| *d <= 10.0 + 1e-9));
+                }
+                ObstacleKind::CurrentDriven => assert!((s0.centre - s1.centre).norm() > 1.0),
+            }
+        }
+    }
+
+    #[test]
+    fn reproducible_and_keeps_out() {
+        let a = field(9);
+        let b = field(9);
+        assert_eq!(a.true_states(1234.0), b.true_states(1234.0));
+        assert_ne!(a.true_states(0.0), field(10).true_states(0.0));
+        for s in a.true_states(0.0) {
+            assert!((s.centre - Vec3::new(100.0, 100.0, 10.0)).norm() >= s.radius_m + 100.0);
+        }
+        assert_eq!(
+            a.sense(&Vec3::new(0.0, 0.0, 0.0), 50.0),
+            b.sense(&Vec3::new(0.0, 0.0, 0.0), 50.0)
+        );
+    }
+
+    #[test]
+    fn sensing_is_range_limited_and_noisy() {
+        let f = field(4);
+        let all = f.sense(&Vec3::new(1500.0, 1500.0, 50.0), 100.0);
+        let near = f.sense(&Vec3::new(-5000.0, -5000.0, 0.0), 100.0);
+        assert!(near.is_empty());
+        assert!(!all.is_empty());
+        for e in &all {
+            let s = f.true_state(e.id, 100.0);
+            assert!((e.centre - s.centre).norm() < 60.0);
+            let (c, r) = e.predict(400.0);
+            assert!(r > e.radius_m + 2.0 * e.sigma_m);
+            assert!((c - (e.centre + e.velocity * 300.0)).norm() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn collision_uses_the_true_sphere() {
+        let f = field(5);
+        let s = f.true_state(0, 10.0);
+        assert_eq!(f.collision(&s.centre, 10.0), Some(0));
+        assert_eq!(
+            f.collision(&(s.centre + Vec3::new(s.radius_m + 1.0, 0.0, 0.0)), 10.0)
+                .filter(|&i| i == 0),
+            None
+        );
+    }
+
+    #[test]
+    fn placement_between_points_and_failures() {
+        let map = water(200);
+        let a = Vec3::new(100.0, 1000.0, 20.0);
+        let b = Vec3::new(1900.0, 1000.0, 20.0);
+        let cfg = ObstacleConfig {
+            current_driven: 0,
+            ..Default::default()
+        };
+        let f = ObstacleField::generate(
+            &cfg,
+            1,
+            &Placement::Between {
+                a,
+                b,
+                spread_m: 100.0,
+            },
+            &map,
+            None,
+            &[a, b],
+        )
+        .unwrap();
+        for s in f.true_states(0.0) {
+            assert!(s.centre.x > 300.0 && s.centre.x < 1700.0);
+        }
+        let land = TerrainMap::from_values(10, 10, 10.0, vec![0.0; 100]).unwrap();
+        let e = ObstacleField::generate(
+            &cfg,
+            1,
+            &Placement::Region([0.0, 0.0, 100.0, 100.0]),
+            &land,
+            None,
+            &[],
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("could not place obstacle"), "{e}");
+    }
+}

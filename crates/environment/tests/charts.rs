@@ -1,0 +1,107 @@
+//! The shipped charts must classify right: cells labelled coast match the chart's true land.
+
+use environment::builtin;
+use environment::map::CellClass;
+use environment::map::chart::{Chart, ClassifyConfig, classify};
+
+/// Land colour of the shipped charts, from their sidecars ("land tan (165,135,90)", quantised
+/// to steps of 12 in the image).
+const LAND: [f64; 3] = [165.0, 135.0, 90.0];
+
+fn is_true_land(p: [u8; 3]) -> bool {
+    let d2: f64 = (0..3).map(|i| (f64::from(p[i]) - LAND[i]).powi(2)).sum();
+    d2 < 20.0 * 20.0
+}
+
+fn agreement(chart: &Chart) -> (f64, f64) {
+    let c = classify(chart, &ClassifyConfig::default(), None).unwrap();
+    let (w, h) = (chart.width, chart.height);
+    let mut agree = 0usize;
+    let mut land = 0usize;
+    for row in 0..h {
+        for col in 0..w {
+            let truth = is_true_land(chart.pixel(col, row));
+            land += usize::from(truth);
+            let coast = CellClass::of(c.map.cell_value(col, h - 1 - row)) == CellClass::Coast;
+            agree += usize::from(truth == coast);
+        }
+    }
+    (agree as f64 / (w * h) as f64, land as f64 / (w * h) as f64)
+}
+
+#[test]
+fn hook_and_whitsunday_passage_coast_matches_true_land() {
+    for name in ["hook-passage-10km", "whitsunday-passage-10km"] {
+        let chart = builtin::chart(name).unwrap();
+        let (agree, land) = agreement(&chart);
+        assert!(agree >= 0.995, "{name}: {agree}");
+        let recorded = chart.sidecar.as_ref().unwrap().land_fraction.unwrap();
+        assert!(
+            (land - recorded).abs() < 0.002,
+            "{name}: truth mask {land} vs sidecar {recorded}"
+        );
+    }
+}
+
+#[test]
+fn overview_chart_classifies_and_keeps_the_uncertain_band() {
+    let chart = builtin::chart("whitsundays-40km").unwrap();
+    let (agree, _) = agreement(&chart);
+    assert!(agree >= 0.995, "{agree}");
+    let c = classify(&chart, &ClassifyConfig::default(), None).unwrap();
+    let unc = c.map.count(CellClass::Uncertain) as f64 / (2000.0 * 2000.0);
+    let recorded = chart.sidecar.as_ref().unwrap().uncertain_fraction.unwrap();
+    assert!((unc - recorded).abs() < 0.005, "{unc} vs {recorded}");
+    assert_eq!(c.map.cell_m(), 20.0);
+    for v in c.map.values() {
+        assert!(
+            *v == 0.0 || *v == 1.0 || (*v > 0.0 && *v <= 0.35),
+            "value {v} outside the allowed set"
+        );
+    }
+}
+
+#[test]
+fn georeference_comes_from_the_sidecar() {
+    let chart = builtin::chart("hook-passage-10km").unwrap();
+    let map = classify(&chart, &ClassifyConfig::default(), None)
+        .unwrap()
+        .map;
+    let g = map.georef().unwrap();
+    let sw = g.to_latlon(0.0, 0.0);
+    assert!((sw.lat + 20.225422206252244).abs() < 1e-12);
+    let crop = map.crop(100, 200, 350, 350).unwrap();
+    let a = crop.georef().unwrap().to_latlon(0.0, 0.0);
+    let b = g.to_latlon(1000.0, 2000.0);
+    assert!((a.lat - b.lat).abs() < 1e-12 && (a.lon - b.lon).abs() < 1e-12);
+}
+
+#[test]
+fn a_chart_without_water_is_an_error() {
+    let mut png = Vec::new();
+    {
+        let enc = image::codecs::png::PngEncoder::new(&mut png);
+        let pixels: Vec<u8> = std::iter::repeat_n([168u8, 132, 96], 64 * 64)
+            .flatten()
+            .collect();
+        image::ImageEncoder::write_image(enc, &pixels, 64, 64, image::ExtendedColorType::Rgb8)
+            .unwrap();
+    }
+    let chart = Chart::from_bytes("land.png", &png, None).unwrap();
+    let e = classify(&chart, &ClassifyConfig::default(), Some(10.0)).unwrap_err();
+    assert!(e.to_string().contains("no usable water"), "{e}");
+    let e = classify(&chart, &ClassifyConfig::default(), None).unwrap_err();
+    assert!(e.to_string().contains("map.cell_m"), "{e}");
+}
+
+#[test]
+fn missing_and_mismatched_sidecars() {
+    let e = Chart::open(std::path::Path::new("/definitely/not/here.png")).unwrap_err();
+    assert!(e.to_string().contains("/definitely/not/here.png"), "{e}");
+    let bytes = include_bytes!("../charts/hook-passage-10km.png");
+    let wrong = include_str!("../charts/whitsundays-40km.json");
+    let e = Chart::from_bytes("x.png", bytes, Some(wrong)).unwrap_err();
+    assert!(e.to_string().contains("sidecar"), "{e}");
+    let e = Chart::from_bytes("x.png", bytes, Some("{\"width_m\": 1}")).unwrap_err();
+    assert!(e.to_string().contains("missing field"), "{e}");
+}
