@@ -1,1 +1,1 @@
-//! Criterion benchmarks of the workspace's hot paths.
+//! Criterion benchmarks of the workspace's hot paths; see `benches/`.

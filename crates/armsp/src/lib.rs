@@ -1,1 +1,11 @@
-//! Placeholder
+//! The ARMSP architecture (thesis ch. 5): configuration, rendering, outputs and the `armsp`
+//! command-line tool. The `environment` crate supplies the model of the world.
+
+pub mod cli;
+pub mod config;
+pub mod error;
+pub mod output;
+pub mod render;
+
+pub use config::ArmspConfig;
+pub use error::ArmspError;

@@ -24,7 +24,7 @@ pub fn mix64(mut z: u64) -> u64 {
 ///
 /// Distinct `(tag, index)` pairs give statistically independent streams.
 pub fn derive_seed(parent: u64, tag: &str, index: u64) -> u64 {
-    let mut h = mix64(parent ^ 0x5EED_0F_A5_u64);
+    let mut h = mix64(parent ^ 0x5EED_0FA5_u64);
     for b in tag.bytes() {
         h = mix64(h ^ u64::from(b));
     }

@@ -1,4 +1,5 @@
 //! The shipped charts must classify right: cells labelled coast match the chart's true land.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use environment::builtin;
 use environment::map::CellClass;

@@ -26,6 +26,12 @@ pub struct CurrentGrid {
     layer_hi: usize,
     /// `(layer - layer_lo) * nx * ny + iy * nx + ix` → `(u, v, w)`.
     data: Vec<[f32; 3]>,
+    /// Depth of layer 0 and inverse layer spacing (layers are evenly spaced).
+    depth0: f64,
+    inv_dz: f64,
+    last_layer: usize,
+    /// Whether the snapshot's layers are evenly spaced (they are when built by `CurrentModel`).
+    uniform: bool,
     snapshot: Arc<CurrentSnapshot>,
 }
 
@@ -81,7 +87,22 @@ impl CurrentGrid {
         }
         #[cfg(not(feature = "parallel"))]
         data.chunks_mut(nx).enumerate().for_each(fill_row);
+        let depths = &snapshot.depths;
+        let last_layer = depths.len() - 1;
+        let inv_dz = if last_layer == 0 {
+            0.0
+        } else {
+            last_layer as f64 / (depths[last_layer] - depths[0])
+        };
+        let uniform = depths.iter().enumerate().all(|(k, d)| {
+            (d - (depths[0] + k as f64 / inv_dz.max(f64::MIN_POSITIVE))).abs() < 1e-9
+                || last_layer == 0
+        });
         Self {
+            uniform,
+            depth0: depths[0],
+            inv_dz,
+            last_layer,
             x0: x_min,
             y0: y_min,
             spacing,
@@ -143,7 +164,18 @@ impl CurrentSampler for CurrentGrid {
     fn velocity(&self, p: &Vec3) -> Vec3 {
         let fx = (p.x - self.x0) * self.inv_spacing;
         let fy = (p.y - self.y0) * self.inv_spacing;
-        let (k0, k1, w) = bracket(&self.snapshot.depths, p.z);
+        // Evenly spaced layers (CurrentConfig::layer_depth) make the bracket arithmetic.
+        let (k0, k1, w) = if self.uniform {
+            let fz = ((p.z - self.depth0) * self.inv_dz).clamp(0.0, self.last_layer as f64);
+            let k0 = (fz as usize).min(self.last_layer);
+            if k0 == self.last_layer {
+                (k0, k0, 0.0)
+            } else {
+                (k0, k0 + 1, fz - k0 as f64)
+            }
+        } else {
+            bracket(&self.snapshot.depths, p.z)
+        };
         let inside = fx >= 0.0
             && fy >= 0.0
             && fx <= (self.nx - 1) as f64

@@ -279,3 +279,38 @@ proptest! {
         prop_assert!((g.velocity(&p) - snap.velocity(&p)).norm() < 0.01 * m.config().max_speed_mps);
     }
 }
+
+#[test]
+fn grid_handles_unevenly_spaced_layers() {
+    let v = Vortex {
+        x: 500.0,
+        y: 500.0,
+        radius_m: 200.0,
+        strength: 2000.0,
+    };
+    let snap = Arc::new(CurrentSnapshot {
+        step: 0,
+        valid_from_s: 0.0,
+        depths: vec![0.0, 10.0, 100.0],
+        layers: vec![
+            vec![v],
+            vec![Vortex {
+                strength: 1000.0,
+                ..v
+            }],
+            vec![Vortex {
+                strength: 100.0,
+                ..v
+            }],
+        ],
+        gamma: 0.01,
+    });
+    let g = CurrentGrid::build(snap.clone(), [0.0, 0.0, 1000.0, 1000.0], 10.0);
+    for z in [0.0, 5.0, 10.0, 40.0, 99.0] {
+        let p = Vec3::new(640.0, 455.0, z);
+        assert!(
+            (g.velocity(&p) - snap.velocity(&p)).norm() < 1e-3,
+            "z = {z}"
+        );
+    }
+}

@@ -160,13 +160,13 @@ fn dt_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
         }
     }
     k = 0;
-    for q in 0..n {
+    for (q, dq) in d.iter_mut().enumerate().take(n) {
         let qf = q as f64;
         while z[k + 1] < qf {
             k += 1;
         }
         let p = v[k] as f64;
-        d[q] = (qf - p) * (qf - p) + f[v[k]];
+        *dq = (qf - p) * (qf - p) + f[v[k]];
     }
 }
 

@@ -64,7 +64,8 @@ fn round_trips_json_and_toml() {
 
 #[test]
 fn invalid_files_give_named_errors() {
-    let cases: Vec<(Box<dyn Fn(&mut NetworkFile)>, &str)> = vec![
+    type Mutation = Box<dyn Fn(&mut NetworkFile)>;
+    let cases: Vec<(Mutation, &str)> = vec![
         (Box::new(|f| f.nodes[1].id = 10), "duplicate node id 10"),
         (Box::new(|f| f.edges[0].to = 77), "unknown node id 77"),
         (Box::new(|f| f.start = 99), "start id 99"),

@@ -1,0 +1,114 @@
+//! Hot paths of the environment: current sampling (grid and analytic), line of sight across
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+//! the 10 km chart, chart classification, grid construction.
+
+use std::hint::black_box;
+use std::sync::Arc;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use environment::current::{CurrentConfig, CurrentGrid, CurrentModel, CurrentSampler};
+use environment::map::chart::{ClassifyConfig, classify};
+use environment::{Vec3, builtin};
+
+fn points(n: usize) -> Vec<Vec3> {
+    // A deterministic scatter over the map and the depth band.
+    (0..n)
+        .map(|i| {
+            let f = i as f64;
+            Vec3::new(
+                (f * 137.508).rem_euclid(10_000.0),
+                (f * 271.828).rem_euclid(10_000.0),
+                (f * 7.3).rem_euclid(100.0),
+            )
+        })
+        .collect()
+}
+
+fn current(c: &mut Criterion) {
+    let model = CurrentModel::new(&CurrentConfig::default(), 10_000.0, 10_000.0, 1).unwrap();
+    let snap = Arc::new(model.snapshot(0.0));
+    let grid = CurrentGrid::build(snap.clone(), [0.0, 0.0, 10_000.0, 10_000.0], 20.0);
+    let pts = points(4096);
+    let mut g = c.benchmark_group("current");
+    // Along a path: consecutive samples 10 m apart, as the planners query the field.
+    let path: Vec<Vec3> = (0..4096)
+        .map(|i| {
+            Vec3::new(
+                2000.0 + i as f64 * 1.5,
+                3000.0 + i as f64 * 1.0,
+                10.0 + (i % 800) as f64 * 0.1,
+            )
+        })
+        .collect();
+    g.bench_function("grid sample along a path (trilinear)", |b| {
+        let mut i = 0;
+        b.iter(|| {
+            i = (i + 1) & 4095;
+            black_box(grid.velocity(black_box(&path[i])))
+        })
+    });
+    g.bench_function("grid sample, random points over the map (trilinear)", |b| {
+        let mut i = 0;
+        b.iter(|| {
+            i = (i + 1) & 4095;
+            black_box(grid.velocity(black_box(&pts[i])))
+        })
+    });
+    g.bench_function("analytic sample (50 vortices, 2 layers)", |b| {
+        let mut i = 0;
+        b.iter(|| {
+            i = (i + 1) & 4095;
+            black_box(snap.velocity(black_box(&pts[i])))
+        })
+    });
+    g.sample_size(10);
+    g.bench_function("grid build 2.5 km window, 5 layers", |b| {
+        b.iter(|| {
+            black_box(CurrentGrid::build(
+                snap.clone(),
+                [3000.0, 3000.0, 5500.0, 5500.0],
+                20.0,
+            ))
+        })
+    });
+    g.bench_function("snapshot at t = 7200 s (120 update steps)", |b| {
+        b.iter(|| black_box(model.snapshot(7200.0)))
+    });
+    g.finish();
+}
+
+fn map(c: &mut Criterion) {
+    let chart = builtin::chart("hook-passage-10km").unwrap();
+    let m = classify(&chart, &ClassifyConfig::default(), None)
+        .unwrap()
+        .map;
+    let mask = m.coast_mask(20.0);
+    let mut g = c.benchmark_group("map");
+    g.bench_function(
+        "line of sight across 10 km (open water, full length)",
+        |b| {
+            b.iter(|| {
+                black_box(m.line_of_sight(black_box((9500.0, 100.0)), black_box((9900.0, 9900.0))))
+            })
+        },
+    );
+    g.bench_function(
+        "blocked length along a 10 km diagonal (dilated mask)",
+        |b| {
+            b.iter(|| {
+                black_box(mask.blocked_length(black_box((10.0, 10.0)), black_box((9990.0, 9990.0))))
+            })
+        },
+    );
+    g.sample_size(10);
+    g.bench_function("classify 1000x1000 chart (k-means, 12 clusters)", |b| {
+        b.iter(|| black_box(classify(&chart, &ClassifyConfig::default(), None).unwrap()))
+    });
+    g.bench_function("decode 1000x1000 chart PNG", |b| {
+        b.iter(|| black_box(builtin::chart("hook-passage-10km").unwrap()))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, current, map);
+criterion_main!(benches);

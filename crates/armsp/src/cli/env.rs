@@ -1,0 +1,392 @@
+//! `armsp env …`: the environment model made checkable by others.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use anyhow::{Context, bail};
+use clap::Subcommand;
+use serde::Serialize;
+
+use environment::current::{CurrentModel, CurrentSampler, Vortex};
+use environment::map::CellClass;
+use environment::map::chart::{Chart, ClassifyConfig, classify};
+use environment::network::{self, Network};
+use environment::seeding::derive_seed;
+use environment::{Environment, MapSource, builtin};
+use viz::{Anchor, Color};
+
+use super::ConfigArgs;
+use crate::output::{gray_png, write_atomic, write_figure, write_json};
+use crate::render::{self, MapView};
+
+#[derive(Debug, Subcommand)]
+pub enum EnvCommand {
+    /// Classify a chart by k-means on colour: an 8-bit greyscale PNG of the chart's size
+    /// (0 coast, 255 open water, uncertain round(value × 255)).
+    Classify {
+        /// Chart image (PNG/JPEG with an optional JSON sidecar), or a built-in chart name.
+        #[arg(long, value_name = "FILE")]
+        chart: String,
+        /// Output PNG.
+        #[arg(long, value_name = "FILE.png")]
+        out: PathBuf,
+        /// Number of colour clusters.
+        #[arg(long, default_value_t = ClassifyConfig::default().clusters)]
+        clusters: usize,
+        /// Metres per pixel when the chart has no sidecar.
+        #[arg(long)]
+        cell_m: Option<f64>,
+    },
+    /// The analytic current at a time and layer depth, as JSON on a regular grid.
+    Current {
+        #[command(flatten)]
+        config: ConfigArgs,
+        /// Mission time, seconds.
+        #[arg(long, default_value_t = 0.0)]
+        time: f64,
+        /// Depth of a layer, metres (layers are evenly spaced over [0, current.depth_max_m]).
+        #[arg(long, default_value_t = 0.0)]
+        depth: f64,
+        /// Grid spacing of the samples, metres.
+        #[arg(long, default_value_t = 100.0)]
+        step: f64,
+        /// Output JSON.
+        #[arg(long, value_name = "FILE.json")]
+        out: PathBuf,
+    },
+    /// Generate a waypoint/task network file (SPEC §6).
+    Network {
+        #[command(flatten)]
+        config: ConfigArgs,
+        /// Output JSON.
+        #[arg(long, value_name = "FILE.json")]
+        out: PathBuf,
+    },
+    /// Draw the map, current, obstacles and network.
+    Render {
+        #[command(flatten)]
+        config: ConfigArgs,
+        /// Draw this network file instead of a generated one.
+        #[arg(long, value_name = "FILE")]
+        network: Option<PathBuf>,
+        /// Mission time of the current and obstacles, seconds.
+        #[arg(long, default_value_t = 0.0)]
+        time: f64,
+        /// Depth of the current drawn, metres.
+        #[arg(long, default_value_t = 0.0)]
+        depth: f64,
+        /// Background: the chart's own colours or the classified map.
+        #[arg(long, value_enum, default_value_t = Background::Chart)]
+        background: Background,
+        /// Output picture (.png or .svg).
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+    },
+    /// Check a network file, against the configured map too.
+    Validate {
+        #[command(flatten)]
+        config: ConfigArgs,
+        /// The network file (JSON or TOML).
+        #[arg(long, value_name = "FILE")]
+        network: PathBuf,
+    },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Background {
+    /// The chart image (classified map for synthetic sources).
+    Chart,
+    /// The classified map.
+    Classified,
+}
+
+pub fn run(cmd: EnvCommand) -> anyhow::Result<()> {
+    match cmd {
+        EnvCommand::Classify {
+            chart,
+            out,
+            clusters,
+            cell_m,
+        } => classify_cmd(&chart, &out, clusters, cell_m),
+        EnvCommand::Current {
+            config,
+            time,
+            depth,
+            step,
+            out,
+        } => current_cmd(&config, time, depth, step, &out),
+        EnvCommand::Network { config, out } => network_cmd(&config, &out),
+        EnvCommand::Render {
+            config,
+            network,
+            time,
+            depth,
+            background,
+            out,
+        } => render_cmd(&config, network.as_deref(), time, depth, background, &out),
+        EnvCommand::Validate { config, network } => validate_cmd(&config, &network),
+    }
+}
+
+fn open_chart(name: &str) -> anyhow::Result<Chart> {
+    if builtin::is_builtin(name) && !Path::new(name).exists() {
+        Ok(builtin::chart(name)?)
+    } else {
+        Ok(Chart::open(Path::new(name))?)
+    }
+}
+
+fn classify_cmd(
+    chart: &str,
+    out: &Path,
+    clusters: usize,
+    cell_m: Option<f64>,
+) -> anyhow::Result<()> {
+    let chart = open_chart(chart)?;
+    let cfg = ClassifyConfig {
+        clusters,
+        ..ClassifyConfig::default()
+    };
+    let c = classify(
+        &chart,
+        &cfg,
+        cell_m.or(chart.metres_per_pixel()).or(Some(1.0)),
+    )?;
+    let (w, h) = (c.map.nx(), c.map.ny());
+    let mut grey = vec![0u8; w * h];
+    for row in 0..h {
+        for col in 0..w {
+            let v = c.map.cell_value(col, h - 1 - row);
+            grey[row * w + col] = (f64::from(v) * 255.0).round().clamp(0.0, 255.0) as u8;
+        }
+    }
+    write_atomic(out, &gray_png(w, h, &grey)?)?;
+    println!("{}: {w} × {h} px → {}", chart.name, out.display());
+    for k in &c.clusters {
+        println!(
+            "  cluster ({:>3.0}, {:>3.0}, {:>3.0})  {:>6.2} %  {:<9} value {:.3}",
+            k.centroid[0],
+            k.centroid[1],
+            k.centroid[2],
+            k.fraction * 100.0,
+            k.class,
+            k.value
+        );
+    }
+    let n = (w * h) as f64;
+    println!(
+        "  coast {:.2} %, uncertain {:.2} %, water {:.2} %",
+        100.0 * c.map.count(CellClass::Coast) as f64 / n,
+        100.0 * c.map.count(CellClass::Uncertain) as f64 / n,
+        100.0 * c.map.count(CellClass::Water) as f64 / n
+    );
+    Ok(())
+}
+
+#[derive(Serialize)]
+struct GridSpec {
+    x0: f64,
+    y0: f64,
+    dx: f64,
+    dy: f64,
+    nx: usize,
+    ny: usize,
+}
+
+#[derive(Serialize)]
+struct CurrentExport<'a> {
+    t_s: f64,
+    depth_m: f64,
+    seed: u64,
+    update_step: u64,
+    vertical_gamma: f64,
+    formula: &'static str,
+    vortices: &'a [Vortex],
+    grid: GridSpec,
+    u: Vec<f64>,
+    v: Vec<f64>,
+    w: Vec<f64>,
+}
+
+fn current_cmd(args: &ConfigArgs, t: f64, depth: f64, step: f64, out: &Path) -> anyhow::Result<()> {
+    let (cfg, dir) = args.load()?;
+    if !(t.is_finite() && t >= 0.0) {
+        bail!("--time {t}: must be a non-negative number of seconds");
+    }
+    if !(step.is_finite() && step > 0.0) {
+        bail!("--step {step}: must be positive");
+    }
+    let map = cfg.map.load(cfg.seed, dir.as_deref())?;
+    let model = CurrentModel::new(
+        &cfg.current,
+        map.width_m(),
+        map.height_m(),
+        derive_seed(cfg.seed, "current", 0),
+    )?;
+    let snap = model.snapshot(t);
+    let Some(layer) = snap.layer_index(depth) else {
+        let depths: Vec<String> = snap.depths.iter().map(|d| format!("{d}")).collect();
+        bail!(
+            "--depth {depth} is not a layer depth (layers at {} m)",
+            depths.join(", ")
+        );
+    };
+    let nx = (map.width_m() / step).floor() as usize + 1;
+    let ny = (map.height_m() / step).floor() as usize + 1;
+    let (mut u, mut v, mut w) = (
+        Vec::with_capacity(nx * ny),
+        Vec::with_capacity(nx * ny),
+        Vec::with_capacity(nx * ny),
+    );
+    for iy in 0..ny {
+        for ix in 0..nx {
+            let s = snap.layer_velocity3(layer, ix as f64 * step, iy as f64 * step);
+            u.push(s[0]);
+            v.push(s[1]);
+            w.push(s[2]);
+        }
+    }
+    let export = CurrentExport {
+        t_s: t,
+        depth_m: depth,
+        seed: cfg.seed,
+        update_step: snap.step,
+        vertical_gamma: snap.gamma,
+        formula: "u = -S (y - y0) / (2 pi r^2) (1 - exp(-r^2/l^2)); v = S (x - x0) / (2 pi r^2) (1 - exp(-r^2/l^2)); w = gamma S / (2 pi l^2) exp(-r^2 / (2 l^2)); summed over vortices (S = strength, l = radius_m)",
+        vortices: &snap.layers[layer],
+        grid: GridSpec {
+            x0: 0.0,
+            y0: 0.0,
+            dx: step,
+            dy: step,
+            nx,
+            ny,
+        },
+        u,
+        v,
+        w,
+    };
+    write_json(out, &export)?;
+    println!(
+        "current at t = {t} s (update step {}), depth {depth} m: {} vortices, {nx} × {ny} samples → {}",
+        snap.step,
+        snap.layers[layer].len(),
+        out.display()
+    );
+    Ok(())
+}
+
+fn network_cmd(args: &ConfigArgs, out: &Path) -> anyhow::Result<()> {
+    let (cfg, dir) = args.load()?;
+    let map = cfg.map.load(cfg.seed, dir.as_deref())?;
+    let net = network::generate(&cfg.network, &map, derive_seed(cfg.seed, "network", 0))?;
+    write_atomic(out, net.to_json().as_bytes())?;
+    println!(
+        "network: {} waypoints, {} edges, {} tasks, start {} → destination {}, budget {} s, shortest route {:.0} s → {}",
+        net.node_count(),
+        net.edges().len(),
+        net.task_count(),
+        net.node(net.start).id,
+        net.node(net.destination).id,
+        net.budget_s,
+        net.shortest_route_time(),
+        out.display()
+    );
+    Ok(())
+}
+
+fn render_cmd(
+    args: &ConfigArgs,
+    network_file: Option<&Path>,
+    t: f64,
+    depth: f64,
+    bg: Background,
+    out: &Path,
+) -> anyhow::Result<()> {
+    let (cfg, dir) = args.load()?;
+    let env = Environment::build(&cfg.environment(), cfg.seed, dir.as_deref())?;
+    let net = match network_file {
+        Some(p) => {
+            let n = Network::read(p)?;
+            n.check_on_map(&env.map, &env.map.coast_mask(0.0))
+                .with_context(|| format!("{} on the configured map", p.display()))?;
+            n
+        }
+        None => env.network.clone(),
+    };
+    let (mut fig, view) = MapView::figure(&env.map, 900.0);
+    let raster = match (bg, cfg.map.source) {
+        (Background::Chart, MapSource::Chart) => {
+            render::chart_raster(&cfg.map.open_chart(dir.as_deref())?, &env.map)
+        }
+        _ => render::classified_raster(&env.map),
+    };
+    render::draw_map(&mut fig, &view, raster, 0.35);
+    let snap = Arc::new(env.current.snapshot(t));
+    let max = cfg.current.max_speed_mps.max(1e-9);
+    render::draw_current(
+        &mut fig,
+        &view,
+        Some(&env.map),
+        snap.as_ref() as &dyn CurrentSampler,
+        depth,
+        30,
+        max,
+    );
+    render::draw_network(&mut fig, &view, &net);
+    let states = env.obstacles.true_states(t);
+    render::draw_obstacle_states(&mut fig, &view, &states, Color::rgb(150, 20, 150));
+    render::scale_bar(&mut fig, &view);
+    let title = format!(
+        "{}  |  seed {}  |  t = {t:.0} s, depth {depth:.0} m  |  {} waypoints, {} tasks, {} obstacles",
+        env.map.source(),
+        cfg.seed,
+        net.node_count(),
+        net.task_count(),
+        states.len()
+    );
+    fig.text(view.left, 24.0, title, 11.0, render::INK, Anchor::Start);
+    render::colour_bar(
+        &mut fig,
+        view.left + view.w + 20.0,
+        view.top + 20.0,
+        200.0,
+        max,
+        "current m/s",
+    );
+    render::legend(
+        &mut fig,
+        &view,
+        view.top + 270.0,
+        &[
+            ("edge", Color::rgb(90, 90, 110), false),
+            ("tasked edge", Color::rgb(235, 120, 20), false),
+            ("obstacle", Color::rgb(150, 20, 150), false),
+            ("boundary r+2s", Color::rgb(150, 20, 150), true),
+        ],
+    );
+    write_figure(out, &fig)?;
+    println!("picture → {}", out.display());
+    Ok(())
+}
+
+fn validate_cmd(args: &ConfigArgs, path: &Path) -> anyhow::Result<()> {
+    let (cfg, dir) = args.load()?;
+    let net = Network::read(path)?;
+    let map = cfg.map.load(cfg.seed, dir.as_deref())?;
+    net.check_on_map(&map, &map.coast_mask(0.0))
+        .with_context(|| format!("{} on map {}", path.display(), map.source()))?;
+    net.check_mission()
+        .with_context(|| path.display().to_string())?;
+    println!(
+        "{}: valid — {} waypoints, {} edges, {} tasks; on water of {}; shortest start→destination {:.1} s within budget {} s",
+        path.display(),
+        net.node_count(),
+        net.active_edges().count(),
+        net.task_count(),
+        map.source(),
+        net.shortest_route_time(),
+        net.budget_s
+    );
+    Ok(())
+}

@@ -1,0 +1,65 @@
+//! The `armsp` command line (clap): parsing, dispatch and error reporting.
+
+#![allow(clippy::print_stdout, clippy::print_stderr)]
+
+mod env;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// ARMSP-rs: autonomous reactive mission scheduling and path planning for AUVs.
+#[derive(Debug, Parser)]
+#[command(name = "armsp", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Inspect and export the environment model: classified chart, current, network, picture.
+    #[command(subcommand)]
+    Env(env::EnvCommand),
+}
+
+/// Options shared by commands that build an environment.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ConfigArgs {
+    /// TOML configuration (the built-in default when absent).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Seed overriding the config's `seed`.
+    #[arg(long)]
+    pub seed: Option<u64>,
+}
+
+impl ConfigArgs {
+    /// The configuration with the seed override applied, and the base directory for paths.
+    pub fn load(&self) -> anyhow::Result<(crate::ArmspConfig, Option<PathBuf>)> {
+        let (mut cfg, dir) = crate::ArmspConfig::load_or_default(self.config.as_deref())?;
+        if let Some(s) = self.seed {
+            cfg.seed = s;
+        }
+        Ok((cfg, dir))
+    }
+}
+
+/// Runs the command line; errors print as `error: …` with their causes and exit non-zero.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Env(c) => env::run(c),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            for cause in e.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::FAILURE
+        }
+    }
+}

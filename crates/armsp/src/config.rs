@@ -1,0 +1,102 @@
+//! The configuration file of a mission: one TOML document whose tables configure every layer.
+//! Unknown keys are errors; every value is validated before anything runs.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use environment::current::CurrentConfig;
+use environment::network::NetworkConfig;
+use environment::obstacles::ObstacleConfig;
+use environment::{EnvironmentConfig, MapConfig};
+
+use crate::error::ArmspError;
+
+/// The whole configuration (`configs/default.toml` shows every key with its default).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ArmspConfig {
+    /// Seed of every random draw of a run.
+    pub seed: u64,
+    /// `[map]`: chart or synthetic terrain.
+    pub map: MapConfig,
+    /// `[current]`: the Lamb-vortex field.
+    pub current: CurrentConfig,
+    /// `[obstacles]`: uncertain obstacles.
+    pub obstacles: ObstacleConfig,
+    /// `[network]`: waypoints and tasks.
+    pub network: NetworkConfig,
+}
+
+impl ArmspConfig {
+    /// Parses TOML text; `origin` names the source in error messages.
+    pub fn from_toml(text: &str, origin: &str) -> Result<ArmspConfig, ArmspError> {
+        let cfg: ArmspConfig =
+            toml::from_str(text).map_err(|e| ArmspError::Config(format!("{origin}: {e}")))?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Reads a TOML file; returns the config and the directory relative paths resolve against.
+    pub fn load(path: &Path) -> Result<(ArmspConfig, PathBuf), ArmspError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ArmspError::Config(format!("{}: {e}", path.display())))?;
+        let cfg = Self::from_toml(&text, &path.display().to_string())?;
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Ok((cfg, dir))
+    }
+
+    /// The built-in default, or the file when one is given.
+    pub fn load_or_default(
+        path: Option<&Path>,
+    ) -> Result<(ArmspConfig, Option<PathBuf>), ArmspError> {
+        match path {
+            Some(p) => Self::load(p).map(|(c, d)| (c, Some(d))),
+            None => Ok((ArmspConfig::default(), None)),
+        }
+    }
+
+    /// Checks every value of every table.
+    pub fn validate(&self) -> Result<(), ArmspError> {
+        self.environment()
+            .validate()
+            .map_err(|e| ArmspError::Config(e.to_string()))
+    }
+
+    /// The environment tables.
+    pub fn environment(&self) -> EnvironmentConfig {
+        EnvironmentConfig {
+            map: self.map.clone(),
+            current: self.current.clone(),
+            obstacles: self.obstacles.clone(),
+            network: self.network.clone(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unknown_keys_and_bad_values_are_named() {
+        let e = ArmspConfig::from_toml("[current]\nmax_speed = 1.0\n", "x.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("x.toml") && e.contains("max_speed"), "{e}");
+        let e = ArmspConfig::from_toml("[current]\nmax_speed_mps = -2.0\n", "x.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("current.max_speed_mps") && e.contains("-2"),
+            "{e}"
+        );
+        let e = ArmspConfig::from_toml("[network]\ntasks = \"many\"\n", "x.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("tasks"), "{e}");
+        let ok =
+            ArmspConfig::from_toml("seed = 3\n[map]\nsource = \"synthetic\"\n", "x.toml").unwrap();
+        assert_eq!(ok.seed, 3);
+    }
+}
