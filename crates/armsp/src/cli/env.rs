@@ -161,9 +161,9 @@ fn classify_cmd(
         }
     }
     write_atomic(out, &gray_png(w, h, &grey)?)?;
-    println!("{}: {w} × {h} px → {}", chart.name, out.display());
+    outln!("{}: {w} × {h} px → {}", chart.name, out.display());
     for k in &c.clusters {
-        println!(
+        outln!(
             "  cluster ({:>3.0}, {:>3.0}, {:>3.0})  {:>6.2} %  {:<9} value {:.3}",
             k.centroid[0],
             k.centroid[1],
@@ -174,7 +174,7 @@ fn classify_cmd(
         );
     }
     let n = (w * h) as f64;
-    println!(
+    outln!(
         "  coast {:.2} %, uncertain {:.2} %, water {:.2} %",
         100.0 * c.map.count(CellClass::Coast) as f64 / n,
         100.0 * c.map.count(CellClass::Uncertain) as f64 / n,
@@ -267,7 +267,7 @@ fn current_cmd(args: &ConfigArgs, t: f64, depth: f64, step: f64, out: &Path) -> 
         w,
     };
     write_json(out, &export)?;
-    println!(
+    outln!(
         "current at t = {t} s (update step {}), depth {depth} m: {} vortices, {nx} × {ny} samples → {}",
         snap.step,
         snap.layers[layer].len(),
@@ -281,7 +281,7 @@ fn network_cmd(args: &ConfigArgs, out: &Path) -> anyhow::Result<()> {
     let map = cfg.map.load(cfg.seed, dir.as_deref())?;
     let net = network::generate(&cfg.network, &map, derive_seed(cfg.seed, "network", 0))?;
     write_atomic(out, net.to_json().as_bytes())?;
-    println!(
+    outln!(
         "network: {} waypoints, {} edges, {} tasks, start {} → destination {}, budget {} s, shortest route {:.0} s → {}",
         net.node_count(),
         net.edges().len(),
@@ -366,7 +366,7 @@ fn render_cmd(
         ],
     );
     write_figure(out, &fig)?;
-    println!("picture → {}", out.display());
+    outln!("picture → {}", out.display());
     Ok(())
 }
 
@@ -378,7 +378,7 @@ fn validate_cmd(args: &ConfigArgs, path: &Path) -> anyhow::Result<()> {
         .with_context(|| format!("{} on map {}", path.display(), map.source()))?;
     net.check_mission()
         .with_context(|| path.display().to_string())?;
-    println!(
+    outln!(
         "{}: valid — {} waypoints, {} edges, {} tasks; on water of {}; shortest start→destination {:.1} s within budget {} s",
         path.display(),
         net.node_count(),

@@ -1,8 +1,16 @@
 //! The `armsp` command line (clap): parsing, dispatch and error reporting.
 
-#![allow(clippy::print_stdout, clippy::print_stderr)]
+#![allow(clippy::print_stderr)]
+
+/// `println!` that ends the program quietly when stdout is a closed pipe (`armsp … | head`).
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::cli::write_out(format_args!($($arg)*))
+    };
+}
 
 mod env;
+mod optimize;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -22,6 +30,8 @@ enum Command {
     /// Inspect and export the environment model: classified chart, current, network, picture.
     #[command(subcommand)]
     Env(env::EnvCommand),
+    /// Run one metaheuristic on a test function (for comparisons with other libraries).
+    Optimize(optimize::OptimizeArgs),
 }
 
 /// Options shared by commands that build an environment.
@@ -51,6 +61,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Env(c) => env::run(c),
+        Command::Optimize(a) => optimize::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -61,5 +72,18 @@ pub fn main() -> ExitCode {
             }
             ExitCode::FAILURE
         }
+    }
+}
+
+/// Writes one line to stdout; a closed pipe ends the process with success, as for `head`.
+pub fn write_out(args: std::fmt::Arguments<'_>) {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_fmt(args).and_then(|()| out.write_all(b"\n")) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: writing to stdout: {e}");
+        std::process::exit(1);
     }
 }

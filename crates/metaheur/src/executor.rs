@@ -1,0 +1,467 @@
+//! The executor owns a run: seeding, evaluation (counted, budgeted, optionally parallel),
+//! best-so-far tracking, termination, observers and the convergence history.
+//!
+//! A [`Solver`] is `init` + `step` over its own explicit state; everything a solver needs from
+//! the run comes through the [`Context`]. Swapping PSO for DE is changing the value passed to
+//! [`Executor::new`].
+
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+
+use crate::error::MetaheurError;
+use crate::problem::{Bounds, Problem};
+use crate::rng::{self, Rng};
+
+/// When a run stops. Every limit that is set is enforced exactly: no more evaluations than
+/// `max_evals` are ever made, and no iteration starts after `max_iterations`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Termination {
+    /// Iterations after the initial population (thesis: `t_max` = 100).
+    pub max_iterations: Option<usize>,
+    /// Objective evaluations, the initial population included.
+    pub max_evals: Option<usize>,
+    /// Stop as soon as the best cost is at or below this.
+    pub target_cost: Option<f64>,
+    /// Wall-time limit (makes a run depend on machine speed; off by default).
+    pub max_time: Option<Duration>,
+}
+
+impl Default for Termination {
+    fn default() -> Self {
+        Termination {
+            max_iterations: Some(100),
+            max_evals: None,
+            target_cost: None,
+            max_time: None,
+        }
+    }
+}
+
+impl Termination {
+    /// At most `n` iterations.
+    pub fn iterations(n: usize) -> Self {
+        Termination {
+            max_iterations: Some(n),
+            ..Termination::none()
+        }
+    }
+    /// At most `n` evaluations (iterations unbounded).
+    pub fn evaluations(n: usize) -> Self {
+        Termination {
+            max_evals: Some(n),
+            ..Termination::none()
+        }
+    }
+    /// No limit at all (invalid on its own; combine with a limit).
+    pub fn none() -> Self {
+        Termination {
+            max_iterations: None,
+            max_evals: None,
+            target_cost: None,
+            max_time: None,
+        }
+    }
+    /// Adds an evaluation limit.
+    pub fn with_max_evals(mut self, n: usize) -> Self {
+        self.max_evals = Some(n);
+        self
+    }
+    /// Adds a target cost.
+    pub fn with_target(mut self, c: f64) -> Self {
+        self.target_cost = Some(c);
+        self
+    }
+    /// Adds a wall-time limit.
+    pub fn with_time(mut self, d: Duration) -> Self {
+        self.max_time = Some(d);
+        self
+    }
+
+    fn validate(&self) -> Result<(), MetaheurError> {
+        if self.max_iterations.is_none() && self.max_evals.is_none() && self.max_time.is_none() {
+            return Err(MetaheurError::Termination("set max_iterations, max_evals or max_time: a target cost alone may never be reached".into()));
+        }
+        if self.max_evals == Some(0) {
+            return Err(MetaheurError::Termination(
+                "max_evals must be at least 1".into(),
+            ));
+        }
+        if let Some(t) = self.target_cost {
+            if t.is_nan() {
+                return Err(MetaheurError::Termination("target_cost is NaN".into()));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Why a run stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StopReason {
+    /// `max_iterations` reached.
+    Iterations,
+    /// `max_evals` used up.
+    Evaluations,
+    /// `target_cost` reached.
+    Target,
+    /// `max_time` elapsed.
+    Time,
+}
+
+/// One entry of the convergence history.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct IterRecord {
+    /// Iteration (0 = initial population).
+    pub iteration: usize,
+    /// Evaluations used so far.
+    pub evals: usize,
+    /// Best cost so far.
+    pub best: f64,
+    /// Mean of the finite population costs after the iteration.
+    pub mean: f64,
+}
+
+/// Receives the history as the run goes.
+pub trait Observer {
+    /// Called after the initial population and after every iteration.
+    fn observe(&mut self, record: &IterRecord);
+}
+
+impl<F: FnMut(&IterRecord)> Observer for F {
+    fn observe(&mut self, record: &IterRecord) {
+        self(record)
+    }
+}
+
+/// The outcome of a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunResult {
+    /// Name of the solver.
+    pub solver: String,
+    /// Best point found.
+    pub best_x: Vec<f64>,
+    /// Its cost.
+    pub best_cost: f64,
+    /// Evaluations made.
+    pub evals: usize,
+    /// Iterations made after the initial population.
+    pub iterations: usize,
+    /// Why the run stopped.
+    pub stop: StopReason,
+    /// Best and mean cost after the initial population and every iteration.
+    pub history: Vec<IterRecord>,
+    /// Wall time of the run, seconds.
+    pub wall_s: f64,
+    /// CPU time of the run's thread, seconds (evaluation threads not included).
+    pub cpu_s: f64,
+}
+
+/// What a solver sees of the run.
+pub struct Context<'a> {
+    problem: &'a dyn Problem,
+    rng: Rng,
+    warm_start: &'a [Vec<f64>],
+    termination: &'a Termination,
+    parallel: bool,
+    evals: usize,
+    iteration: usize,
+    exhausted: bool,
+    best_x: Vec<f64>,
+    best_cost: f64,
+    started: Instant,
+}
+
+impl<'a> Context<'a> {
+    /// The problem's bounds.
+    pub fn bounds(&self) -> &Bounds {
+        self.problem.bounds()
+    }
+    /// The problem's dimension.
+    pub fn dim(&self) -> usize {
+        self.problem.bounds().dim()
+    }
+    /// The master random stream; use [`fork`](Self::fork) for per-individual streams.
+    pub fn rng(&mut self) -> &mut Rng {
+        &mut self.rng
+    }
+    /// `n` per-individual streams forked from the master stream.
+    pub fn fork(&mut self, n: usize) -> Vec<Rng> {
+        rng::fork(&mut self.rng, n)
+    }
+    /// Solutions to seed the initial population with.
+    pub fn warm_start(&self) -> &[Vec<f64>] {
+        self.warm_start
+    }
+    /// The current iteration (0 while initialising).
+    pub fn iteration(&self) -> usize {
+        self.iteration
+    }
+    /// Evaluations used so far.
+    pub fn evals(&self) -> usize {
+        self.evals
+    }
+    /// Best point and cost so far (`INFINITY` before any evaluation).
+    pub fn best(&self) -> (&[f64], f64) {
+        (&self.best_x, self.best_cost)
+    }
+    /// Evaluations left, if limited.
+    pub fn evals_left(&self) -> Option<usize> {
+        self.termination
+            .max_evals
+            .map(|m| m.saturating_sub(self.evals))
+    }
+    /// Fraction of the run done in `[0, 1]`: the largest of iterations, evaluations and time
+    /// used relative to their limits. Schedules (inertia, damping) follow it.
+    pub fn progress(&self) -> f64 {
+        let t = self.termination;
+        let mut p: f64 = 0.0;
+        if let Some(m) = t.max_iterations {
+            p = p.max(self.iteration as f64 / m.max(1) as f64);
+        }
+        if let Some(m) = t.max_evals {
+            p = p.max(self.evals as f64 / m as f64);
+        }
+        if let Some(d) = t.max_time {
+            p = p.max(self.started.elapsed().as_secs_f64() / d.as_secs_f64().max(1e-9));
+        }
+        p.clamp(0.0, 1.0)
+    }
+
+    /// Evaluates `xs` into `costs` (same length). Non-finite costs become `INFINITY`. When the
+    /// evaluation budget runs out part-way, the remaining points get `INFINITY` without being
+    /// evaluated, and the run stops after this iteration.
+    pub fn evaluate(&mut self, xs: &[Vec<f64>], costs: &mut [f64]) {
+        assert_eq!(xs.len(), costs.len(), "one cost slot per point");
+        let n = match self.evals_left() {
+            Some(left) => left.min(xs.len()),
+            None => xs.len(),
+        };
+        if n < xs.len() {
+            self.exhausted = true;
+            for c in &mut costs[n..] {
+                *c = f64::INFINITY;
+            }
+        }
+        self.batch(&xs[..n], &mut costs[..n]);
+        self.evals += n;
+        for c in &mut costs[..n] {
+            if !c.is_finite() {
+                *c = f64::INFINITY;
+            }
+        }
+        for (x, c) in xs[..n].iter().zip(&costs[..n]) {
+            if *c < self.best_cost || self.best_x.is_empty() {
+                self.best_cost = *c;
+                self.best_x.clone_from(x);
+            }
+        }
+        if self.evals_left() == Some(0) {
+            self.exhausted = true;
+        }
+    }
+
+    /// Evaluates one point (counted like any other).
+    pub fn evaluate_one(&mut self, x: &[f64]) -> f64 {
+        let mut c = [0.0];
+        self.evaluate(&[x.to_vec()], &mut c);
+        c[0]
+    }
+
+    fn batch(&self, xs: &[Vec<f64>], out: &mut [f64]) {
+        #[cfg(feature = "parallel")]
+        if self.parallel && xs.len() > 1 {
+            use rayon::prelude::*;
+            // Chunks depend on the batch size only, never on the thread count, so that even a
+            // problem whose `cost_batch` looks at its whole chunk gives the same results.
+            let chunk = xs.len().div_ceil(16).max(1);
+            xs.par_chunks(chunk)
+                .zip(out.par_chunks_mut(chunk))
+                .for_each(|(x, o)| self.problem.cost_batch(x, o));
+            return;
+        }
+        let _ = self.parallel;
+        self.problem.cost_batch(xs, out);
+    }
+}
+
+/// A population-based optimiser over a [`Context`].
+pub trait Solver {
+    /// Short name, e.g. `"pso"`.
+    fn name(&self) -> &str;
+    /// Checks the solver's parameters for a problem of dimension `dim`.
+    fn validate(&self, dim: usize) -> Result<(), MetaheurError>;
+    /// Creates and evaluates the initial population (warm starts included).
+    fn init(&mut self, ctx: &mut Context<'_>);
+    /// One iteration.
+    fn step(&mut self, ctx: &mut Context<'_>);
+    /// Costs of the current population (for the mean in the history).
+    fn population_costs(&self) -> &[f64];
+}
+
+impl<S: Solver + ?Sized> Solver for Box<S> {
+    fn name(&self) -> &str {
+        (**self).name()
+    }
+    fn validate(&self, dim: usize) -> Result<(), MetaheurError> {
+        (**self).validate(dim)
+    }
+    fn init(&mut self, ctx: &mut Context<'_>) {
+        (**self).init(ctx)
+    }
+    fn step(&mut self, ctx: &mut Context<'_>) {
+        (**self).step(ctx)
+    }
+    fn population_costs(&self) -> &[f64] {
+        (**self).population_costs()
+    }
+}
+
+/// Runs a solver on a problem.
+pub struct Executor<'a, S: Solver> {
+    problem: &'a dyn Problem,
+    solver: S,
+    termination: Termination,
+    seed: u64,
+    warm_start: Vec<Vec<f64>>,
+    parallel: bool,
+    observers: Vec<Box<dyn Observer + 'a>>,
+}
+
+impl<'a, S: Solver> Executor<'a, S> {
+    /// A run of `solver` on `problem` with the default termination (100 iterations), seed 0,
+    /// parallel evaluation when the `parallel` feature is on.
+    pub fn new(problem: &'a dyn Problem, solver: S) -> Self {
+        Executor {
+            problem,
+            solver,
+            termination: Termination::default(),
+            seed: 0,
+            warm_start: Vec::new(),
+            parallel: cfg!(feature = "parallel"),
+            observers: Vec::new(),
+        }
+    }
+    /// Sets the termination.
+    pub fn termination(mut self, t: Termination) -> Self {
+        self.termination = t;
+        self
+    }
+    /// Sets the seed.
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+    /// Seeds the initial population with these solutions.
+    pub fn warm_start(mut self, xs: Vec<Vec<f64>>) -> Self {
+        self.warm_start = xs;
+        self
+    }
+    /// Evaluates populations in parallel (needs the `parallel` feature) or not.
+    pub fn parallel(mut self, on: bool) -> Self {
+        self.parallel = on;
+        self
+    }
+    /// Adds an observer of the history.
+    pub fn observe(mut self, o: impl Observer + 'a) -> Self {
+        self.observers.push(Box::new(o));
+        self
+    }
+
+    /// Runs to termination.
+    pub fn run(mut self) -> Result<RunResult, MetaheurError> {
+        let bounds = self.problem.bounds();
+        let dim = bounds.dim();
+        self.termination.validate()?;
+        self.solver.validate(dim)?;
+        for (i, w) in self.warm_start.iter().enumerate() {
+            if w.len() != dim {
+                return Err(MetaheurError::WarmStart {
+                    index: i,
+                    message: format!("has {} values, the problem {dim}", w.len()),
+                });
+            }
+            if !bounds.contains(w) {
+                return Err(MetaheurError::WarmStart {
+                    index: i,
+                    message: "lies outside the bounds".into(),
+                });
+            }
+        }
+        let cpu0 = cpu_time::ThreadTime::try_now().ok();
+        let mut ctx = Context {
+            problem: self.problem,
+            rng: rng::seeded(self.seed),
+            warm_start: &self.warm_start,
+            termination: &self.termination,
+            parallel: self.parallel,
+            evals: 0,
+            iteration: 0,
+            exhausted: false,
+            best_x: Vec::new(),
+            best_cost: f64::INFINITY,
+            started: Instant::now(),
+        };
+        let mut history = Vec::new();
+        self.solver.init(&mut ctx);
+        let record = |ctx: &Context<'_>, costs: &[f64]| {
+            let finite: Vec<f64> = costs.iter().copied().filter(|c| c.is_finite()).collect();
+            let mean = if finite.is_empty() {
+                f64::INFINITY
+            } else {
+                finite.iter().sum::<f64>() / finite.len() as f64
+            };
+            IterRecord {
+                iteration: ctx.iteration,
+                evals: ctx.evals,
+                best: ctx.best_cost,
+                mean,
+            }
+        };
+        let r = record(&ctx, self.solver.population_costs());
+        for o in &mut self.observers {
+            o.observe(&r);
+        }
+        history.push(r);
+        let stop = loop {
+            let t = &self.termination;
+            if let Some(target) = t.target_cost {
+                if ctx.best_cost <= target {
+                    break StopReason::Target;
+                }
+            }
+            if ctx.exhausted || t.max_evals.is_some_and(|m| ctx.evals >= m) {
+                break StopReason::Evaluations;
+            }
+            if t.max_iterations.is_some_and(|m| ctx.iteration >= m) {
+                break StopReason::Iterations;
+            }
+            if t.max_time.is_some_and(|d| ctx.started.elapsed() >= d) {
+                break StopReason::Time;
+            }
+            ctx.iteration += 1;
+            self.solver.step(&mut ctx);
+            let r = record(&ctx, self.solver.population_costs());
+            for o in &mut self.observers {
+                o.observe(&r);
+            }
+            history.push(r);
+        };
+        let cpu_s = match (cpu0, cpu_time::ThreadTime::try_now().ok()) {
+            (Some(a), Some(b)) => b.duration_since(a).as_secs_f64(),
+            _ => 0.0,
+        };
+        Ok(RunResult {
+            solver: self.solver.name().to_string(),
+            best_x: ctx.best_x,
+            best_cost: ctx.best_cost,
+            evals: ctx.evals,
+            iterations: ctx.iteration,
+            stop,
+            history,
+            wall_s: ctx.started.elapsed().as_secs_f64(),
+            cpu_s,
+        })
+    }
+}

@@ -1,0 +1,298 @@
+//! Behaviour every solver must show: convergence on the sphere, exact budgets, bounds,
+//! warm starts, robustness to NaN, bad parameters, and thread-count independence.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::sync::Mutex;
+
+use metaheur::testfns::{TestFn, TestProblem};
+use metaheur::*;
+use proptest::prelude::*;
+
+fn solvers() -> Vec<(&'static str, Box<dyn Solver + Send>)> {
+    ["pso", "de", "fa", "bbo", "ga"]
+        .into_iter()
+        .map(|n| (n, solver_by_name(n).unwrap()))
+        .collect()
+}
+
+#[test]
+fn every_solver_reaches_1e_3_on_10d_sphere_in_20000_evaluations() {
+    let sphere = TestProblem::new(TestFn::Sphere, 10).unwrap();
+    for (name, _) in solvers() {
+        for seed in 0..5 {
+            let r = Executor::new(&sphere, solver_by_name(name).unwrap())
+                .termination(Termination::evaluations(20_000))
+                .seed(seed)
+                .run()
+                .unwrap();
+            assert!(r.best_cost < 1e-3, "{name} seed {seed}: {}", r.best_cost);
+            assert_eq!(r.evals, 20_000, "{name}");
+            assert_eq!(r.stop, StopReason::Evaluations);
+        }
+    }
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let rastrigin = TestProblem::new(TestFn::Rastrigin, 8).unwrap();
+    for (name, _) in solvers() {
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                Executor::new(&rastrigin, solver_by_name(name).unwrap())
+                    .termination(Termination::iterations(30))
+                    .seed(42)
+                    .parallel(true)
+                    .run()
+                    .unwrap()
+            })
+        };
+        let (a, b) = (run(1), run(4));
+        assert_eq!(a.best_x, b.best_x, "{name}");
+        assert_eq!(a.best_cost.to_bits(), b.best_cost.to_bits(), "{name}");
+        assert_eq!(a.history, b.history, "{name}");
+        let serial = Executor::new(&rastrigin, solver_by_name(name).unwrap())
+            .termination(Termination::iterations(30))
+            .seed(42)
+            .parallel(false)
+            .run()
+            .unwrap();
+        assert_eq!(
+            serial.best_x, a.best_x,
+            "{name}: serial and parallel evaluation agree"
+        );
+    }
+}
+
+#[test]
+fn same_seed_same_run_other_seed_other_run() {
+    let p = TestProblem::new(TestFn::Ackley, 6).unwrap();
+    for (name, _) in solvers() {
+        let go = |s| {
+            Executor::new(&p, solver_by_name(name).unwrap())
+                .termination(Termination::iterations(10))
+                .seed(s)
+                .run()
+                .unwrap()
+        };
+        assert_eq!(go(1).best_x, go(1).best_x, "{name}");
+        assert_ne!(go(1).best_x, go(2).best_x, "{name}");
+    }
+}
+
+/// A problem that records every point it is asked to evaluate.
+struct Recorder {
+    inner: TestProblem,
+    seen: Mutex<Vec<Vec<f64>>>,
+    nan_half: bool,
+}
+
+impl Problem for Recorder {
+    fn bounds(&self) -> &Bounds {
+        self.inner.bounds()
+    }
+    fn cost(&self, x: &[f64]) -> f64 {
+        self.seen.lock().unwrap().push(x.to_vec());
+        if self.nan_half && x[0] > 0.0 {
+            f64::NAN
+        } else {
+            self.inner.cost(x)
+        }
+    }
+}
+
+fn recorder(f: TestFn, dim: usize, nan_half: bool) -> Recorder {
+    Recorder {
+        inner: TestProblem::new(f, dim).unwrap(),
+        seen: Mutex::new(vec![]),
+        nan_half,
+    }
+}
+
+#[test]
+fn nan_costs_count_as_worst_and_never_poison_the_search() {
+    for (name, _) in solvers() {
+        let p = recorder(TestFn::Sphere, 4, true);
+        let r = Executor::new(&p, solver_by_name(name).unwrap())
+            .termination(Termination::iterations(40))
+            .seed(3)
+            .run()
+            .unwrap();
+        assert!(r.best_cost.is_finite(), "{name}");
+        assert!(
+            r.best_x[0] <= 0.0,
+            "{name}: the best never comes from the NaN half"
+        );
+        assert!(
+            r.history
+                .iter()
+                .all(|h| !h.best.is_nan() && !h.mean.is_nan()),
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn bad_parameters_and_bounds_are_errors() {
+    let p = TestProblem::new(TestFn::Sphere, 3).unwrap();
+    let e = Executor::new(
+        &p,
+        De::new(DeConfig {
+            population: 3,
+            ..Default::default()
+        }),
+    )
+    .run()
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("de.population") && e.to_string().contains("at least 4"),
+        "{e}"
+    );
+    let e = Executor::new(
+        &p,
+        Pso::new(PsoConfig {
+            c1_start: f64::NAN,
+            ..Default::default()
+        }),
+    )
+    .run()
+    .unwrap_err();
+    assert!(e.to_string().contains("pso.c1_start"), "{e}");
+    let e = Executor::new(
+        &p,
+        Fa::new(FaConfig {
+            damping: 1.5,
+            ..Default::default()
+        }),
+    )
+    .run()
+    .unwrap_err();
+    assert!(e.to_string().contains("fa.damping"), "{e}");
+    let e = Executor::new(
+        &p,
+        Bbo::new(BboConfig {
+            elites: 100,
+            ..Default::default()
+        }),
+    )
+    .run()
+    .unwrap_err();
+    assert!(e.to_string().contains("bbo.elites"), "{e}");
+    let e = Executor::new(
+        &p,
+        Ga::new(GaConfig {
+            operators: vec![],
+            ..Default::default()
+        }),
+    )
+    .run()
+    .unwrap_err();
+    assert!(e.to_string().contains("ga.operators"), "{e}");
+    let e = Executor::new(&p, Pso::default())
+        .termination(Termination::none().with_target(0.0))
+        .run()
+        .unwrap_err();
+    assert!(e.to_string().contains("termination"), "{e}");
+    assert!(Bounds::new(vec![1.0, 0.0], vec![0.0, 1.0]).is_err());
+    let e = Executor::new(&p, Pso::default())
+        .warm_start(vec![vec![0.0; 2]])
+        .run()
+        .unwrap_err();
+    assert!(e.to_string().contains("warm start 0"), "{e}");
+    let e = Executor::new(&p, Pso::default())
+        .warm_start(vec![vec![99.0; 3]])
+        .run()
+        .unwrap_err();
+    assert!(e.to_string().contains("outside the bounds"), "{e}");
+}
+
+#[test]
+fn target_cost_and_time_limits_stop_the_run() {
+    let p = TestProblem::new(TestFn::Sphere, 3).unwrap();
+    let r = Executor::new(&p, De::default())
+        .termination(Termination::iterations(1000).with_target(1e-2))
+        .seed(1)
+        .run()
+        .unwrap();
+    assert_eq!(r.stop, StopReason::Target);
+    assert!(r.best_cost <= 1e-2 && r.iterations < 1000);
+    let r = Executor::new(&p, De::default())
+        .termination(
+            Termination::none()
+                .with_time(std::time::Duration::from_millis(1))
+                .with_max_evals(10_000_000),
+        )
+        .run()
+        .unwrap();
+    assert!(matches!(r.stop, StopReason::Time | StopReason::Evaluations));
+}
+
+#[test]
+fn observers_see_every_iteration() {
+    let p = TestProblem::new(TestFn::Sphere, 3).unwrap();
+    let mut seen = Vec::new();
+    let r = Executor::new(&p, Pso::default())
+        .termination(Termination::iterations(7))
+        .observe(|r: &IterRecord| seen.push(r.iteration))
+        .run()
+        .unwrap();
+    assert_eq!(seen, (0..=7).collect::<Vec<_>>());
+    assert_eq!(r.history.len(), 8);
+    assert!(
+        r.history.windows(2).all(|w| w[1].best <= w[0].best),
+        "best never worsens"
+    );
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    #[test]
+    fn every_evaluated_point_is_within_bounds(which in 0usize..5, seed in 0u64..1000, f in 0usize..6) {
+        let (name, solver) = solvers().swap_remove(which);
+        let p = recorder(TestFn::ALL[f], 5, false);
+        Executor::new(&p, solver).termination(Termination::iterations(15)).seed(seed).run().unwrap();
+        let seen = p.seen.lock().unwrap();
+        prop_assert!(!seen.is_empty());
+        for x in seen.iter() {
+            prop_assert!(p.bounds().contains(x), "{} evaluated {:?}", name, x);
+        }
+    }
+
+    #[test]
+    fn warm_starts_are_in_the_initial_population(which in 0usize..5, seed in 0u64..1000, k in 1usize..5) {
+        let (name, solver) = solvers().swap_remove(which);
+        let p = recorder(TestFn::Rastrigin, 4, false);
+        let warm: Vec<Vec<f64>> = (0..k).map(|i| vec![0.1 * i as f64 - 0.2; 4]).collect();
+        let pop = match name { "ga" => 70, _ => 100 };
+        Executor::new(&p, solver).termination(Termination::iterations(1)).seed(seed).parallel(false).warm_start(warm.clone()).run().unwrap();
+        let seen = p.seen.lock().unwrap();
+        let initial = &seen[..pop];
+        for w in &warm {
+            prop_assert!(initial.contains(w), "{}: warm start {:?} missing", name, w);
+        }
+    }
+
+    #[test]
+    fn evaluation_and_iteration_limits_are_exact(which in 0usize..5, seed in 0u64..1000, max_evals in 1usize..700, max_iter in 0usize..12) {
+        let (name, solver) = solvers().swap_remove(which);
+        let p = recorder(TestFn::Sphere, 3, false);
+        let r = Executor::new(&p, solver)
+            .termination(Termination::iterations(max_iter).with_max_evals(max_evals))
+            .seed(seed)
+            .run()
+            .unwrap();
+        let made = p.seen.lock().unwrap().len();
+        prop_assert_eq!(made, r.evals, "{}", name);
+        prop_assert!(r.evals <= max_evals);
+        prop_assert!(r.iterations <= max_iter);
+        match r.stop {
+            StopReason::Evaluations => prop_assert_eq!(r.evals, max_evals),
+            StopReason::Iterations => prop_assert_eq!(r.iterations, max_iter),
+            other => prop_assert!(false, "unexpected stop {:?}", other),
+        }
+    }
+}
