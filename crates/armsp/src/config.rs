@@ -26,6 +26,8 @@ pub struct ArmspConfig {
     pub obstacles: ObstacleConfig,
     /// `[network]`: waypoints and tasks.
     pub network: NetworkConfig,
+    /// `[tar]`: task-assign/routing.
+    pub tar: tar::TarConfig,
 }
 
 impl ArmspConfig {

@@ -147,7 +147,7 @@ impl Solver for Bbo {
         let n = self.config.population;
         self.x = initial_points(ctx, n);
         self.costs = vec![0.0; n];
-        ctx.evaluate(&self.x, &mut self.costs);
+        ctx.evaluate(&mut self.x, &mut self.costs);
         self.sort();
         let (mu, lambda, mutation) = rates(n, self.config.mutation_max);
         (self.mu, self.lambda, self.mutation) = (mu, lambda, mutation);
@@ -187,7 +187,7 @@ impl Solver for Bbo {
                 }
             }
         }
-        ctx.evaluate(&self.next, &mut self.next_costs);
+        ctx.evaluate(&mut self.next, &mut self.next_costs);
         let elites: Vec<(Vec<f64>, f64)> = (0..c.elites)
             .map(|k| (self.x[k].clone(), self.costs[k]))
             .collect();

@@ -109,7 +109,7 @@ impl Solver for De {
         let n = self.config.population;
         self.x = initial_points(ctx, n);
         self.costs = vec![0.0; n];
-        ctx.evaluate(&self.x, &mut self.costs);
+        ctx.evaluate(&mut self.x, &mut self.costs);
         self.trials = self.x.clone();
         self.trial_costs = vec![0.0; n];
     }
@@ -165,7 +165,7 @@ impl Solver for De {
                 };
             }
         }
-        ctx.evaluate(&self.trials, &mut self.trial_costs);
+        ctx.evaluate(&mut self.trials, &mut self.trial_costs);
         for i in 0..n {
             if self.trial_costs[i] <= self.costs[i] {
                 self.costs[i] = self.trial_costs[i];

@@ -229,10 +229,11 @@ impl<'a> Context<'a> {
         p.clamp(0.0, 1.0)
     }
 
-    /// Evaluates `xs` into `costs` (same length). Non-finite costs become `INFINITY`. When the
-    /// evaluation budget runs out part-way, the remaining points get `INFINITY` without being
-    /// evaluated, and the run stops after this iteration.
-    pub fn evaluate(&mut self, xs: &[Vec<f64>], costs: &mut [f64]) {
+    /// Evaluates `xs` into `costs` (same length); a problem may move points to improved ones
+    /// ([`Problem::cost_mut`]). Non-finite costs become `INFINITY`. When the evaluation budget
+    /// runs out part-way, the remaining points get `INFINITY` without being evaluated, and the
+    /// run stops after this iteration.
+    pub fn evaluate(&mut self, xs: &mut [Vec<f64>], costs: &mut [f64]) {
         assert_eq!(xs.len(), costs.len(), "one cost slot per point");
         let n = match self.evals_left() {
             Some(left) => left.min(xs.len()),
@@ -244,7 +245,7 @@ impl<'a> Context<'a> {
                 *c = f64::INFINITY;
             }
         }
-        self.batch(&xs[..n], &mut costs[..n]);
+        self.batch(&mut xs[..n], &mut costs[..n]);
         self.evals += n;
         for c in &mut costs[..n] {
             if !c.is_finite() {
@@ -263,20 +264,22 @@ impl<'a> Context<'a> {
     }
 
     /// Evaluates one point (counted like any other).
-    pub fn evaluate_one(&mut self, x: &[f64]) -> f64 {
+    pub fn evaluate_one(&mut self, x: &mut Vec<f64>) -> f64 {
         let mut c = [0.0];
-        self.evaluate(&[x.to_vec()], &mut c);
+        let mut batch = [std::mem::take(x)];
+        self.evaluate(&mut batch, &mut c);
+        *x = std::mem::take(&mut batch[0]);
         c[0]
     }
 
-    fn batch(&self, xs: &[Vec<f64>], out: &mut [f64]) {
+    fn batch(&self, xs: &mut [Vec<f64>], out: &mut [f64]) {
         #[cfg(feature = "parallel")]
         if self.parallel && xs.len() > 1 {
             use rayon::prelude::*;
             // Chunks depend on the batch size only, never on the thread count, so that even a
             // problem whose `cost_batch` looks at its whole chunk gives the same results.
             let chunk = xs.len().div_ceil(16).max(1);
-            xs.par_chunks(chunk)
+            xs.par_chunks_mut(chunk)
                 .zip(out.par_chunks_mut(chunk))
                 .for_each(|(x, o)| self.problem.cost_batch(x, o));
             return;

@@ -100,7 +100,7 @@ impl Solver for Fa {
         self.x = initial_points(ctx, n);
         self.costs = vec![0.0; n];
         self.alpha = self.config.alpha0;
-        ctx.evaluate(&self.x, &mut self.costs);
+        ctx.evaluate(&mut self.x, &mut self.costs);
     }
 
     /// `x_i ← x_i + β0 e^{−γ r²} (x_j − x_i) + α (rand − ½)` for every brighter `j` (4-23),
@@ -145,7 +145,7 @@ impl Solver for Fa {
         }
         if c.greedy {
             let mut new_costs = vec![0.0; n];
-            ctx.evaluate(&self.x, &mut new_costs);
+            ctx.evaluate(&mut self.x, &mut new_costs);
             for i in 0..n {
                 if new_costs[i] <= self.costs[i] {
                     self.costs[i] = new_costs[i];
@@ -154,7 +154,7 @@ impl Solver for Fa {
                 }
             }
         } else {
-            ctx.evaluate(&self.x, &mut self.costs);
+            ctx.evaluate(&mut self.x, &mut self.costs);
         }
         self.alpha *= c.damping;
     }

@@ -159,7 +159,7 @@ impl Solver for Ga {
         let n = self.config.population;
         self.x = initial_points(ctx, n);
         self.costs = vec![0.0; n];
-        ctx.evaluate(&self.x, &mut self.costs);
+        ctx.evaluate(&mut self.x, &mut self.costs);
     }
 
     fn step(&mut self, ctx: &mut Context<'_>) {
@@ -215,7 +215,7 @@ impl Solver for Ga {
             children.push(g);
         }
         let mut child_costs = vec![0.0; children.len()];
-        ctx.evaluate(&children, &mut child_costs);
+        ctx.evaluate(&mut children, &mut child_costs);
         self.x.extend(children);
         self.costs.extend(child_costs);
         let order = ranking(&self.costs);

@@ -99,11 +99,19 @@ pub trait Problem: Sync {
     /// The cost of `x` (lower is better).
     fn cost(&self, x: &[f64]) -> f64;
 
-    /// Costs of a batch of points into `out` (same length). Override to evaluate a batch more
-    /// cheaply than point by point; the executor may call it on chunks from several threads.
-    fn cost_batch(&self, xs: &[Vec<f64>], out: &mut [f64]) {
-        for (x, o) in xs.iter().zip(out.iter_mut()) {
-            *o = self.cost(x);
+    /// The cost of `x`, after optionally moving `x` to a better point within the bounds — a
+    /// repair or local improvement written back into the population (Lamarckian learning).
+    /// The default evaluates `x` unchanged. It must be deterministic in `x`.
+    fn cost_mut(&self, x: &mut [f64]) -> f64 {
+        self.cost(x)
+    }
+
+    /// Costs of a batch of points into `out` (same length), through
+    /// [`cost_mut`](Problem::cost_mut). Override to evaluate a batch more cheaply than point by
+    /// point; the executor may call it on chunks from several threads.
+    fn cost_batch(&self, xs: &mut [Vec<f64>], out: &mut [f64]) {
+        for (x, o) in xs.iter_mut().zip(out.iter_mut()) {
+            *o = self.cost_mut(x);
         }
     }
 }
@@ -115,7 +123,10 @@ impl<P: Problem + ?Sized> Problem for &P {
     fn cost(&self, x: &[f64]) -> f64 {
         (**self).cost(x)
     }
-    fn cost_batch(&self, xs: &[Vec<f64>], out: &mut [f64]) {
+    fn cost_mut(&self, x: &mut [f64]) -> f64 {
+        (**self).cost_mut(x)
+    }
+    fn cost_batch(&self, xs: &mut [Vec<f64>], out: &mut [f64]) {
         (**self).cost_batch(xs, out)
     }
 }

@@ -142,7 +142,7 @@ impl Solver for Pso {
             })
             .collect();
         self.costs = vec![0.0; n];
-        ctx.evaluate(&self.x, &mut self.costs);
+        ctx.evaluate(&mut self.x, &mut self.costs);
         self.pbest = self.x.clone();
         self.pbest_cost = self.costs.clone();
     }
@@ -179,7 +179,7 @@ impl Solver for Pso {
                 v[d] = vd;
             }
         }
-        ctx.evaluate(&self.x, &mut self.costs);
+        ctx.evaluate(&mut self.x, &mut self.costs);
         for i in 0..self.x.len() {
             if self.costs[i] < self.pbest_cost[i] {
                 self.pbest_cost[i] = self.costs[i];

@@ -11,6 +11,7 @@ macro_rules! outln {
 
 mod env;
 mod optimize;
+mod tar;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -32,6 +33,8 @@ enum Command {
     Env(env::EnvCommand),
     /// Run one metaheuristic on a test function (for comparisons with other libraries).
     Optimize(optimize::OptimizeArgs),
+    /// Task-assign/routing on a network file.
+    Tar(tar::TarArgs),
 }
 
 /// Options shared by commands that build an environment.
@@ -62,6 +65,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Env(c) => env::run(c),
         Command::Optimize(a) => optimize::run(a),
+        Command::Tar(a) => tar::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -488,6 +488,17 @@ impl Network {
         net
     }
 
+    /// A copy where the node tasks of `done` are completed: they neither take time nor add
+    /// weight any more (a re-plan must not collect a task twice).
+    pub fn with_node_tasks_done(mut self, done: &[usize]) -> Network {
+        for &v in done {
+            if let Some(n) = self.nodes.get_mut(v) {
+                n.task = None;
+            }
+        }
+        self
+    }
+
     /// Whether edge `k` was removed by [`with_start_budget_removed`](Self::with_start_budget_removed).
     pub fn is_removed(&self, k: usize) -> bool {
         self.removed[k]

@@ -1,0 +1,228 @@
+//! Everything the TAR's solvers share about one network: dense lookups, static shortest
+//! times, the objective, and route evaluation (decode, improve, cost) with a memo.
+
+use std::collections::HashMap;
+use std::sync::Mutex;
+
+use environment::network::Network;
+
+use crate::decode::{Decoded, Decoder};
+use crate::objective::{Objective, WeightScale};
+
+const NO_EDGE: u32 = u32::MAX;
+
+/// A route as evaluated: its time, weight and cost.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Evaluated {
+    /// Node indices (after the improvement step, if on).
+    pub route: Vec<usize>,
+    /// Route time, seconds.
+    pub time_s: f64,
+    /// Route weight.
+    pub weight: f64,
+    /// Cost under the objective.
+    pub cost: f64,
+    /// Whether it reached the destination.
+    pub complete: bool,
+    /// Whether the improvement step changed the decoded route.
+    pub improved: bool,
+}
+
+/// Precomputed view of a network for fast decoding and evaluation.
+pub struct TarContext<'a> {
+    /// The network.
+    pub net: &'a Network,
+    pub(crate) n: usize,
+    pub(crate) start: usize,
+    pub(crate) destination: usize,
+    pub(crate) closed: bool,
+    pub(crate) budget: f64,
+    /// `(neighbour, edge)` per node (removed edges excluded).
+    pub(crate) adjacency: Vec<Vec<(usize, usize)>>,
+    edge_matrix: Vec<u32>,
+    pub(crate) edge_time: Vec<f64>,
+    pub(crate) edge_weight: Vec<f64>,
+    pub(crate) node_time: Vec<f64>,
+    pub(crate) node_weight: Vec<f64>,
+    /// Static shortest time from each node to the destination, and the next hop `(node, edge)`.
+    pub(crate) dist_static: Vec<f64>,
+    pub(crate) next_hop: Vec<(usize, usize)>,
+    /// The objective.
+    pub objective: Objective,
+    /// Scales of the max-weight cost.
+    pub scale: WeightScale,
+    /// The decoder.
+    pub decoder: Decoder,
+    /// Whether evaluation applies the route-improvement step.
+    pub improve: bool,
+    memo: Mutex<HashMap<Vec<u32>, Evaluated>>,
+}
+
+impl<'a> TarContext<'a> {
+    /// Precomputes `net` for `objective` and `decoder`, with or without route improvement.
+    pub fn new(net: &'a Network, objective: Objective, decoder: Decoder, improve: bool) -> Self {
+        let n = net.node_count();
+        let mut edge_matrix = vec![NO_EDGE; n * n];
+        let adjacency: Vec<Vec<(usize, usize)>> =
+            (0..n).map(|v| net.neighbours(v).to_vec()).collect();
+        for (k, e) in net.active_edges() {
+            edge_matrix[e.a * n + e.b] = k as u32;
+            edge_matrix[e.b * n + e.a] = k as u32;
+        }
+        let edge_time: Vec<f64> = net.edges().iter().map(|e| e.time_s).collect();
+        let edge_weight: Vec<f64> = net.edges().iter().map(|e| e.weight).collect();
+        let node_time: Vec<f64> = (0..n).map(|v| net.node_time(v)).collect();
+        let node_weight: Vec<f64> = (0..n).map(|v| net.node_weight(v)).collect();
+        let dest = net.destination;
+        let dist_static = net.shortest_times_to(dest, |_| false);
+        // Next hop towards the destination on a shortest path (ties by neighbour index).
+        let next_hop: Vec<(usize, usize)> = (0..n)
+            .map(|v| {
+                if v == dest {
+                    return (dest, usize::MAX);
+                }
+                let mut best = (dest, usize::MAX);
+                let mut bd = f64::INFINITY;
+                for &(w, k) in &adjacency[v] {
+                    let d =
+                        edge_time[k] + node_time[w] + if w == dest { 0.0 } else { dist_static[w] };
+                    if d < bd - 1e-12 {
+                        bd = d;
+                        best = (w, k);
+                    }
+                }
+                best
+            })
+            .collect();
+        let positive: Vec<f64> = net
+            .active_edges()
+            .map(|(_, e)| e.weight)
+            .chain(node_weight.iter().copied())
+            .filter(|w| *w > 0.0)
+            .collect();
+        let total = positive.iter().sum::<f64>() + 1.0;
+        let min_w = positive.iter().copied().fold(f64::INFINITY, f64::min);
+        let scale = WeightScale {
+            total,
+            time_epsilon: if min_w.is_finite() {
+                1e-6 * min_w
+            } else {
+                1e-6
+            },
+        };
+        TarContext {
+            net,
+            n,
+            start: net.start,
+            destination: dest,
+            closed: net.is_closed_tour(),
+            budget: net.budget_s,
+            adjacency,
+            edge_matrix,
+            edge_time,
+            edge_weight,
+            node_time,
+            node_weight,
+            dist_static,
+            next_hop,
+            objective,
+            scale,
+            decoder,
+            improve,
+            memo: Mutex::new(HashMap::new()),
+        }
+    }
+
+    /// Number of waypoints.
+    pub fn node_count(&self) -> usize {
+        self.n
+    }
+
+    /// The edge between `a` and `b`.
+    #[inline]
+    pub(crate) fn edge(&self, a: usize, b: usize) -> Option<usize> {
+        let k = self.edge_matrix[a * self.n + b];
+        (k != NO_EDGE).then_some(k as usize)
+    }
+
+    /// Time and weight of a route (the start's and every visited node's task included once).
+    pub fn time_weight(&self, route: &[usize]) -> (f64, f64) {
+        let closed = route.len() > 1 && route.first() == route.last();
+        let body = if closed {
+            &route[..route.len() - 1]
+        } else {
+            route
+        };
+        let mut t: f64 = body.iter().map(|&v| self.node_time[v]).sum();
+        let mut w: f64 = body.iter().map(|&v| self.node_weight[v]).sum();
+        for p in route.windows(2) {
+            if let Some(k) = self.edge(p[0], p[1]) {
+                t += self.edge_time[k];
+                w += self.edge_weight[k];
+            }
+        }
+        (t, w)
+    }
+
+    /// The solver's cost of a route of time `t` and weight `w`.
+    #[inline]
+    pub fn cost_of(&self, t: f64, w: f64) -> f64 {
+        self.objective.cost(t, w, self.budget, &self.scale)
+    }
+
+    /// Evaluates a decoded route: improvement (memoised — the result depends on the route
+    /// only, so the memo never changes a result) and cost.
+    pub fn evaluate_route(&self, d: Decoded) -> Evaluated {
+        if !d.complete {
+            let (t, w) = self.time_weight(&d.route);
+            return Evaluated {
+                route: d.route,
+                time_s: t,
+                weight: w,
+                cost: self.objective.dead_end_cost(&self.scale),
+                complete: false,
+                improved: false,
+            };
+        }
+        if !self.improve {
+            let (t, w) = self.time_weight(&d.route);
+            return Evaluated {
+                cost: self.cost_of(t, w),
+                route: d.route,
+                time_s: t,
+                weight: w,
+                complete: true,
+                improved: false,
+            };
+        }
+        let key: Vec<u32> = d.route.iter().map(|&v| v as u32).collect();
+        if let Ok(m) = self.memo.lock() {
+            if let Some(e) = m.get(&key) {
+                return e.clone();
+            }
+        }
+        let route = self.improve_route(d.route.clone());
+        let (t, w) = self.time_weight(&route);
+        let improved = route != d.route;
+        let e = Evaluated {
+            cost: self.cost_of(t, w),
+            route,
+            time_s: t,
+            weight: w,
+            complete: true,
+            improved,
+        };
+        if let Ok(mut m) = self.memo.lock() {
+            if m.len() < 200_000 {
+                m.insert(key, e.clone());
+            }
+        }
+        e
+    }
+
+    /// Decodes and evaluates a priority vector.
+    pub fn evaluate_priorities(&self, x: &[f64]) -> Evaluated {
+        let d = crate::decode::with_scratch(|s| self.decode(x, self.decoder, s));
+        self.evaluate_route(d)
+    }
+}

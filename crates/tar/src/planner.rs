@@ -1,0 +1,361 @@
+//! The TAR planner: configuration, the built-in algorithms, any user solver, re-routing.
+
+use metaheur::{
+    Aco, AcoConfig, Bbo, BboConfig, Executor, Ga, GaConfig, IterRecord, Pso, PsoConfig, Solver,
+    Termination,
+};
+use serde::{Deserialize, Serialize};
+
+use environment::network::Network;
+
+use crate::context::{Evaluated, TarContext};
+use crate::decode::Decoder;
+use crate::error::TarError;
+use crate::objective::{Objective, violation};
+use crate::problem::{AntProblem, PriorityProblem};
+use crate::route::{self, RouteMetrics};
+
+/// The built-in TAR algorithms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    /// Ant colony optimisation (constructive).
+    Aco,
+    /// Genetic algorithm on priority vectors.
+    Ga,
+    /// Biogeography-based optimisation on priority vectors.
+    Bbo,
+    /// Particle swarm on priority vectors.
+    Pso,
+    /// The exact MILP reference (max-weight).
+    Exact,
+}
+
+impl Algorithm {
+    /// The four metaheuristics of the thesis.
+    pub const METAHEURISTICS: [Algorithm; 4] = [
+        Algorithm::Aco,
+        Algorithm::Ga,
+        Algorithm::Bbo,
+        Algorithm::Pso,
+    ];
+
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::Aco => "aco",
+            Algorithm::Ga => "ga",
+            Algorithm::Bbo => "bbo",
+            Algorithm::Pso => "pso",
+            Algorithm::Exact => "exact",
+        }
+    }
+
+    /// Parses a name.
+    pub fn parse(s: &str) -> Result<Algorithm, TarError> {
+        match s.to_ascii_lowercase().as_str() {
+            "aco" => Ok(Algorithm::Aco),
+            "ga" => Ok(Algorithm::Ga),
+            "bbo" => Ok(Algorithm::Bbo),
+            "pso" => Ok(Algorithm::Pso),
+            "exact" => Ok(Algorithm::Exact),
+            other => Err(TarError::Config(format!(
+                "unknown TAR algorithm `{other}` (allowed: aco, ga, bbo, pso, exact)"
+            ))),
+        }
+    }
+}
+
+/// The `[tar]` table: objective, decoder, improvement step and each algorithm's parameters.
+/// Defaults are the thesis's (§3.5: 100 iterations, populations of 70).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TarConfig {
+    /// The objective and its factors.
+    pub objective: Objective,
+    /// The priority-vector decoder (also the ants' feasibility mask).
+    pub decoder: Decoder,
+    /// Route improvement (insert/drop/swap, 2-opt) in every evaluation; off reproduces the
+    /// thesis as written.
+    pub improve: bool,
+    /// Iterations `t_max`.
+    pub iterations: usize,
+    /// Evaluate populations in parallel.
+    pub parallel: bool,
+    /// PSO parameters.
+    pub pso: PsoConfig,
+    /// GA parameters.
+    pub ga: GaConfig,
+    /// BBO parameters.
+    pub bbo: BboConfig,
+    /// ACO parameters.
+    pub aco: AcoConfig,
+    /// The exact reference.
+    #[cfg(feature = "exact")]
+    pub exact: crate::exact::ExactConfig,
+}
+
+impl Default for TarConfig {
+    fn default() -> Self {
+        TarConfig {
+            objective: Objective::default(),
+            decoder: Decoder::BudgetAware,
+            improve: true,
+            iterations: 100,
+            parallel: false,
+            pso: PsoConfig::tar_thesis(),
+            ga: GaConfig::default(),
+            bbo: BboConfig::tar_thesis(),
+            aco: AcoConfig::default(),
+            #[cfg(feature = "exact")]
+            exact: crate::exact::ExactConfig::default(),
+        }
+    }
+}
+
+impl TarConfig {
+    /// Checks the planner's own settings (solver parameters are checked when a run starts).
+    pub fn validate(&self) -> Result<(), TarError> {
+        self.objective.validate().map_err(TarError::Config)?;
+        if self.iterations == 0 || self.iterations > 1_000_000 {
+            return Err(TarError::Config(format!(
+                "tar.iterations = {} (allowed: 1..=1000000)",
+                self.iterations
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// The result of one TAR run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TarResult {
+    /// Algorithm name.
+    pub algorithm: String,
+    /// Node indices from the start to the destination.
+    pub route: Vec<usize>,
+    /// The route under the network's own numbers.
+    pub metrics: RouteMetrics,
+    /// The objective's cost of the route ((3-5), or −Σw for max-weight).
+    pub cost: f64,
+    /// Violation `max(1 − T_budget/T_R, 0)`.
+    pub violation: f64,
+    /// CPU time of the run's thread, seconds.
+    pub cpu_s: f64,
+    /// Wall time, seconds.
+    pub wall_s: f64,
+    /// Seed of the run.
+    pub seed: u64,
+    /// Evaluations (routes decoded or constructed).
+    pub evals: usize,
+    /// Best and mean cost per iteration.
+    pub history: Vec<IterRecord>,
+}
+
+/// What a run measured besides its route.
+struct RunStats {
+    cpu_s: f64,
+    wall_s: f64,
+    evals: usize,
+    history: Vec<IterRecord>,
+}
+
+/// Plans routes on one network.
+pub struct Planner<'a> {
+    net: &'a Network,
+    config: TarConfig,
+}
+
+impl<'a> Planner<'a> {
+    /// A planner for `net`. Errors when the destination cannot be reached within the budget
+    /// (the message states the shortest time) or a setting is invalid.
+    pub fn new(net: &'a Network, config: TarConfig) -> Result<Self, TarError> {
+        config.validate()?;
+        net.check_mission()?;
+        Ok(Planner { net, config })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &TarConfig {
+        &self.config
+    }
+
+    fn context(&self) -> TarContext<'a> {
+        TarContext::new(
+            self.net,
+            self.config.objective,
+            self.config.decoder,
+            self.config.improve,
+        )
+    }
+
+    fn finish(
+        &self,
+        name: &str,
+        e: Evaluated,
+        seed: u64,
+        run: RunStats,
+    ) -> Result<TarResult, TarError> {
+        let RunStats {
+            cpu_s,
+            wall_s,
+            evals,
+            history,
+        } = run;
+        let metrics = route::check(self.net, &e.route, false)?;
+        Ok(TarResult {
+            algorithm: name.to_string(),
+            violation: violation(metrics.time_s, self.net.budget_s),
+            cost: self.config.objective.reported_cost(
+                metrics.time_s,
+                metrics.weight,
+                self.net.budget_s,
+            ),
+            route: e.route,
+            metrics,
+            cpu_s,
+            wall_s,
+            seed,
+            evals,
+            history,
+        })
+    }
+
+    /// Runs a built-in algorithm.
+    pub fn plan(&self, algorithm: Algorithm, seed: u64) -> Result<TarResult, TarError> {
+        let c = &self.config;
+        match algorithm {
+            Algorithm::Aco => self.plan_aco(seed),
+            Algorithm::Ga => self.plan_with("ga", Ga::new(c.ga.clone()), seed),
+            Algorithm::Bbo => self.plan_with("bbo", Bbo::new(c.bbo.clone()), seed),
+            Algorithm::Pso => self.plan_with("pso", Pso::new(c.pso.clone()), seed),
+            Algorithm::Exact => self.plan_exact(),
+        }
+    }
+
+    /// Runs any continuous `metaheur` solver — a user's own included — on priority vectors
+    /// (one per waypoint, in [−200, 100]) through the decoder. The population is seeded with
+    /// the shortest start→destination route.
+    pub fn plan_with<S: Solver>(
+        &self,
+        name: &str,
+        solver: S,
+        seed: u64,
+    ) -> Result<TarResult, TarError> {
+        let ctx = self.context();
+        let problem = PriorityProblem::new(&ctx)?;
+        let warm = self.shortest_route_priorities(&ctx);
+        let run = Executor::new(&problem, solver)
+            .termination(Termination::iterations(self.config.iterations))
+            .seed(seed)
+            .parallel(self.config.parallel)
+            .warm_start(vec![warm])
+            .run()?;
+        let best = ctx.evaluate_priorities(&run.best_x);
+        self.finish(
+            name,
+            best,
+            seed,
+            RunStats {
+                cpu_s: run.cpu_s,
+                wall_s: run.wall_s,
+                evals: run.evals,
+                history: run.history,
+            },
+        )
+    }
+
+    /// Runs the ant colony.
+    pub fn plan_aco(&self, seed: u64) -> Result<TarResult, TarError> {
+        let ctx = self.context();
+        let problem = AntProblem::new(&ctx);
+        let aco = Aco {
+            config: self.config.aco.clone(),
+            parallel: self.config.parallel,
+        };
+        let r = aco.run(
+            &problem,
+            &Termination::iterations(self.config.iterations),
+            seed,
+        )?;
+        self.finish(
+            "aco",
+            r.best,
+            seed,
+            RunStats {
+                cpu_s: r.cpu_s,
+                wall_s: r.wall_s,
+                evals: r.evals,
+                history: r.history,
+            },
+        )
+    }
+
+    /// Proves the max-weight optimum (needs the `exact` feature).
+    pub fn plan_exact(&self) -> Result<TarResult, TarError> {
+        #[cfg(feature = "exact")]
+        {
+            let cpu0 = cpu_time::ThreadTime::try_now().ok();
+            let t0 = std::time::Instant::now();
+            let sol = crate::exact::solve(self.net, &self.config.exact)?;
+            let cpu_s = match (cpu0, cpu_time::ThreadTime::try_now().ok()) {
+                (Some(a), Some(b)) => b.duration_since(a).as_secs_f64(),
+                _ => 0.0,
+            };
+            let ctx = self.context();
+            let (t, w) = ctx.time_weight(&sol.route);
+            let e = Evaluated {
+                cost: ctx.cost_of(t, w),
+                route: sol.route,
+                time_s: t,
+                weight: w,
+                complete: true,
+                improved: false,
+            };
+            self.finish(
+                "exact",
+                e,
+                0,
+                RunStats {
+                    cpu_s,
+                    wall_s: t0.elapsed().as_secs_f64(),
+                    evals: sol.mip_solves,
+                    history: Vec::new(),
+                },
+            )
+        }
+        #[cfg(not(feature = "exact"))]
+        Err(TarError::Exact(
+            "this build has no exact reference (enable the `exact` feature of `tar`)".into(),
+        ))
+    }
+
+    /// Priorities that decode to the shortest start→destination route.
+    fn shortest_route_priorities(&self, ctx: &TarContext<'_>) -> Vec<f64> {
+        let n = ctx.node_count();
+        let mut route = vec![self.net.start];
+        if !self.net.is_closed_tour() {
+            let mut cur = self.net.start;
+            while cur != self.net.destination && route.len() <= n {
+                cur = ctx.next_hop[cur].0;
+                route.push(cur);
+            }
+        }
+        let background: Vec<f64> = (0..n).map(|i| -(i as f64)).collect();
+        ctx.encode(&route, &background)
+    }
+}
+
+/// The network the Synchron re-plans on (thesis §5.4.1): start at `at`, `remaining_budget_s`
+/// left, the `traversed` edges removed and the tasks of the `visited` waypoints done (their
+/// node tasks no longer count).
+pub fn reroute_network(
+    net: &Network,
+    at: usize,
+    remaining_budget_s: f64,
+    traversed: &[usize],
+    visited: &[usize],
+) -> Network {
+    net.with_start_budget_removed(at, remaining_budget_s, traversed)
+        .with_node_tasks_done(visited)
+}
