@@ -58,6 +58,13 @@ pub trait Construction: Sync {
     fn symmetric(&self) -> bool {
         true
     }
+
+    /// A final, possibly expensive, check of the component an ant picked. A rejected pick is
+    /// removed and the ant picks again among the rest — the same distribution as offering only
+    /// accepted components, but the check runs only for the components actually picked.
+    fn accept(&self, _state: &Self::State, _component: usize) -> bool {
+        true
+    }
 }
 
 /// ACO parameters. `Default` is the thesis's TAR setting (§3.5): 70 ants, τ0 = 1.5, α = 1.5,
@@ -160,22 +167,77 @@ pub struct Aco {
     pub parallel: bool,
 }
 
+/// The pheromone matrix. Most pairs are never reinforced and share one "background" value,
+/// so τ^α is computed once for all of them and separately only for the reinforced pairs.
 struct Pheromone {
     n: usize,
     tau: Vec<f64>,
+    /// Whether a pair was ever reinforced (otherwise its τ is `background`).
+    touched: Vec<bool>,
+    touched_list: Vec<usize>,
+    background: f64,
+    /// τ^α of touched pairs for the current α, and of the background.
+    tau_alpha: Vec<f64>,
+    background_alpha: f64,
 }
 
 impl Pheromone {
+    fn new(n: usize, tau0: f64) -> Self {
+        Pheromone {
+            n,
+            tau: vec![tau0; n * n],
+            touched: vec![false; n * n],
+            touched_list: Vec::new(),
+            background: tau0,
+            tau_alpha: vec![0.0; n * n],
+            background_alpha: 1.0,
+        }
+    }
+
+    /// τ(a, b)^α for the α of the last [`refresh`](Self::refresh).
     #[inline]
-    fn get(&self, a: usize, b: usize) -> f64 {
-        self.tau[a * self.n + b]
+    fn get_alpha(&self, a: usize, b: usize) -> f64 {
+        let i = a * self.n + b;
+        if self.touched[i] {
+            self.tau_alpha[i]
+        } else {
+            self.background_alpha
+        }
+    }
+
+    fn add(&mut self, i: usize, amount: f64) {
+        if !self.touched[i] {
+            self.touched[i] = true;
+            self.touched_list.push(i);
+            self.tau[i] = self.background;
+        }
+        self.tau[i] += amount;
+    }
+
+    fn evaporate_and_clamp(&mut self, keep: f64, lo: f64, hi: f64) {
+        self.background = (self.background * keep).clamp(lo, hi);
+        for &i in &self.touched_list {
+            self.tau[i] = (self.tau[i] * keep).clamp(lo, hi);
+        }
+    }
+
+    fn clamp(&mut self, lo: f64, hi: f64) {
+        for &i in &self.touched_list {
+            self.tau[i] = self.tau[i].clamp(lo, hi);
+        }
+    }
+
+    fn refresh(&mut self, alpha: f64) {
+        self.background_alpha = self.background.powf(alpha);
+        for &i in &self.touched_list {
+            self.tau_alpha[i] = self.tau[i].powf(alpha);
+        }
     }
 }
 
 fn construct<P: Construction>(
     problem: &P,
     tau: &Pheromone,
-    alpha: f64,
     beta: f64,
     rng: &mut Rng,
 ) -> (Finished<P::Solution>, Vec<usize>) {
@@ -194,11 +256,20 @@ fn construct<P: Construction>(
         weights.clear();
         // (3-6): p ∝ τ^α η^β over the candidates.
         weights.extend(
-            cands.iter().map(|c| {
-                tau.get(last, c.component).powf(alpha) * c.heuristic.max(1e-12).powf(beta)
-            }),
+            cands
+                .iter()
+                .map(|c| tau.get_alpha(last, c.component) * c.heuristic.max(1e-12).powf(beta)),
         );
-        let pick = crate::population::roulette(rng, &weights);
+        let mut pick = None;
+        while weights.iter().any(|w| *w > 0.0) {
+            let k = crate::population::roulette(rng, &weights);
+            if problem.accept(&state, cands[k].component) {
+                pick = Some(k);
+                break;
+            }
+            weights[k] = 0.0;
+        }
+        let Some(pick) = pick else { break };
         let c = cands[pick].component;
         problem.extend(&mut state, c);
         trail.push(c);
@@ -242,10 +313,7 @@ impl Aco {
         let started = Instant::now();
         let cpu0 = cpu_time::ThreadTime::try_now().ok();
         let mut master = rng::seeded(seed);
-        let mut tau = Pheromone {
-            n,
-            tau: vec![c.tau0; n * n],
-        };
+        let mut tau = Pheromone::new(n, c.tau0);
         let (mut alpha, mut beta) = (c.alpha, c.beta);
         let mut best: Option<(P::Solution, f64, Vec<usize>)> = None;
         let mut evals = 0usize;
@@ -258,8 +326,9 @@ impl Aco {
                 None => c.ants,
             };
             let mut streams = rng::fork(&mut master, ants);
+            tau.refresh(alpha);
             let colony: Vec<(Finished<P::Solution>, Vec<usize>)> =
-                self.build(problem, &tau, alpha, beta, &mut streams);
+                self.build(problem, &tau, beta, &mut streams);
             evals += colony.len();
             let mut it_best: Option<usize> = None;
             for (k, (f, _)) in colony.iter().enumerate() {
@@ -277,9 +346,7 @@ impl Aco {
                     ));
                 }
                 // (3-7): evaporate, then the best ants deposit.
-                for t in &mut tau.tau {
-                    *t *= 1.0 - c.evaporation;
-                }
+                tau.evaporate_and_clamp(1.0 - c.evaporation, c.tau_min, c.tau_max);
                 let trail = f.trail.clone().unwrap_or_else(|| walked.clone());
                 self.deposit(&mut tau, &trail, problem.symmetric());
                 if c.elitist {
@@ -287,9 +354,7 @@ impl Aco {
                         self.deposit(&mut tau, bt, problem.symmetric());
                     }
                 }
-                for t in &mut tau.tau {
-                    *t = t.clamp(c.tau_min, c.tau_max);
-                }
+                tau.clamp(c.tau_min, c.tau_max);
             }
             let finite: Vec<f64> = colony
                 .iter()
@@ -349,7 +414,6 @@ impl Aco {
         &self,
         problem: &P,
         tau: &Pheromone,
-        alpha: f64,
         beta: f64,
         streams: &mut [Rng],
     ) -> Vec<(Finished<P::Solution>, Vec<usize>)> {
@@ -358,12 +422,12 @@ impl Aco {
             use rayon::prelude::*;
             return streams
                 .par_iter_mut()
-                .map(|r| construct(problem, tau, alpha, beta, r))
+                .map(|r| construct(problem, tau, beta, r))
                 .collect();
         }
         streams
             .iter_mut()
-            .map(|r| construct(problem, tau, alpha, beta, r))
+            .map(|r| construct(problem, tau, beta, r))
             .collect()
     }
 
@@ -372,9 +436,9 @@ impl Aco {
         for w in trail.windows(2) {
             let (a, b) = (w[0], w[1]);
             if a < n && b < n {
-                tau.tau[a * n + b] += self.config.deposit;
+                tau.add(a * n + b, self.config.deposit);
                 if symmetric && a != b {
-                    tau.tau[b * n + a] += self.config.deposit;
+                    tau.add(b * n + a, self.config.deposit);
                 }
             }
         }

@@ -96,26 +96,36 @@ impl Construction for AntProblem<'_, '_> {
         )
     }
 
-    /// Eligible next waypoints with η = (weight collected + floor) / time taken.
+    /// Next waypoints that pass the cheap part of the decoder's mask (unvisited, and for the
+    /// budget-aware mask within budget by the static shortest completion), with
+    /// η = (weight collected + floor) / time taken; [`accept`](Construction::accept) makes
+    /// the exact reachability check for the one an ant picks.
     fn candidates(&self, st: &AntState, out: &mut Vec<Candidate>) {
         if st.done {
             return;
         }
         let ctx = self.ctx;
-        let moves = crate::decode::with_scratch(|s| ctx.eligible_moves(&st.route, st.time, s));
-        for (w, k, t_new) in moves {
-            let gain = ctx.edge_weight[k]
-                + if w == ctx.start && ctx.closed {
+        let floor = self.eta_floor;
+        crate::decode::with_scratch(|s| {
+            ctx.cheap_moves(&st.route, st.time, s, |w, k, t_new| {
+                let node = if w == ctx.start && ctx.closed {
                     0.0
                 } else {
                     ctx.node_weight[w]
                 };
-            let dt = (t_new - st.time).max(1e-9);
-            out.push(Candidate {
-                component: w,
-                heuristic: (gain.max(0.0) + self.eta_floor) / dt,
-            });
-        }
+                let gain = ctx.edge_weight[k] + node;
+                let dt = (t_new - st.time).max(1e-9);
+                out.push(Candidate {
+                    component: w,
+                    heuristic: (gain.max(0.0) + floor) / dt,
+                });
+            })
+        });
+    }
+
+    fn accept(&self, st: &AntState, w: usize) -> bool {
+        let ctx = self.ctx;
+        crate::decode::with_scratch(|s| ctx.move_feasible(&st.route, st.time, w, s))
     }
 
     fn extend(&self, st: &mut AntState, c: usize) {
@@ -152,45 +162,65 @@ impl Construction for AntProblem<'_, '_> {
 }
 
 impl TarContext<'_> {
-    /// Moves allowed from the end of `route` (elapsed `time`) under the decoder's mask:
-    /// `(next waypoint, edge, time after the move)`.
-    pub(crate) fn eligible_moves(
+    /// Calls `f(next, edge, time after the move)` for every move from the end of `route`
+    /// (elapsed `time`) that passes the cheap tests of the decoder's mask.
+    pub(crate) fn cheap_moves(
         &self,
         route: &[usize],
         time: f64,
         s: &mut Scratch,
-    ) -> Vec<(usize, usize, f64)> {
+        mut f: impl FnMut(usize, usize, f64),
+    ) {
         s.sync_visited(self.n, route, self.closed);
         let cur = *route.last().unwrap_or(&self.start);
         let budget = self.budget * (1.0 + 1e-12);
-        let mut out = Vec::new();
         for &(w, k) in &self.adjacency[cur] {
             let closing = self.closed && w == self.start;
-            if closing && route.len() < 3 {
-                continue;
-            }
-            if !closing && s.is_visited(w) {
+            if (closing && route.len() < 3) || (!closing && s.is_visited(w)) {
                 continue;
             }
             let t_new = time + self.edge_time[k] + if closing { 0.0 } else { self.node_time[w] };
             if self.decoder == Decoder::BudgetAware {
-                let ok = if closing || w == self.destination {
-                    t_new <= budget
+                let lb = if closing || w == self.destination {
+                    0.0
                 } else {
-                    let blocked = if self.closed && cur == self.start {
-                        Some(k)
-                    } else {
-                        None
-                    };
-                    t_new + self.dist_static[w] <= budget
-                        && t_new + self.remaining_public(w, blocked, s) <= budget
+                    self.dist_static[w]
                 };
-                if !ok {
+                if t_new + lb > budget {
                     continue;
                 }
             }
-            out.push((w, k, t_new));
+            f(w, k, t_new);
         }
-        out
+    }
+
+    /// The exact part of the mask for the move to `w`: the destination stays reachable through
+    /// unvisited waypoints within the budget (always true for the thesis decoder).
+    pub(crate) fn move_feasible(
+        &self,
+        route: &[usize],
+        time: f64,
+        w: usize,
+        s: &mut Scratch,
+    ) -> bool {
+        if self.decoder == Decoder::Thesis {
+            return true;
+        }
+        let cur = *route.last().unwrap_or(&self.start);
+        let closing = self.closed && w == self.start;
+        if closing || w == self.destination {
+            return true; // the cheap test already checked the budget
+        }
+        let Some(k) = self.edge(cur, w) else {
+            return false;
+        };
+        s.sync_visited(self.n, route, self.closed);
+        let t_new = time + self.edge_time[k] + self.node_time[w];
+        let blocked = if self.closed && cur == self.start {
+            Some(k)
+        } else {
+            None
+        };
+        t_new + self.remaining_public(w, blocked, s) <= self.budget * (1.0 + 1e-12)
     }
 }
