@@ -216,21 +216,27 @@ pub struct ObstacleEstimate {
     pub radius_m: f64,
     /// Position uncertainty at sensing, metres.
     pub sigma_m: f64,
-    /// Growth of σ per second after sensing, m/s.
+    /// Linear growth of σ per second after sensing, m/s.
     pub sigma_growth_mps: f64,
+    /// Diffusive growth of σ after sensing (random-walk spread, σ grows as `d √Δt`), m/√s.
+    pub sigma_diffusion: f64,
     /// Mission time of the measurement, seconds.
     pub sensed_at_s: f64,
 }
 
 impl ObstacleEstimate {
     /// Predicted centre and collision boundary radius (radius + 2σ) at mission time `t_s`:
-    /// constant-velocity extrapolation, σ growing linearly with the time since sensing.
+    /// constant-velocity extrapolation, σ growing after sensing as `g Δt + d √Δt`.
     #[inline]
     pub fn predict(&self, t_s: f64) -> (Vec3, f64) {
         let dt = (t_s - self.sensed_at_s).max(0.0);
         (
             self.centre + self.velocity * dt,
-            self.radius_m + 2.0 * (self.sigma_m + self.sigma_growth_mps * dt),
+            self.radius_m
+                + 2.0
+                    * (self.sigma_m
+                        + self.sigma_growth_mps * dt
+                        + self.sigma_diffusion * dt.sqrt()),
         )
     }
 }
@@ -419,14 +425,16 @@ impl ObstacleField {
         }
     }
 
-    /// Growth of σ that a planner should assume after sensing an obstacle of this kind, m/s.
-    fn prediction_growth(&self, kind: ObstacleKind) -> f64 {
+    /// Growth of σ that a planner should assume after sensing an obstacle of this kind:
+    /// `(linear m/s, diffusive m/√s)`.
+    fn prediction_growth(&self, kind: ObstacleKind) -> (f64, f64) {
         let c = &self.config;
         match kind {
-            ObstacleKind::QuasiStatic => c.sigma_growth_mps,
-            // A bounded random walk drifts at most `moving_step_m` per axis per step.
-            ObstacleKind::Moving => c.moving_step_m / c.step_s,
-            ObstacleKind::CurrentDriven => c.drift_noise_m / c.step_s + 0.05,
+            ObstacleKind::QuasiStatic => (c.sigma_growth_mps, 0.0),
+            // A random walk with steps U(−s, s) per axis spreads as s/√3 per √step.
+            ObstacleKind::Moving => (0.0, c.moving_step_m / 3f64.sqrt() / c.step_s.sqrt()),
+            // Gaussian drift noise per step, plus an allowance for the velocity estimate.
+            ObstacleKind::CurrentDriven => (0.02, c.drift_noise_m / c.step_s.sqrt()),
         }
     }
 
@@ -486,7 +494,8 @@ impl ObstacleField {
                     velocity: s.velocity + vnoise,
                     radius_m: s.radius_m,
                     sigma_m: s.sigma_m + sigma,
-                    sigma_growth_mps: self.prediction_growth(s.kind),
+                    sigma_growth_mps: self.prediction_growth(s.kind).0,
+                    sigma_diffusion: self.prediction_growth(s.kind).1,
                     sensed_at_s: t_s,
                 }
             })

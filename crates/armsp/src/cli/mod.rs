@@ -11,6 +11,7 @@ macro_rules! outln {
 
 mod env;
 mod optimize;
+mod orpp;
 mod tar;
 
 use std::path::PathBuf;
@@ -35,6 +36,8 @@ enum Command {
     Optimize(optimize::OptimizeArgs),
     /// Task-assign/routing on a network file.
     Tar(tar::TarArgs),
+    /// Online path planning of one leg (thesis §4.5 scenarios).
+    Orpp(orpp::OrppArgs),
 }
 
 /// Options shared by commands that build an environment.
@@ -66,6 +69,7 @@ pub fn main() -> ExitCode {
         Command::Env(c) => env::run(c),
         Command::Optimize(a) => optimize::run(a),
         Command::Tar(a) => tar::run(a),
+        Command::Orpp(a) => orpp::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -92,6 +92,12 @@ impl TerrainMap {
         self
     }
 
+    /// Sets where this map's south-west corner lies in its source chart's frame (builder).
+    pub fn with_origin(mut self, origin_m: (f64, f64)) -> Self {
+        self.origin_m = origin_m;
+        self
+    }
+
     /// Number of cells east-west.
     pub fn nx(&self) -> usize {
         self.nx
@@ -258,18 +264,21 @@ impl TerrainMap {
                 mask.set(i);
             }
         }
-        mask
+        mask.with_free_distance()
     }
 }
 
 /// A set of blocked cells (bitset) over a map's grid, with segment queries. Outside the grid
 /// counts as blocked.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct CellMask {
     nx: usize,
     ny: usize,
     cell_m_bits: u64,
     bits: Vec<u64>,
+    /// Distance from each cell centre to the nearest blocked cell centre, metres (`f32::MAX`
+    /// without blocked cells); empty until [`with_free_distance`](Self::with_free_distance).
+    free: Vec<f32>,
 }
 
 impl CellMask {
@@ -280,7 +289,28 @@ impl CellMask {
             ny,
             cell_m_bits: cell_m.to_bits(),
             bits: vec![0; (nx * ny).div_ceil(64)],
+            free: Vec::new(),
         }
+    }
+
+    /// Precomputes each cell's distance to the nearest blocked cell, which lets
+    /// [`segment_clear`](Self::segment_clear) accept most short segments in O(1).
+    pub fn with_free_distance(mut self) -> Self {
+        let c = self.cell_m();
+        let d2 = raster::squared_distance_transform(self.nx, self.ny, |i| {
+            (self.bits[i / 64] >> (i % 64)) & 1 == 1
+        });
+        self.free = d2
+            .into_iter()
+            .map(|d| {
+                if d.is_finite() {
+                    (d.sqrt() * c) as f32
+                } else {
+                    f32::MAX
+                }
+            })
+            .collect();
+        self
     }
 
     fn set(&mut self, i: usize) {
@@ -331,7 +361,24 @@ impl CellMask {
     }
 
     /// Whether the whole segment `a → b` stays in unblocked cells inside the grid.
+    #[inline]
     pub fn segment_clear(&self, a: (f64, f64), b: (f64, f64)) -> bool {
+        if !self.free.is_empty() {
+            let c = self.cell_m();
+            if a.0 >= 0.0 && a.1 >= 0.0 && b.0 >= 0.0 && b.1 >= 0.0 {
+                let (ix, iy) = ((a.0 / c) as usize, (a.1 / c) as usize);
+                let (jx, jy) = ((b.0 / c) as usize, (b.1 / c) as usize);
+                if ix < self.nx && iy < self.ny && jx < self.nx && jy < self.ny {
+                    // Every point of the segment is within len + half a diagonal of a's cell
+                    // centre; blocked squares are at least (free − half a diagonal) away.
+                    let len = ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt();
+                    if f64::from(self.free[iy * self.nx + ix]) > len + c * std::f64::consts::SQRT_2
+                    {
+                        return true;
+                    }
+                }
+            }
+        }
         raster::walk_segment(self.nx, self.ny, self.cell_m(), a, b, |c, _, _| match c {
             Some((ix, iy)) if !self.is_blocked_cell(ix, iy) => ControlFlow::Continue(()),
             _ => ControlFlow::Break(()),

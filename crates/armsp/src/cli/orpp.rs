@@ -1,0 +1,481 @@
+//! `armsp orpp`: one leg of thesis §4.5's scenarios (or a scenario file) planned, executed and
+//! re-planned by each algorithm.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use serde::Serialize;
+
+use environment::builtin;
+use orpp::scenario::{ScenarioFile, ScenarioWorld};
+use orpp::{ExecutedLeg, OrppAlgorithm, PathSample, Violations, execute_leg};
+use viz::plot::{LineChart, PALETTE, Region, Series};
+use viz::{Anchor, Color, Figure, Stroke};
+
+use crate::output::write_figure;
+use crate::render::{self, MapView};
+
+const SCENARIOS: [&str; 4] = [
+    include_str!("../../../../configs/orpp/scenario1.toml"),
+    include_str!("../../../../configs/orpp/scenario2.toml"),
+    include_str!("../../../../configs/orpp/scenario3.toml"),
+    include_str!("../../../../configs/orpp/scenario4.toml"),
+];
+
+/// Algorithm choice.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum AlgArg {
+    /// Particle swarm.
+    Pso,
+    /// Biogeography-based optimisation.
+    Bbo,
+    /// Differential evolution.
+    De,
+    /// Firefly algorithm.
+    Fa,
+    /// All four.
+    All,
+}
+
+/// Arguments of `armsp orpp`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct OrppArgs {
+    /// A built-in scenario of thesis §4.5 (configs/orpp/scenarioN.toml).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=4), conflicts_with = "config")]
+    scenario: Option<u8>,
+    /// A scenario file (TOML with [scenario], [current], [obstacles], [orpp]).
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Algorithm(s).
+    #[arg(long, value_enum, default_value_t = AlgArg::All)]
+    algorithm: AlgArg,
+    /// Seed of the world (current, obstacles) and of the planners.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Print a JSON array of results.
+    #[arg(long)]
+    json: bool,
+    /// Draw the leg: map, current, obstacles, paths, and the state histories.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+}
+
+#[derive(Serialize)]
+struct P3 {
+    x: f64,
+    y: f64,
+    z: f64,
+}
+
+#[derive(Serialize)]
+struct MapRef {
+    chart: String,
+    x0: f64,
+    y0: f64,
+    cell_m: f64,
+}
+
+#[derive(Serialize)]
+struct SampleOut {
+    t: f64,
+    x: f64,
+    y: f64,
+    z: f64,
+    u: f64,
+    v: f64,
+    psi: f64,
+    theta: f64,
+}
+
+#[derive(Serialize)]
+struct ResultOut {
+    algorithm: String,
+    feasible: bool,
+    reached: bool,
+    reason: Option<String>,
+    path_time_s: f64,
+    path_length_m: f64,
+    planned_time_s: f64,
+    expected_time_s: Option<f64>,
+    violations: Violations,
+    collisions: usize,
+    replans: usize,
+    replan_attempts: usize,
+    cpu_s: f64,
+    reference_time_s: Option<f64>,
+    seed: u64,
+    start: P3,
+    target: P3,
+    map: MapRef,
+    samples: Vec<SampleOut>,
+}
+
+fn load(a: &OrppArgs) -> anyhow::Result<ScenarioFile> {
+    let (text, origin) = match (&a.scenario, &a.config) {
+        (Some(n), _) => (
+            SCENARIOS[usize::from(*n) - 1].to_string(),
+            format!("built-in scenario {n}"),
+        ),
+        (None, Some(p)) => (
+            std::fs::read_to_string(p).with_context(|| p.display().to_string())?,
+            p.display().to_string(),
+        ),
+        (None, None) => (SCENARIOS[3].to_string(), "built-in scenario 4".to_string()),
+    };
+    toml::from_str(&text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))
+}
+
+pub fn run(a: OrppArgs) -> anyhow::Result<()> {
+    let file = load(&a)?;
+    let world = ScenarioWorld::build(&file, a.seed)?;
+    let algs: Vec<OrppAlgorithm> = match a.algorithm {
+        AlgArg::Pso => vec![OrppAlgorithm::Pso],
+        AlgArg::Bbo => vec![OrppAlgorithm::Bbo],
+        AlgArg::De => vec![OrppAlgorithm::De],
+        AlgArg::Fa => vec![OrppAlgorithm::Fa],
+        AlgArg::All => OrppAlgorithm::ALL.to_vec(),
+    };
+    let reference = reference_time(&world);
+    let spec = &file.scenario;
+    let mut results = Vec::new();
+    for alg in &algs {
+        let cfg = &file.orpp;
+        let make = || orpp::planner::solver(*alg, cfg);
+        let leg = execute_leg(
+            &world.world(),
+            cfg,
+            world.start,
+            world.target,
+            spec.t0_s,
+            a.seed,
+            &make,
+        )
+        .with_context(|| format!("{} on {}", alg.name(), spec.name))?;
+        results.push((*alg, leg));
+    }
+    let out: Vec<ResultOut> = results
+        .iter()
+        .map(|(alg, l)| ResultOut {
+            algorithm: alg.name().into(),
+            feasible: l.feasible && l.true_violations.none() && l.collisions == 0,
+            reached: l.reached,
+            reason: l.reason.clone(),
+            path_time_s: l.time_s,
+            path_length_m: l.length_m,
+            planned_time_s: l.planned_time_s,
+            expected_time_s: spec.expected_time_s,
+            violations: l.true_violations,
+            collisions: l.collisions,
+            replans: l.replans,
+            replan_attempts: l.replan_attempts,
+            cpu_s: l.cpu_s,
+            reference_time_s: reference,
+            seed: a.seed,
+            start: P3 {
+                x: world.start.x,
+                y: world.start.y,
+                z: world.start.z,
+            },
+            target: P3 {
+                x: world.target.x,
+                y: world.target.y,
+                z: world.target.z,
+            },
+            map: MapRef {
+                chart: format!("{}.png", spec.chart.trim_start_matches("builtin:")),
+                x0: world.map.origin_m().0,
+                y0: world.map.origin_m().1,
+                cell_m: world.map.cell_m(),
+            },
+            samples: l
+                .samples
+                .iter()
+                .map(|s| SampleOut {
+                    t: s.t,
+                    x: s.x,
+                    y: s.y,
+                    z: s.z,
+                    u: s.u,
+                    v: s.v,
+                    psi: s.psi,
+                    theta: s.theta,
+                })
+                .collect(),
+        })
+        .collect();
+    if a.json {
+        outln!("{}", serde_json::to_string(&out)?);
+    } else {
+        outln!(
+            "{} — seed {}, leg {:.0} m straight, reference time {}",
+            spec.name,
+            a.seed,
+            (world.target - world.start).norm(),
+            reference.map_or("none".into(), |t| format!("{t:.1} s"))
+        );
+        outln!(
+            "{:<5} {:>9} {:>8} {:>10} {:>10} {:>8} {:>8} {:>8}  note",
+            "alg",
+            "feasible",
+            "reached",
+            "time s",
+            "length m",
+            "replans",
+            "collide",
+            "cpu s"
+        );
+        for o in &out {
+            outln!(
+                "{:<5} {:>9} {:>8} {:>10.1} {:>10.1} {:>8} {:>8} {:>8.3}  {}",
+                o.algorithm,
+                o.feasible,
+                o.reached,
+                o.path_time_s,
+                o.path_length_m,
+                o.replans,
+                o.collisions,
+                o.cpu_s,
+                o.reason.clone().unwrap_or_default()
+            );
+        }
+        if let Some(t) = spec.expected_time_s {
+            outln!("expected time of the leg T_ε = {t} s");
+        }
+    }
+    if let Some(p) = &a.plot {
+        plot(&world, &results, reference, p)?;
+        if !a.json {
+            outln!("picture → {}", p.display());
+        }
+    }
+    Ok(())
+}
+
+fn reference_time(world: &ScenarioWorld) -> Option<f64> {
+    let snap = world.current.snapshot(world.file.scenario.t0_s);
+    let est = world
+        .obstacles
+        .sense(&world.start, world.file.scenario.t0_s);
+    let view = orpp::LegView {
+        map: &world.map,
+        mask: &world.mask,
+        current: &snap,
+        obstacles: &est,
+        t0: world.file.scenario.t0_s,
+        incoming: None,
+    };
+    let leg = orpp::LegProblem::new(view, &world.file.orpp, world.start, world.target).ok()?;
+    orpp::reference::plan(&leg).map(|r| r.eval.time_s)
+}
+
+/// The leg picture (thesis Figures 4.9, 4.13 and 4.16).
+fn plot(
+    world: &ScenarioWorld,
+    results: &[(OrppAlgorithm, ExecutedLeg)],
+    reference: Option<f64>,
+    path: &Path,
+) -> anyhow::Result<()> {
+    let spec = &world.file.scenario;
+    let side = 640.0;
+    let view = MapView::new(&world.map, side, 20.0, 40.0);
+    let mut fig = Figure::new(
+        (view.w + 40.0 + 520.0) as usize,
+        (view.h + 70.0).max(640.0) as usize,
+    );
+    let chart = builtin::chart(&spec.chart)?;
+    let raster = if spec.coast {
+        render::chart_raster(&chart, &world.map)
+    } else {
+        render::classified_raster(&world.map)
+    };
+    render::draw_map(&mut fig, &view, raster, 0.35);
+    let snap = world.current.snapshot(spec.t0_s);
+    render::draw_current(
+        &mut fig,
+        &view,
+        Some(&world.map),
+        &snap,
+        world.start.z,
+        22,
+        world.file.current.max_speed_mps.max(1e-9),
+    );
+    if let Some((_, first)) = results.first() {
+        render::draw_obstacle_states(
+            &mut fig,
+            &view,
+            &first.obstacles_start,
+            Color::rgb(150, 20, 150),
+        );
+        render::draw_obstacle_states(
+            &mut fig,
+            &view,
+            &first.obstacles_end,
+            Color::rgb(220, 120, 20),
+        );
+    }
+    for (i, (_, leg)) in results.iter().enumerate() {
+        let c = PALETTE[i % PALETTE.len()];
+        for (j, plan) in leg.plans.iter().enumerate() {
+            let pts: Vec<environment::Vec3> = plan
+                .points
+                .iter()
+                .map(|p| environment::Vec3::new(p[0], p[1], p[2]))
+                .collect();
+            let st = if j == 0 {
+                Stroke::dashed(c.with_alpha(200), 1.2, 5.0)
+            } else {
+                Stroke::solid(c.with_alpha(if plan.adopted { 110 } else { 40 }), 1.0)
+            };
+            render::draw_path(&mut fig, &view, &pts, st);
+        }
+        let exec: Vec<environment::Vec3> = leg
+            .samples
+            .iter()
+            .map(|s| environment::Vec3::new(s.x, s.y, s.z))
+            .collect();
+        render::draw_path(&mut fig, &view, &exec, Stroke::solid(c, 2.4));
+    }
+    render::mark_start_destination(&mut fig, &view, world.start, world.target);
+    render::scale_bar(&mut fig, &view);
+    fig.text(
+        view.left,
+        24.0,
+        format!(
+            "{}  (reference time {})",
+            spec.name,
+            reference.map_or("—".into(), |t| format!("{t:.0} s"))
+        ),
+        11.0,
+        render::INK,
+        Anchor::Start,
+    );
+    // Legend.
+    let lx = view.left + 8.0;
+    let mut ly = view.top + 16.0;
+    for (i, (alg, leg)) in results.iter().enumerate() {
+        let c = PALETTE[i % PALETTE.len()];
+        fig.rect(
+            lx - 4.0,
+            ly - 11.0,
+            230.0,
+            15.0,
+            Some(Color::rgba(255, 255, 255, 200)),
+            None,
+        );
+        fig.line((lx, ly - 3.0), (lx + 16.0, ly - 3.0), Stroke::solid(c, 3.0));
+        fig.text(
+            lx + 20.0,
+            ly,
+            format!(
+                "{}: {:.0} s, {} re-plans",
+                alg.name(),
+                leg.time_s,
+                leg.replans
+            ),
+            9.0,
+            render::INK,
+            Anchor::Start,
+        );
+        ly += 15.0;
+    }
+    fig.rect(
+        lx - 4.0,
+        ly - 11.0,
+        230.0,
+        30.0,
+        Some(Color::rgba(255, 255, 255, 200)),
+        None,
+    );
+    fig.text(
+        lx,
+        ly,
+        "dashed: first plan; thin: re-plans",
+        8.0,
+        render::INK,
+        Anchor::Start,
+    );
+    fig.text(
+        lx,
+        ly + 13.0,
+        "obstacles: purple at start, orange at end",
+        8.0,
+        render::INK,
+        Anchor::Start,
+    );
+    // State histories against their limits (thesis Figure 4.16).
+    let veh = &world.file.orpp.vehicle;
+    type Panel = (&'static str, &'static str, fn(&PathSample) -> f64, Vec<(f64, String)>);
+    let panels: [Panel; 4] = [
+        (
+            "surge u",
+            "m/s",
+            |s| s.u,
+            vec![(veh.surge_max_mps, "u max".into())],
+        ),
+        (
+            "sway v",
+            "m/s",
+            |s| s.v,
+            vec![
+                (veh.sway_max_mps, "v max".into()),
+                (-veh.sway_max_mps, "v min".into()),
+            ],
+        ),
+        (
+            "pitch theta",
+            "deg",
+            |s| s.theta.to_degrees(),
+            vec![
+                (veh.pitch_max_deg, "max".into()),
+                (-veh.pitch_max_deg, "min".into()),
+            ],
+        ),
+        (
+            "yaw rate",
+            "deg/s",
+            |s| s.psi_rate.to_degrees(),
+            vec![
+                (veh.yaw_rate_max_deg_s, "max".into()),
+                (-veh.yaw_rate_max_deg_s, "min".into()),
+            ],
+        ),
+    ];
+    let px = view.left + view.w + 20.0;
+    let ph = (fig.height() as f64 - 40.0) / 4.0;
+    for (k, (title, unit, f, limits)) in panels.into_iter().enumerate() {
+        let series = results
+            .iter()
+            .enumerate()
+            .map(|(i, (alg, leg))| {
+                Series::new(
+                    alg.name(),
+                    leg.samples.iter().map(|s| (s.t, f(s))).collect(),
+                    PALETTE[i % PALETTE.len()],
+                )
+            })
+            .collect();
+        let chart = LineChart {
+            title: title.into(),
+            xlabel: if k == 3 {
+                "time s".into()
+            } else {
+                String::new()
+            },
+            ylabel: unit.into(),
+            series,
+            limits,
+            y_range: None,
+        };
+        chart.draw(
+            &mut fig,
+            Region {
+                x: px,
+                y: 20.0 + k as f64 * ph,
+                w: 500.0,
+                h: ph,
+            },
+        );
+    }
+    write_figure(path, &fig)?;
+    Ok(())
+}

@@ -1,0 +1,151 @@
+//! The ORPP scenarios of thesis §4.5 on a 3.5 km window of a shipped chart: (1) time-varying
+//! current only, (2) plus static obstacles, (3) plus uncertain static and moving obstacles,
+//! (4) plus the real coast. Each is a TOML file (`configs/orpp/scenario*.toml`).
+
+use environment::current::{CurrentConfig, CurrentModel};
+use environment::map::chart::{ClassifyConfig, classify};
+use environment::map::{CellMask, TerrainMap};
+use environment::obstacles::{ObstacleConfig, ObstacleField, Placement};
+use environment::seeding::derive_seed;
+use environment::{Vec3, builtin};
+use serde::{Deserialize, Serialize};
+
+use crate::config::OrppConfig;
+use crate::error::OrppError;
+use crate::execute::World;
+
+/// The `[scenario]` table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ScenarioSpec {
+    /// Title.
+    pub name: String,
+    /// Built-in chart the window is cut from.
+    pub chart: String,
+    /// Window `[ix0, iy0, width, height]` in chart cells.
+    pub window: [usize; 4],
+    /// Whether the chart's coast counts (scenario 4); otherwise the window is open water.
+    pub coast: bool,
+    /// Leg start in the window's frame `[x, y, z]`, metres.
+    pub start: [f64; 3],
+    /// Leg target in the window's frame, metres.
+    pub target: [f64; 3],
+    /// Mission time at the start of the leg, seconds.
+    pub t0_s: f64,
+    /// The leg's expected time `T_ε` (thesis: 1800 s in scenario 4), seconds; reported beside
+    /// the path time.
+    pub expected_time_s: Option<f64>,
+    /// Standard deviation of the obstacles' sideways offset from the leg, metres.
+    pub obstacle_spread_m: f64,
+}
+
+impl Default for ScenarioSpec {
+    fn default() -> Self {
+        ScenarioSpec {
+            name: "scenario".into(),
+            chart: "hook-passage-10km".into(),
+            window: [200, 480, 350, 350],
+            coast: false,
+            start: [300.0, 300.0, 20.0],
+            target: [3200.0, 3200.0, 40.0],
+            t0_s: 0.0,
+            expected_time_s: None,
+            obstacle_spread_m: 150.0,
+        }
+    }
+}
+
+/// A scenario file: the scenario, the world's current and obstacles, the planner.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// `[scenario]`.
+    pub scenario: ScenarioSpec,
+    /// `[current]`.
+    pub current: CurrentConfig,
+    /// `[obstacles]`.
+    pub obstacles: ObstacleConfig,
+    /// `[orpp]`.
+    pub orpp: OrppConfig,
+}
+
+/// A scenario's world, built from a seed.
+pub struct ScenarioWorld {
+    /// The file it came from.
+    pub file: ScenarioFile,
+    /// The window (open water when the scenario ignores the coast).
+    pub map: TerrainMap,
+    /// The coast dilated by the planner's clearance.
+    pub mask: CellMask,
+    /// The current.
+    pub current: CurrentModel,
+    /// The obstacles.
+    pub obstacles: ObstacleField,
+    /// Leg start.
+    pub start: Vec3,
+    /// Leg target.
+    pub target: Vec3,
+}
+
+impl ScenarioWorld {
+    /// Builds the world of `file` for `seed`.
+    pub fn build(file: &ScenarioFile, seed: u64) -> Result<ScenarioWorld, OrppError> {
+        let s = &file.scenario;
+        file.orpp.validate()?;
+        let chart = builtin::chart(&s.chart)?;
+        let full = classify(&chart, &ClassifyConfig::default(), None)?.map;
+        let [x, y, w, h] = s.window;
+        let window = full.crop(x, y, w, h)?;
+        let map = if s.coast {
+            window
+        } else {
+            TerrainMap::from_values(w, h, window.cell_m(), vec![1.0; w * h])?
+                .with_source(window.source().to_string(), window.georef().copied())
+                .with_origin(window.origin_m())
+        };
+        let mask = map.coast_mask(file.orpp.clearance_m);
+        let current = CurrentModel::new(
+            &file.current,
+            map.width_m(),
+            map.height_m(),
+            derive_seed(seed, "current", 0),
+        )?;
+        let start = Vec3::from(s.start);
+        let target = Vec3::from(s.target);
+        let mut ocfg = file.obstacles.clone();
+        ocfg.horizon_s = ocfg
+            .horizon_s
+            .max(s.t0_s + 4.0 * (target - start).norm() / file.orpp.vehicle.speed_mps);
+        let obstacles = ObstacleField::generate(
+            &ocfg,
+            derive_seed(seed, "obstacles", 0),
+            &Placement::Between {
+                a: start,
+                b: target,
+                spread_m: s.obstacle_spread_m,
+            },
+            &map,
+            Some(&current),
+            &[start, target],
+        )?;
+        Ok(ScenarioWorld {
+            file: file.clone(),
+            map,
+            mask,
+            current,
+            obstacles,
+            start,
+            target,
+        })
+    }
+
+    /// The world as the executor sees it.
+    pub fn world(&self) -> World<'_> {
+        World {
+            map: &self.map,
+            mask: &self.mask,
+            current: &self.current,
+            obstacles: &self.obstacles,
+        }
+    }
+}

@@ -1,0 +1,339 @@
+//! Analytic cases, invariants of feasible paths, and bad input.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use environment::Vec3;
+use environment::current::UniformCurrent;
+use environment::map::TerrainMap;
+use environment::map::synthetic::{self, SyntheticConfig};
+use environment::obstacles::{ObstacleEstimate, ObstacleKind};
+use metaheur::{De, DeConfig, Problem};
+use orpp::{LegProblem, LegView, OrppConfig, plan_leg};
+use proptest::prelude::*;
+
+fn water(n: usize) -> TerrainMap {
+    TerrainMap::from_values(n, n, 10.0, vec![1.0; n * n]).unwrap()
+}
+
+#[test]
+fn straight_leg_in_uniform_current_has_the_closed_form_time() {
+    let map = water(300);
+    let mask = map.coast_mask(20.0);
+    let cfg = OrppConfig {
+        limit_margin: 0.0,
+        ..Default::default()
+    };
+    let (a, b) = (
+        Vec3::new(200.0, 1500.0, 30.0),
+        Vec3::new(2800.0, 1500.0, 30.0),
+    );
+    for (c, speed) in [
+        (Vec3::new(0.15, 0.0, 0.0), 2.65), // following
+        (Vec3::new(-0.8, 0.0, 0.0), 1.7),  // head-on
+        (Vec3::new(0.0, 0.4, 0.0), (2.5f64 * 2.5 - 0.16).sqrt()), // crossing
+    ] {
+        let cur = UniformCurrent(c);
+        let leg = LegProblem::new(
+            LegView {
+                map: &map,
+                mask: &mask,
+                current: &cur,
+                obstacles: &[],
+                t0: 0.0,
+                incoming: None,
+            },
+            &cfg,
+            a,
+            b,
+        )
+        .unwrap();
+        let x = leg.straight_line();
+        let mut samples = Vec::new();
+        let e = leg.evaluate_with(&x, Some(&mut samples));
+        assert!((e.length_m - 2600.0).abs() < 1e-6, "{}", e.length_m);
+        assert!(
+            (e.time_s - 2600.0 / speed).abs() < 1e-6 * e.time_s,
+            "{c:?}: {} vs {}",
+            e.time_s,
+            2600.0 / speed
+        );
+        // Body frame: the vehicle heads so that its water velocity plus c is along +x.
+        let sin_crab = c.y / 2.5;
+        let s0 = samples[1];
+        assert!(
+            (s0.v.abs() - speed * sin_crab.abs()).abs() < 1e-9,
+            "sway {}",
+            s0.v
+        );
+        assert!(
+            (s0.u - speed * (1.0 - sin_crab * sin_crab).sqrt()).abs() < 1e-9,
+            "surge {}",
+            s0.u
+        );
+        assert!(s0.psi.abs() < 1e-12 && s0.theta.abs() < 1e-12);
+        assert_eq!(e.feasible, speed <= 2.7 * 0.999_999 && (s0.v.abs() <= 0.5));
+        assert!(samples.last().unwrap().t > 0.0);
+        assert!(
+            (samples[0].x - a.x).abs() < 1e-9 && (samples.last().unwrap().x - b.x).abs() < 1e-9
+        );
+    }
+}
+
+#[test]
+fn yaw_and_pitch_of_known_lines() {
+    let map = water(300);
+    let mask = map.coast_mask(0.0);
+    let cfg = OrppConfig::default();
+    let still = UniformCurrent(Vec3::zeros());
+    // North-east and descending 1 m per 10 m of horizontal run.
+    let (a, b) = (
+        Vec3::new(500.0, 500.0, 10.0),
+        Vec3::new(1500.0, 1500.0, 10.0 + 141.42135623730951),
+    );
+    let cfg_deep = OrppConfig {
+        vehicle: orpp::VehicleConfig {
+            depth_max_m: 200.0,
+            ..Default::default()
+        },
+        ..cfg
+    };
+    let leg = LegProblem::new(
+        LegView {
+            map: &map,
+            mask: &mask,
+            current: &still,
+            obstacles: &[],
+            t0: 0.0,
+            incoming: None,
+        },
+        &cfg_deep,
+        a,
+        b,
+    )
+    .unwrap();
+    let mut samples = Vec::new();
+    let e = leg.evaluate_with(&leg.straight_line(), Some(&mut samples));
+    for s in &samples[1..] {
+        assert!((s.psi - std::f64::consts::FRAC_PI_4).abs() < 1e-9);
+        assert!(
+            (s.theta - (-0.1f64).atan()).abs() < 1e-9,
+            "{}",
+            s.theta.to_degrees()
+        );
+    }
+    assert!(e.feasible);
+}
+
+#[test]
+fn bad_legs_are_errors_or_explained_infeasibility() {
+    let mut v = vec![1.0f32; 200 * 200];
+    // A coast ring enclosing the target at (1500, 1500).
+    for iy in 0..200 {
+        for ix in 0..200 {
+            let (x, y) = (ix as f64 * 10.0 + 5.0, iy as f64 * 10.0 + 5.0);
+            let r = ((x - 1500.0).powi(2) + (y - 1500.0).powi(2)).sqrt();
+            if (200.0..260.0).contains(&r) {
+                v[iy * 200 + ix] = 0.0;
+            }
+        }
+    }
+    let map = TerrainMap::from_values(200, 200, 10.0, v).unwrap();
+    let mask = map.coast_mask(20.0);
+    let cfg = OrppConfig::default();
+    let still = UniformCurrent(Vec3::zeros());
+    let view = || LegView {
+        map: &map,
+        mask: &mask,
+        current: &still,
+        obstacles: &[],
+        t0: 0.0,
+        incoming: None,
+    };
+    let e = LegProblem::new(
+        view(),
+        &cfg,
+        Vec3::new(1500.0, 1730.0, 10.0),
+        Vec3::new(100.0, 100.0, 10.0),
+    )
+    .err()
+    .unwrap();
+    assert!(e.to_string().contains("on land"), "{e}");
+    let e = LegProblem::new(
+        view(),
+        &cfg,
+        Vec3::new(-5.0, 100.0, 10.0),
+        Vec3::new(100.0, 100.0, 10.0),
+    )
+    .err()
+    .unwrap();
+    assert!(e.to_string().contains("outside the map"), "{e}");
+    let e = LegProblem::new(
+        view(),
+        &cfg,
+        Vec3::new(100.0, 100.0, 150.0),
+        Vec3::new(300.0, 100.0, 10.0),
+    )
+    .err()
+    .unwrap();
+    assert!(e.to_string().contains("depth"), "{e}");
+    // Enclosed target: no path is feasible and the planner says why; the reference finds none.
+    let leg = LegProblem::new(
+        view(),
+        &cfg,
+        Vec3::new(300.0, 300.0, 10.0),
+        Vec3::new(1500.0, 1500.0, 10.0),
+    )
+    .unwrap();
+    assert!(orpp::reference::plan(&leg).is_none());
+    let plan = plan_leg(
+        &leg,
+        De::new(DeConfig {
+            population: 30,
+            ..Default::default()
+        }),
+        20,
+        1,
+        vec![],
+    )
+    .unwrap();
+    assert!(!plan.eval.feasible);
+    assert!(
+        plan.eval.violations.reason().contains("coast"),
+        "{}",
+        plan.eval.violations.reason()
+    );
+    // A current stronger than the vehicle everywhere against the leg.
+    let strong = UniformCurrent(Vec3::new(-3.0, 0.0, 0.0));
+    let leg = LegProblem::new(
+        LegView {
+            map: &map,
+            mask: &mask,
+            current: &strong,
+            obstacles: &[],
+            t0: 0.0,
+            incoming: None,
+        },
+        &cfg,
+        Vec3::new(100.0, 100.0, 10.0),
+        Vec3::new(900.0, 100.0, 10.0),
+    )
+    .unwrap();
+    let plan = plan_leg(
+        &leg,
+        De::new(DeConfig {
+            population: 30,
+            ..Default::default()
+        }),
+        20,
+        1,
+        vec![],
+    )
+    .unwrap();
+    assert!(!plan.eval.feasible);
+    assert!(
+        plan.eval
+            .violations
+            .reason()
+            .contains("current stronger than the vehicle"),
+        "{}",
+        plan.eval.violations.reason()
+    );
+}
+
+fn islands(seed: u64) -> TerrainMap {
+    synthetic::generate(
+        &SyntheticConfig {
+            width_cells: 150,
+            height_cells: 150,
+            land_fraction: 0.2,
+            feature_m: 500.0,
+            ..Default::default()
+        },
+        seed,
+    )
+    .unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    #[test]
+    fn feasible_paths_keep_clear_of_coast_obstacles_and_depth_limits(map_seed in 0u64..40, seed in 0u64..1000, ox in 0.3f64..0.7, oy in 0.3f64..0.7) {
+        let map = islands(map_seed);
+        let cfg = OrppConfig::default();
+        let mask = map.coast_mask(cfg.clearance_m);
+        let free: Vec<(f64, f64)> = (0..150 * 150)
+            .filter(|i| !mask.is_blocked_cell(i % 150, i / 150))
+            .map(|i| ((i % 150) as f64 * 10.0 + 5.0, (i / 150) as f64 * 10.0 + 5.0))
+            .collect();
+        prop_assume!(free.len() > 100);
+        let a = free[(seed as usize * 7919) % free.len()];
+        let b = free[(seed as usize * 104_729 + 13) % free.len()];
+        prop_assume!(((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() > 200.0);
+        let (a, b) = (Vec3::new(a.0, a.1, 10.0), Vec3::new(b.0, b.1, 30.0));
+        let obstacle = ObstacleEstimate { id: 0, kind: ObstacleKind::Moving, centre: Vec3::new(ox * 1500.0, oy * 1500.0, 20.0), velocity: Vec3::new(0.3, -0.2, 0.0), radius_m: 40.0, sigma_m: 5.0, sigma_growth_mps: 0.01, sigma_diffusion: 0.5, sensed_at_s: 0.0 };
+        let obs = [obstacle];
+        let cur = UniformCurrent(Vec3::new(0.2, -0.1, 0.0));
+        let leg = LegProblem::new(LegView { map: &map, mask: &mask, current: &cur, obstacles: &obs, t0: 0.0, incoming: None }, &cfg, a, b).unwrap();
+        let plan = orpp::plan_builtin(&leg, orpp::OrppAlgorithm::De, 30, seed, vec![]).unwrap();
+        if plan.eval.feasible {
+            let s = &plan.samples;
+            prop_assert!((s[0].x - a.x).abs() < 1e-6 && (s[0].y - a.y).abs() < 1e-6 && (s[0].z - a.z).abs() < 1e-6);
+            let l = s.last().unwrap();
+            prop_assert!((l.x - b.x).abs() < 1e-6 && (l.y - b.y).abs() < 1e-6 && (l.z - b.z).abs() < 1e-6);
+            for w in s.windows(2) {
+                let (p, q) = (Vec3::new(w[0].x, w[0].y, w[0].z), Vec3::new(w[1].x, w[1].y, w[1].z));
+                prop_assert!((0.0..=100.0).contains(&q.z));
+                // Dense check between samples against the dilated coast.
+                for k in 0..=20 {
+                    let r = p + (q - p) * (k as f64 / 20.0);
+                    prop_assert!(!mask.is_blocked(r.x, r.y), "sample segment touches the coast at {r:?}");
+                }
+                // The obstacle's predicted boundary at the time the vehicle is there.
+                let (c, rad) = obs[0].predict(0.5 * (w[0].t + w[1].t));
+                prop_assert!(orpp::eval::seg_point_distance(p, q, c) >= rad - 1e-6);
+            }
+        } else {
+            prop_assert!(plan.eval.violations.reason() != "feasible");
+        }
+        prop_assert!(leg.cost(&plan.x).is_finite());
+    }
+}
+
+/// The property above is not vacuous: most such legs do get a feasible plan.
+#[test]
+fn most_random_island_legs_get_feasible_plans() {
+    let mut feasible = 0;
+    let cfg = OrppConfig::default();
+    for seed in 0..10u64 {
+        let map = islands(seed);
+        let mask = map.coast_mask(cfg.clearance_m);
+        let free: Vec<(f64, f64)> = (0..150 * 150)
+            .filter(|i| !mask.is_blocked_cell(i % 150, i / 150))
+            .map(|i| ((i % 150) as f64 * 10.0 + 5.0, (i / 150) as f64 * 10.0 + 5.0))
+            .collect();
+        let a = free[(seed as usize * 7919) % free.len()];
+        let b = free[(seed as usize * 104_729 + 13) % free.len()];
+        let cur = UniformCurrent(Vec3::new(0.2, -0.1, 0.0));
+        let leg = LegProblem::new(
+            LegView {
+                map: &map,
+                mask: &mask,
+                current: &cur,
+                obstacles: &[],
+                t0: 0.0,
+                incoming: None,
+            },
+            &cfg,
+            Vec3::new(a.0, a.1, 10.0),
+            Vec3::new(b.0, b.1, 30.0),
+        )
+        .unwrap();
+        feasible += usize::from(
+            orpp::plan_builtin(&leg, orpp::OrppAlgorithm::De, 30, seed, vec![])
+                .unwrap()
+                .eval
+                .feasible,
+        );
+    }
+    assert!(feasible >= 7, "{feasible} of 10");
+}
