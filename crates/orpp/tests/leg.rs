@@ -87,7 +87,7 @@ fn yaw_and_pitch_of_known_lines() {
     // North-east and descending 1 m per 10 m of horizontal run.
     let (a, b) = (
         Vec3::new(500.0, 500.0, 10.0),
-        Vec3::new(1500.0, 1500.0, 10.0 + 141.42135623730951),
+        Vec3::new(1500.0, 1500.0, 10.0 + 100.0 * std::f64::consts::SQRT_2),
     );
     let cfg_deep = OrppConfig {
         vehicle: orpp::VehicleConfig {

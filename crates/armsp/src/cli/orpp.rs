@@ -404,7 +404,12 @@ fn plot(
     );
     // State histories against their limits (thesis Figure 4.16).
     let veh = &world.file.orpp.vehicle;
-    type Panel = (&'static str, &'static str, fn(&PathSample) -> f64, Vec<(f64, String)>);
+    type Panel = (
+        &'static str,
+        &'static str,
+        fn(&PathSample) -> f64,
+        Vec<(f64, String)>,
+    );
     let panels: [Panel; 4] = [
         (
             "surge u",
