@@ -28,9 +28,24 @@ pub struct ArmspConfig {
     pub network: NetworkConfig,
     /// `[tar]`: task-assign/routing.
     pub tar: tar::TarConfig,
+    /// `[orpp]`: online path planning.
+    pub orpp: orpp::OrppConfig,
+    /// `[mission]`: algorithms and the Synchron.
+    pub mission: crate::mission::MissionConfig,
 }
 
 impl ArmspConfig {
+    /// The built-in default mission: the thesis's chapter-5 setting — the 10 × 10 km Hook
+    /// Passage chart, 30–50 waypoints, 15 tasks, budget 7200 s — with on-change re-planning
+    /// and parallel population evaluation.
+    pub fn mission_default() -> ArmspConfig {
+        let mut c = ArmspConfig::default();
+        c.orpp.parallel = true;
+        c.tar.parallel = false;
+        c.seed = 1;
+        c
+    }
+
     /// Parses TOML text; `origin` names the source in error messages.
     pub fn from_toml(text: &str, origin: &str) -> Result<ArmspConfig, ArmspError> {
         let cfg: ArmspConfig =

@@ -13,6 +13,9 @@ pub enum ArmspError {
     /// A figure could not be written.
     #[error(transparent)]
     Figure(#[from] viz::FigureError),
+    /// The mission could not be simulated.
+    #[error("mission: {0}")]
+    Mission(String),
     /// An output could not be written.
     #[error("{path}: {message}")]
     Output {

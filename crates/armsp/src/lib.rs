@@ -4,8 +4,12 @@
 pub mod cli;
 pub mod config;
 pub mod error;
+pub mod exports;
+pub mod mission;
 pub mod output;
+pub mod outputs;
 pub mod render;
+pub mod runner;
 
 pub use config::ArmspConfig;
 pub use error::ArmspError;

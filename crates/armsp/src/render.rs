@@ -383,3 +383,104 @@ pub fn legend(fig: &mut Figure, view: &MapView, y: f64, items: &[(&str, Color, b
         fig.text(x + 24.0, yy, label.to_string(), 9.0, INK, Anchor::Start);
     }
 }
+
+/// The mission on the chart (thesis Figure 5.10): routes before and after re-planning, the
+/// executed paths, tasks, obstacles and the current at the start.
+pub fn mission_figure(
+    env: &environment::Environment,
+    chart: Option<&Chart>,
+    log: &crate::mission::MissionLog,
+) -> Figure {
+    let (mut fig, view) = MapView::figure(&env.map, 880.0);
+    let raster = match chart {
+        Some(c) => chart_raster(c, &env.map),
+        None => classified_raster(&env.map),
+    };
+    draw_map(&mut fig, &view, raster, 0.45);
+    let snap = env.current.snapshot(0.0);
+    let max = env.current.config().max_speed_mps.max(1e-9);
+    draw_current(&mut fig, &view, Some(&env.map), &snap, 0.0, 28, max);
+    draw_network(&mut fig, &view, &env.network);
+    draw_obstacle_states(
+        &mut fig,
+        &view,
+        &env.obstacles.true_states(0.0),
+        Color::rgb(150, 20, 150),
+    );
+    let net = &env.network;
+    for (k, r) in log.routes.iter().enumerate() {
+        let pts: Vec<Vec3> = r
+            .route
+            .iter()
+            .filter_map(|id| net.index_of(*id))
+            .map(|i| net.node(i).position)
+            .collect();
+        let c = if k == 0 {
+            Color::rgb(20, 20, 20)
+        } else {
+            viz::plot::PALETTE[(k + 2) % viz::plot::PALETTE.len()]
+        };
+        draw_path(&mut fig, &view, &pts, Stroke::dashed(c, 1.6, 6.0));
+    }
+    for l in &log.legs {
+        let pts: Vec<Vec3> = l
+            .execution
+            .samples
+            .iter()
+            .map(|s| Vec3::new(s.x, s.y, s.z))
+            .collect();
+        draw_path(
+            &mut fig,
+            &view,
+            &pts,
+            Stroke::solid(Color::rgb(200, 20, 40), 2.4),
+        );
+    }
+    mark_start_destination(
+        &mut fig,
+        &view,
+        net.node(net.start).position,
+        net.node(net.destination).position,
+    );
+    scale_bar(&mut fig, &view);
+    let s = &log.summary;
+    let title = format!(
+        "Mission {} / {}  seed {}  |  {}  |  residual {:.0} s of {:.0} s, weight {:.1}, {} tasks, {} mission / {} path re-plans",
+        log.tar,
+        log.orpp,
+        log.seed,
+        if s.success {
+            "success".to_string()
+        } else {
+            format!("FAILED: {}", s.failure.clone().unwrap_or_default())
+        },
+        s.residual_time_s,
+        s.budget_s,
+        s.weight,
+        s.tasks_completed,
+        s.mission_replans,
+        s.path_replans
+    );
+    fig.text(view.left, 24.0, title, 10.0, INK, Anchor::Start);
+    colour_bar(
+        &mut fig,
+        view.left + view.w + 20.0,
+        view.top + 20.0,
+        200.0,
+        max,
+        "current m/s",
+    );
+    legend(
+        &mut fig,
+        &view,
+        view.top + 270.0,
+        &[
+            ("first route", Color::rgb(20, 20, 20), true),
+            ("re-planned route", viz::plot::PALETTE[3], true),
+            ("executed path", Color::rgb(200, 20, 40), false),
+            ("tasked edge", Color::rgb(235, 120, 20), false),
+            ("obstacle (t = 0)", Color::rgb(150, 20, 150), false),
+        ],
+    );
+    fig
+}

@@ -169,7 +169,19 @@ impl Environment {
             map.height_m(),
             derive_seed(seed, "current", 0),
         )?;
-        let network = network::generate(&config.network, &map, derive_seed(seed, "network", 0))?;
+        let network = match &config.network.file {
+            Some(f) => {
+                let p = PathBuf::from(f);
+                let p = match base_dir {
+                    Some(d) if p.is_relative() => d.join(p),
+                    _ => p,
+                };
+                let net = Network::read(&p)?;
+                net.check_on_map(&map, &map.coast_mask(0.0))?;
+                net
+            }
+            None => network::generate(&config.network, &map, derive_seed(seed, "network", 0))?,
+        };
         let keep_out: Vec<_> = network.nodes().iter().map(|n| n.position).collect();
         let obstacles = ObstacleField::generate(
             &config.obstacles,

@@ -103,8 +103,44 @@ fn leg_region(cfg: &OrppConfig, map: &TerrainMap, a: Vec3, b: Vec3) -> [f64; 4] 
     ]
 }
 
+/// Plans the leg `start → target` as the vehicle would at mission time `t`, from what it
+/// senses at `start` then (used to plan the next leg while the current one is flown).
+pub fn plan_at(
+    world: &World<'_>,
+    cfg: &OrppConfig,
+    start: Vec3,
+    target: Vec3,
+    t: f64,
+    seed: u64,
+    make_solver: &dyn Fn() -> Box<dyn Solver + Send>,
+) -> Result<crate::planner::LegPlan, OrppError> {
+    let region = leg_region(cfg, world.map, start, target);
+    let grid = sensed_grid(world, t, region);
+    let estimates = world.obstacles.sense(&start, t);
+    let view = LegView {
+        map: world.map,
+        mask: world.mask,
+        current: &grid,
+        obstacles: &estimates,
+        t0: t,
+        incoming: None,
+    };
+    let leg = LegProblem::new(view, cfg, start, target)?;
+    plan_leg_with_fallback(
+        &leg,
+        make_solver(),
+        Some(make_solver()),
+        cfg.iterations,
+        seed,
+        Vec::new(),
+    )
+}
+
 /// Executes the leg `start → target` from mission time `t_start`; `make_solver` gives a
-/// fresh solver for each (re-)plan.
+/// fresh solver for each (re-)plan. An `initial` plan (interior control points made earlier,
+/// e.g. by [`plan_at`] for the expected arrival time) is followed if it is still feasible
+/// under what the vehicle senses at `t_start`; otherwise it seeds a new plan.
+#[allow(clippy::too_many_arguments)]
 pub fn execute_leg(
     world: &World<'_>,
     cfg: &OrppConfig,
@@ -113,6 +149,7 @@ pub fn execute_leg(
     t_start: f64,
     seed: u64,
     make_solver: &dyn Fn() -> Box<dyn Solver + Send>,
+    initial: Option<Vec<f64>>,
 ) -> Result<ExecutedLeg, OrppError> {
     let region = leg_region(cfg, world.map, start, target);
     let grid = sensed_grid(world, t_start, region);
@@ -126,14 +163,49 @@ pub fn execute_leg(
         incoming: None,
     };
     let leg = LegProblem::new(view, cfg, start, target)?;
-    let plan = plan_leg_with_fallback(
-        &leg,
-        make_solver(),
-        Some(make_solver()),
-        cfg.iterations,
-        seed,
-        Vec::new(),
-    )?;
+    let reuse = initial
+        .filter(|x| x.len() == 3 * (cfg.control_points - 2))
+        .map(|x| {
+            let e = leg.evaluate(&x);
+            (x, e)
+        });
+    let plan = match reuse {
+        Some((x, e)) if e.feasible => {
+            let mut samples = Vec::new();
+            let eval = leg.evaluate_with(&x, Some(&mut samples));
+            crate::planner::LegPlan {
+                control_points: leg
+                    .control_points(&x)
+                    .iter()
+                    .map(|p| [p.x, p.y, p.z])
+                    .collect(),
+                x,
+                eval,
+                samples,
+                cpu_s: 0.0,
+                evals: 1,
+                iterations: 0,
+                history: Vec::new(),
+                from_reference: false,
+            }
+        }
+        Some((x, _)) => plan_leg_with_fallback(
+            &leg,
+            make_solver(),
+            Some(make_solver()),
+            cfg.iterations,
+            seed,
+            vec![x],
+        )?,
+        None => plan_leg_with_fallback(
+            &leg,
+            make_solver(),
+            Some(make_solver()),
+            cfg.iterations,
+            seed,
+            Vec::new(),
+        )?,
+    };
     let mut cpu = plan.cpu_s;
     let mut path = leg.points(&plan.x);
     let mut plans = vec![PlanRecord {

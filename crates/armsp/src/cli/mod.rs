@@ -12,6 +12,7 @@ macro_rules! outln {
 mod env;
 mod optimize;
 mod orpp;
+mod run;
 mod tar;
 
 use std::path::PathBuf;
@@ -29,6 +30,8 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Plan and simulate one full mission (default: the thesis's chapter-5 setting).
+    Run(run::RunArgs),
     /// Inspect and export the environment model: classified chart, current, network, picture.
     #[command(subcommand)]
     Env(env::EnvCommand),
@@ -66,6 +69,7 @@ impl ConfigArgs {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Run(a) => run::run(a),
         Command::Env(c) => env::run(c),
         Command::Optimize(a) => optimize::run(a),
         Command::Tar(a) => tar::run(a),

@@ -149,6 +149,7 @@ pub fn run(a: OrppArgs) -> anyhow::Result<()> {
             spec.t0_s,
             a.seed,
             &make,
+            None,
         )
         .with_context(|| format!("{} on {}", alg.name(), spec.name))?;
         results.push((*alg, leg));

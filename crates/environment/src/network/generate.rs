@@ -53,6 +53,9 @@ pub struct NetworkConfig {
     pub destination_max_fraction: f64,
     /// Restrict waypoints to `[x_min, y_min, x_max, y_max]` (metres); the whole map when absent.
     pub region: Option<[f64; 4]>,
+    /// Use this network file (SPEC §6, relative to the config file) instead of generating one;
+    /// the other keys of the table are then ignored.
+    pub file: Option<String>,
 }
 
 impl Default for NetworkConfig {
@@ -78,6 +81,7 @@ impl Default for NetworkConfig {
             edge_clearance_m: 20.0,
             destination_max_fraction: 0.5,
             region: None,
+            file: None,
         }
     }
 }

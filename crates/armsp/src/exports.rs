@@ -1,0 +1,218 @@
+//! Mission outputs for vehicle software: GeoJSON, a QGroundControl `.plan` for ArduSub, a
+//! MOOS-IvP behaviour file, and CSV path samples.
+
+use std::fmt::Write as _;
+
+use environment::geo::GeoReference;
+use environment::network::Network;
+use serde_json::{Value, json};
+
+use crate::mission::MissionLog;
+
+/// `MAV_CMD_NAV_WAYPOINT`.
+const MAV_CMD_NAV_WAYPOINT: u32 = 16;
+/// `MAV_FRAME_GLOBAL_RELATIVE_ALT`.
+const MAV_FRAME_GLOBAL_RELATIVE_ALT: u32 = 3;
+/// `MAV_AUTOPILOT_ARDUPILOTMEGA`.
+const FIRMWARE_ARDUPILOT: u32 = 3;
+/// `MAV_TYPE_SUBMARINE`.
+const VEHICLE_SUBMARINE: u32 = 12;
+
+/// The waypoints actually visited, in order (node ids), from the executed legs.
+pub fn visited_ids(log: &MissionLog) -> Vec<i64> {
+    let mut v: Vec<i64> = log.legs.first().map(|l| vec![l.from]).unwrap_or_default();
+    v.extend(log.legs.iter().map(|l| l.to));
+    v
+}
+
+/// GeoJSON: waypoints (tasks as properties), the executed path (LineString in lon/lat, depth
+/// as the third coordinate's negative), and each planned route.
+pub fn geojson(log: &MissionLog, net: &Network, geo: &GeoReference) -> Value {
+    let ll = |x: f64, y: f64, z: f64| {
+        let p = geo.to_latlon(x, y);
+        json!([p.lon, p.lat, -z])
+    };
+    let mut features = Vec::new();
+    for (i, n) in net.nodes().iter().enumerate() {
+        let role = if i == net.start {
+            "start"
+        } else if i == net.destination {
+            "destination"
+        } else {
+            "waypoint"
+        };
+        features.push(json!({
+            "type": "Feature",
+            "geometry": {"type": "Point", "coordinates": ll(n.position.x, n.position.y, n.position.z)},
+            "properties": {"id": n.id, "role": role, "depth_m": n.position.z, "task_weight": n.task.as_ref().map(|t| t.weight)}
+        }));
+    }
+    for (_, e) in net.active_edges() {
+        if let Some(t) = &e.task {
+            let (a, b) = (net.node(e.a).position, net.node(e.b).position);
+            features.push(json!({
+                "type": "Feature",
+                "geometry": {"type": "LineString", "coordinates": [ll(a.x, a.y, a.z), ll(b.x, b.y, b.z)]},
+                "properties": {"kind": "task", "from": net.node(e.a).id, "to": net.node(e.b).id, "weight": t.weight, "duration_s": t.duration_s}
+            }));
+        }
+    }
+    let path: Vec<Value> = log
+        .legs
+        .iter()
+        .flat_map(|l| l.execution.samples.iter().map(|s| ll(s.x, s.y, s.z)))
+        .collect();
+    if path.len() >= 2 {
+        features.push(json!({
+            "type": "Feature",
+            "geometry": {"type": "LineString", "coordinates": path},
+            "properties": {"kind": "executed path", "tar": log.tar, "orpp": log.orpp, "success": log.summary.success}
+        }));
+    }
+    for (k, r) in log.routes.iter().enumerate() {
+        let coords: Vec<Value> = r
+            .route
+            .iter()
+            .filter_map(|id| net.index_of(*id))
+            .map(|i| {
+                let p = net.node(i).position;
+                ll(p.x, p.y, p.z)
+            })
+            .collect();
+        if coords.len() >= 2 {
+            features.push(json!({
+                "type": "Feature",
+                "geometry": {"type": "LineString", "coordinates": coords},
+                "properties": {"kind": "planned route", "index": k, "t_s": r.t_s, "reason": r.reason}
+            }));
+        }
+    }
+    json!({"type": "FeatureCollection", "features": features})
+}
+
+/// A QGroundControl plan for ArduSub: the visited waypoints in order, depth as negative
+/// relative altitude.
+pub fn qgc_plan(log: &MissionLog, net: &Network, geo: &GeoReference, speed_mps: f64) -> Value {
+    let ids = visited_ids(log);
+    let home = ids
+        .first()
+        .and_then(|id| net.index_of(*id))
+        .map(|i| net.node(i).position);
+    let home_ll = home.map(|p| geo.to_latlon(p.x, p.y));
+    let items: Vec<Value> = ids
+        .iter()
+        .filter_map(|id| net.index_of(*id))
+        .enumerate()
+        .map(|(k, i)| {
+            let p = net.node(i).position;
+            let g = geo.to_latlon(p.x, p.y);
+            json!({
+                "type": "SimpleItem",
+                "autoContinue": true,
+                "command": MAV_CMD_NAV_WAYPOINT,
+                "doJumpId": k + 1,
+                "frame": MAV_FRAME_GLOBAL_RELATIVE_ALT,
+                "params": [0, 0, 0, null, g.lat, g.lon, -p.z],
+                "AMSLAltAboveTerrain": null,
+                "Altitude": -p.z,
+                "AltitudeMode": 1
+            })
+        })
+        .collect();
+    json!({
+        "fileType": "Plan",
+        "version": 1,
+        "groundStation": "QGroundControl",
+        "mission": {
+            "version": 2,
+            "firmwareType": FIRMWARE_ARDUPILOT,
+            "vehicleType": VEHICLE_SUBMARINE,
+            "cruiseSpeed": speed_mps,
+            "hoverSpeed": speed_mps,
+            "globalPlanAltitudeMode": 1,
+            "plannedHomePosition": home_ll.map_or(json!([0.0, 0.0, 0.0]), |g| json!([g.lat, g.lon, 0.0])),
+            "items": items
+        },
+        "geoFence": {"version": 2, "circles": [], "polygons": []},
+        "rallyPoints": {"version": 2, "points": []}
+    })
+}
+
+/// A MOOS-IvP behaviour file: one `BHV_Waypoint` per leg (the executed path in local x, y,
+/// decimated to about `spacing_m`) chained by the `ARMSP_LEG` variable, with a
+/// `BHV_ConstantDepth` holding the leg's target depth.
+pub fn moos_bhv(log: &MissionLog, speed_mps: f64, spacing_m: f64) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "// ARMSP-rs mission: TAR {} / ORPP {}, seed {}. Local frame: x east, y north (m) from the chart's south-west corner.",
+        log.tar, log.orpp, log.seed
+    );
+    let _ = writeln!(s, "initialize DEPLOY = false\ninitialize ARMSP_LEG = 0\n");
+    for (k, l) in log.legs.iter().enumerate() {
+        let mut pts: Vec<(f64, f64)> = Vec::new();
+        let mut last: Option<(f64, f64)> = None;
+        let n = l.execution.samples.len();
+        for (i, p) in l.execution.samples.iter().enumerate() {
+            let keep = last
+                .is_none_or(|(x, y)| ((p.x - x).powi(2) + (p.y - y).powi(2)).sqrt() >= spacing_m)
+                || i + 1 == n;
+            if keep {
+                pts.push((p.x, p.y));
+                last = Some((p.x, p.y));
+            }
+        }
+        if pts.is_empty() {
+            continue;
+        }
+        let depth = l.execution.samples.last().map_or(0.0, |p| p.z);
+        let points: Vec<String> = pts.iter().map(|(x, y)| format!("{x:.1},{y:.1}")).collect();
+        let _ = writeln!(
+            s,
+            "Behavior = BHV_Waypoint\n{{\n  name      = leg_{k}_{}_{}\n  pwt       = 100\n  condition = DEPLOY = true\n  condition = ARMSP_LEG = {k}\n  endflag   = ARMSP_LEG = {}\n  speed     = {speed_mps}\n  capture_radius = 5\n  slip_radius    = 15\n  points    = {}\n}}\n",
+            l.from,
+            l.to,
+            k + 1,
+            points.join(":")
+        );
+        let _ = writeln!(
+            s,
+            "Behavior = BHV_ConstantDepth\n{{\n  name      = depth_{k}\n  pwt       = 100\n  condition = DEPLOY = true\n  condition = ARMSP_LEG = {k}\n  depth     = {depth:.1}\n}}\n"
+        );
+    }
+    s
+}
+
+/// CSV of every executed sample: mission time, leg, local position, lat/lon, body velocities,
+/// attitude.
+pub fn samples_csv(log: &MissionLog, geo: Option<&GeoReference>) -> String {
+    let mut s = String::from(
+        "t_mission_s,leg,from,to,x_m,y_m,z_m,lat,lon,u_mps,v_mps,w_mps,psi_deg,theta_deg\n",
+    );
+    for (k, l) in log.legs.iter().enumerate() {
+        for p in &l.execution.samples {
+            let (lat, lon) = geo.map_or((f64::NAN, f64::NAN), |g| {
+                let q = g.to_latlon(p.x, p.y);
+                (q.lat, q.lon)
+            });
+            let _ = writeln!(
+                s,
+                "{:.3},{k},{},{},{:.3},{:.3},{:.3},{:.8},{:.8},{:.4},{:.4},{:.4},{:.3},{:.3}",
+                l.t_start_s + p.t,
+                l.from,
+                l.to,
+                p.x,
+                p.y,
+                p.z,
+                lat,
+                lon,
+                p.u,
+                p.v,
+                p.w,
+                p.psi.to_degrees(),
+                p.theta.to_degrees()
+            );
+        }
+    }
+    s
+}

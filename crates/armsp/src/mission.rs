@@ -1,0 +1,660 @@
+//! The Synchron (thesis §5.4.1, Figure 5.3): the TAR plans a route; the ORPP plans, executes
+//! and re-plans each leg while the world evolves in mission time; at each waypoint the leg's
+//! actual time is compared with the TAR's expectation and, when larger, the budget is updated,
+//! the traversed edges removed and the route planned again from there. A leg the ORPP cannot
+//! make feasible is a blocked edge to route around.
+//!
+//! **Concurrency.** While the vehicle executes a leg, the next leg of the route is planned for
+//! the expected arrival time (`rayon::join`); on arrival that plan is re-checked against what
+//! the vehicle then senses and kept only if still feasible. Both computations are pure
+//! functions of their seeds, so one thread or many give the same mission.
+
+use std::time::Instant;
+
+use environment::Environment;
+use environment::map::CellMask;
+use environment::network::Network;
+use environment::seeding::derive_seed;
+use orpp::{ExecutedLeg, OrppAlgorithm, OrppConfig, World};
+use serde::{Deserialize, Serialize};
+use tar::{Algorithm, Planner, TarConfig, reroute_network};
+
+use crate::error::ArmspError;
+
+/// A leg whose actual time is multiplied on purpose (fault injection for tests and studies).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SlowLeg {
+    /// Index of the leg in the mission (0 = first leg flown).
+    pub leg: usize,
+    /// Factor applied to its actual time.
+    pub factor: f64,
+}
+
+/// The `[mission]` table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MissionConfig {
+    /// TAR algorithm: aco, ga, bbo or pso.
+    pub tar: String,
+    /// ORPP algorithm: pso, bbo, de or fa.
+    pub orpp: String,
+    /// Plan the next leg while the current one is executed.
+    pub concurrent: bool,
+    /// Legs slowed on purpose.
+    pub slow_legs: Vec<SlowLeg>,
+    /// Edges (pairs of node ids) the ORPP is told it cannot fly, as if blocked.
+    pub blocked_edges: Vec<[i64; 2]>,
+    /// Fraction of the remaining budget the TAR keeps in reserve when it plans, for legs that
+    /// take longer than their straight-line, still-water estimate.
+    pub reserve_fraction: f64,
+}
+
+impl Default for MissionConfig {
+    fn default() -> Self {
+        MissionConfig {
+            tar: "pso".into(),
+            orpp: "de".into(),
+            concurrent: true,
+            slow_legs: Vec::new(),
+            blocked_edges: Vec::new(),
+            reserve_fraction: 0.1,
+        }
+    }
+}
+
+impl MissionConfig {
+    /// Checks the names and factors.
+    pub fn validate(&self) -> Result<(), ArmspError> {
+        let tar = Algorithm::parse(&self.tar)
+            .map_err(|e| ArmspError::Config(format!("mission.tar: {e}")))?;
+        if tar == Algorithm::Exact {
+            return Err(ArmspError::Config(
+                "mission.tar = \"exact\" (allowed: aco, ga, bbo, pso)".into(),
+            ));
+        }
+        OrppAlgorithm::parse(&self.orpp)
+            .map_err(|e| ArmspError::Config(format!("mission.orpp: {e}")))?;
+        if !(self.reserve_fraction.is_finite() && (0.0..0.9).contains(&self.reserve_fraction)) {
+            return Err(ArmspError::Config(format!(
+                "mission.reserve_fraction = {} (allowed: [0, 0.9))",
+                self.reserve_fraction
+            )));
+        }
+        for s in &self.slow_legs {
+            if !(s.factor.is_finite() && s.factor > 0.0) {
+                return Err(ArmspError::Config(format!(
+                    "mission.slow_legs: factor {} (allowed: > 0)",
+                    s.factor
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One route the TAR produced during the mission.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RouteRecord {
+    /// Mission time of the plan, seconds.
+    pub t_s: f64,
+    /// Why it was planned: `initial`, `slower than expected`, `blocked edge`, `over budget`.
+    pub reason: String,
+    /// Node ids from the waypoint where it was planned to the destination.
+    pub route: Vec<i64>,
+    /// Its planned time, seconds.
+    pub planned_time_s: f64,
+    /// Its weight.
+    pub weight: f64,
+    /// Budget left when planned, seconds.
+    pub budget_s: f64,
+    /// TAR cost of the route.
+    pub cost: f64,
+    /// CPU of the TAR run, seconds.
+    pub cpu_s: f64,
+}
+
+/// One leg flown.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LegRecord {
+    /// From node id.
+    pub from: i64,
+    /// To node id.
+    pub to: i64,
+    /// Mission time at the start of the leg, seconds.
+    pub t_start_s: f64,
+    /// Path time (executed), seconds.
+    pub path_time_s: f64,
+    /// Task time spent on the edge and at the arrival waypoint, seconds.
+    pub task_time_s: f64,
+    /// Actual leg time `T_path + δ`, seconds.
+    pub actual_time_s: f64,
+    /// The TAR's expectation `T_ε = t_ij`, seconds.
+    pub expected_time_s: f64,
+    /// Whether the leg came from a plan made while the previous leg was flown.
+    pub preplanned: bool,
+    /// The executed leg (samples, plans, re-plans, violations).
+    pub execution: ExecutedLeg,
+}
+
+/// The mission summary (SPEC §5 metrics).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MissionSummary {
+    /// Reached the destination within the budget, with no collision or violation.
+    pub success: bool,
+    /// Why not, when it failed.
+    pub failure: Option<String>,
+    /// Budget `T_budget`, seconds.
+    pub budget_s: f64,
+    /// Residual time `T_budget − elapsed`, seconds.
+    pub residual_time_s: f64,
+    /// Executed route time (sum of actual leg times), seconds.
+    pub route_time_s: f64,
+    /// The first route's planned time, seconds.
+    pub planned_route_time_s: f64,
+    /// Weight collected.
+    pub weight: f64,
+    /// Tasks completed.
+    pub tasks_completed: usize,
+    /// Mission re-plans (TAR runs after the first).
+    pub mission_replans: usize,
+    /// Path re-plans adopted (ORPP).
+    pub path_replans: usize,
+    /// Collisions with true obstacles.
+    pub collisions: usize,
+    /// Legs flown.
+    pub legs: usize,
+    /// Cost of the first route, `C_TAR`.
+    pub tar_cost: f64,
+    /// Mean path cost over legs relative to their expected times, `f(C_path)`.
+    pub path_cost_ratio: f64,
+    /// `Cost_total = C_TAR · f(C_path) + Σ CPU_path + Σ CPU_TAR(re-plans)` (5-3); it includes
+    /// measured CPU times, so it varies slightly from run to run.
+    pub cost_total: f64,
+    /// Total violations of the executed legs (sum of their integrated violations).
+    pub violation: f64,
+    /// CPU of the TAR, seconds.
+    pub cpu_tar_s: f64,
+    /// CPU of the ORPP, seconds.
+    pub cpu_orpp_s: f64,
+    /// Wall time of the whole simulation, seconds.
+    pub wall_s: f64,
+}
+
+/// Everything that happened in a mission.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MissionLog {
+    /// Summary.
+    pub summary: MissionSummary,
+    /// TAR algorithm.
+    pub tar: String,
+    /// ORPP algorithm.
+    pub orpp: String,
+    /// Seed.
+    pub seed: u64,
+    /// Every route planned.
+    pub routes: Vec<RouteRecord>,
+    /// Every leg flown.
+    pub legs: Vec<LegRecord>,
+}
+
+/// The inputs of a mission.
+pub struct MissionSetup<'a> {
+    /// The world.
+    pub env: &'a Environment,
+    /// Coast dilated by the ORPP's clearance.
+    pub mask: &'a CellMask,
+    /// TAR settings.
+    pub tar: &'a TarConfig,
+    /// ORPP settings.
+    pub orpp: &'a OrppConfig,
+    /// Mission settings.
+    pub mission: &'a MissionConfig,
+}
+
+fn ids(net: &Network, route: &[usize]) -> Vec<i64> {
+    route.iter().map(|&v| net.node(v).id).collect()
+}
+
+fn viol_sum(v: &orpp::Violations) -> f64 {
+    v.depth + v.surge + v.sway + v.pitch + v.yaw_rate + v.land + v.obstacle + v.current
+}
+
+/// Runs one mission.
+pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, ArmspError> {
+    let started = Instant::now();
+    setup.mission.validate()?;
+    let env = setup.env;
+    let net0 = &env.network;
+    let tar_alg =
+        Algorithm::parse(&setup.mission.tar).map_err(|e| ArmspError::Config(e.to_string()))?;
+    let orpp_alg =
+        OrppAlgorithm::parse(&setup.mission.orpp).map_err(|e| ArmspError::Config(e.to_string()))?;
+    let budget = net0.budget_s;
+    let world = World {
+        map: &env.map,
+        mask: setup.mask,
+        current: &env.current,
+        obstacles: &env.obstacles,
+    };
+    let make = || orpp::planner::solver(orpp_alg, setup.orpp);
+    let blocked: Vec<usize> = setup
+        .mission
+        .blocked_edges
+        .iter()
+        .filter_map(|[a, b]| Some((net0.index_of(*a)?, net0.index_of(*b)?)))
+        .filter_map(|(a, b)| net0.edge_between(a, b))
+        .collect();
+
+    // The TAR plans within the budget less the reserve; when even the shortest route does
+    // not fit that, it may use the reserve.
+    let reserve = setup.mission.reserve_fraction;
+    let plan_route = |net: &Network, k: u64| -> Result<tar::TarResult, ArmspError> {
+        let shortest = net.shortest_route_time();
+        let b = (net.budget_s * (1.0 - reserve)).max(shortest.min(net.budget_s));
+        let planning = net.with_start_budget_removed(net.start, b, &[]);
+        let planner = Planner::new(&planning, setup.tar.clone())
+            .map_err(|e| ArmspError::Mission(e.to_string()))?;
+        planner
+            .plan(tar_alg, derive_seed(seed, "tar", k))
+            .map_err(|e| ArmspError::Mission(e.to_string()))
+    };
+    let first =
+        plan_route(net0, 0).map_err(|e| ArmspError::Mission(format!("no route at all: {e}")))?;
+    let mut routes = vec![RouteRecord {
+        t_s: 0.0,
+        reason: "initial".into(),
+        route: ids(net0, &first.route),
+        planned_time_s: first.metrics.time_s,
+        weight: first.metrics.weight,
+        budget_s: budget,
+        cost: first.cost,
+        cpu_s: first.cpu_s,
+    }];
+    let tar_cost = first.cost;
+    let planned_route_time = first.metrics.time_s;
+    let mut cpu_tar = first.cpu_s;
+    let mut cpu_tar_replans = 0.0;
+    let mut route = first.route;
+    let mut pos_in_route = 0usize;
+    let mut elapsed = 0.0;
+    let mut traversed: Vec<usize> = Vec::new();
+    let mut removed: Vec<usize> = Vec::new();
+    let mut visited: Vec<usize> = vec![net0.start];
+    let mut legs: Vec<LegRecord> = Vec::new();
+    let mut failure: Option<String> = None;
+    let mut over_budget = false;
+    let mut weight = net0.node_weight(net0.start);
+    let mut tasks = usize::from(net0.node(net0.start).task.is_some());
+    let mut mission_replans = 0;
+    let mut preplan: Option<(usize, usize, Vec<f64>)> = None;
+    let dest = net0.destination;
+    let mut guard = 0;
+    while route[pos_in_route] != dest
+        || (net0.is_closed_tour() && pos_in_route == 0 && route.len() > 1)
+    {
+        guard += 1;
+        if guard > 4 * net0.node_count() + 8 {
+            failure = Some("the Synchron looped without reaching the destination".into());
+            break;
+        }
+        let (i, j) = (route[pos_in_route], route[pos_in_route + 1]);
+        let Some(k) = net0.edge_between(i, j) else {
+            failure = Some(format!(
+                "route uses a missing edge {} – {}",
+                net0.node(i).id,
+                net0.node(j).id
+            ));
+            break;
+        };
+        let leg_index = legs.len();
+        let leg_seed = derive_seed(seed, "leg", leg_index as u64);
+        let (a, b) = (net0.node(i).position, net0.node(j).position);
+        // Execute this leg; concurrently plan the next one for the expected arrival time.
+        let next = route.get(pos_in_route + 2).map(|&n| (j, n));
+        let expected = net0.edge(k).time_s + net0.node_time(j);
+        let reuse = preplan
+            .take()
+            .filter(|(pi, pj, _)| (*pi, *pj) == (i, j))
+            .map(|(_, _, x)| x);
+        let preplanned = reuse.is_some();
+        let exec_now = || -> Result<ExecutedLeg, ArmspError> {
+            if blocked.contains(&k) {
+                return Ok(blocked_leg());
+            }
+            orpp::execute_leg(&world, setup.orpp, a, b, elapsed, leg_seed, &make, reuse).map_err(
+                |e| {
+                    ArmspError::Mission(format!(
+                        "leg {} – {}: {e}",
+                        net0.node(i).id,
+                        net0.node(j).id
+                    ))
+                },
+            )
+        };
+        // The next leg, planned for the expected arrival time while this one is flown.
+        let t_next = elapsed + expected;
+        let plan_next = || -> Option<(usize, usize, Vec<f64>)> {
+            let (ni, nj) = next?;
+            let nk = net0.edge_between(ni, nj)?;
+            if !setup.mission.concurrent || blocked.contains(&nk) {
+                return None;
+            }
+            let (na, nb) = (net0.node(ni).position, net0.node(nj).position);
+            let s = derive_seed(seed, "preplan", (leg_index + 1) as u64);
+            orpp::plan_at(&world, setup.orpp, na, nb, t_next, s, &make)
+                .ok()
+                .filter(|p| p.eval.feasible)
+                .map(|p| (ni, nj, p.x))
+        };
+        let (exec, pre) = rayon::join(exec_now, plan_next);
+        let exec = exec?;
+        if !exec.feasible {
+            // A blocked edge: route around it from here.
+            removed.push(k);
+            mission_replans += 1;
+            let cut = [traversed.clone(), removed.clone()].concat();
+            if over_budget {
+                // Already heading home late: take the fastest way around the blocked edge.
+                let open = reroute_network(net0, i, f64::MAX / 4.0, &cut, &visited);
+                match fastest_route(&open, i).or_else(|| {
+                    fastest_route(
+                        &reroute_network(net0, i, f64::MAX / 4.0, &removed, &visited),
+                        i,
+                    )
+                }) {
+                    Some(r) => {
+                        routes.push(RouteRecord {
+                            t_s: elapsed,
+                            reason: format!(
+                                "blocked edge {} – {} while over budget: fastest way round",
+                                net0.node(i).id,
+                                net0.node(j).id
+                            ),
+                            route: ids(net0, &r),
+                            planned_time_s: 0.0,
+                            weight: 0.0,
+                            budget_s: budget - elapsed,
+                            cost: f64::NAN,
+                            cpu_s: 0.0,
+                        });
+                        route = r;
+                        pos_in_route = 0;
+                        continue;
+                    }
+                    None => {
+                        failure = Some(format!(
+                            "edge {} – {} is blocked and the destination cannot be reached otherwise",
+                            net0.node(i).id,
+                            net0.node(j).id
+                        ));
+                        break;
+                    }
+                }
+            }
+            let sub = reroute_network(net0, i, budget - elapsed, &cut, &visited);
+            match plan_route(&sub, mission_replans as u64) {
+                Ok(r) => {
+                    cpu_tar += r.cpu_s;
+                    cpu_tar_replans += r.cpu_s;
+                    routes.push(RouteRecord {
+                        t_s: elapsed,
+                        reason: format!(
+                            "blocked edge {} – {} ({})",
+                            net0.node(i).id,
+                            net0.node(j).id,
+                            exec.reason.clone().unwrap_or_default()
+                        ),
+                        route: ids(net0, &r.route),
+                        planned_time_s: r.metrics.time_s,
+                        weight: r.metrics.weight,
+                        budget_s: budget - elapsed,
+                        cost: r.cost,
+                        cpu_s: r.cpu_s,
+                    });
+                    route = r.route;
+                    pos_in_route = 0;
+                    continue;
+                }
+                Err(e) => {
+                    failure = Some(format!(
+                        "edge {} – {} is blocked and no route around it fits: {e}",
+                        net0.node(i).id,
+                        net0.node(j).id
+                    ));
+                    break;
+                }
+            }
+        }
+        // The leg was flown.
+        let slow = setup
+            .mission
+            .slow_legs
+            .iter()
+            .filter(|s| s.leg == leg_index)
+            .map(|s| s.factor)
+            .product::<f64>();
+        let task_time = net0.edge(k).task.as_ref().map_or(0.0, |t| t.duration_s)
+            + if visited.contains(&j) {
+                0.0
+            } else {
+                net0.node_time(j)
+            };
+        let path_time = exec.time_s * slow;
+        let actual = path_time + task_time;
+        elapsed += actual;
+        traversed.push(k);
+        if !traversed[..traversed.len() - 1].contains(&k) {
+            weight += net0.edge(k).weight;
+            tasks += usize::from(net0.edge(k).task.is_some());
+        }
+        if !visited.contains(&j) {
+            weight += net0.node_weight(j);
+            tasks += usize::from(net0.node(j).task.is_some());
+            visited.push(j);
+        }
+        legs.push(LegRecord {
+            from: net0.node(i).id,
+            to: net0.node(j).id,
+            t_start_s: elapsed - actual,
+            path_time_s: path_time,
+            task_time_s: task_time,
+            actual_time_s: actual,
+            expected_time_s: expected,
+            preplanned,
+            execution: exec,
+        });
+        pos_in_route += 1;
+        preplan = pre;
+        if j == dest && (!net0.is_closed_tour() || pos_in_route > 0) {
+            break;
+        }
+        if over_budget {
+            continue; // heading home by the fastest route already
+        }
+        if actual > expected * (1.0 + 1e-9) {
+            // Slower than the TAR expected: shrink the budget, drop the traversed edges and
+            // plan again from here (thesis Figure 5.3).
+            mission_replans += 1;
+            let remaining = budget - elapsed;
+            let sub = reroute_network(
+                net0,
+                j,
+                remaining.max(1e-3),
+                &[traversed.clone(), removed.clone()].concat(),
+                &visited,
+            );
+            match plan_route(&sub, mission_replans as u64) {
+                Ok(r) => {
+                    cpu_tar += r.cpu_s;
+                    cpu_tar_replans += r.cpu_s;
+                    routes.push(RouteRecord {
+                        t_s: elapsed,
+                        reason: format!(
+                            "leg {} – {} took {:.0} s, expected {:.0} s",
+                            net0.node(i).id,
+                            net0.node(j).id,
+                            actual,
+                            expected
+                        ),
+                        route: ids(net0, &r.route),
+                        planned_time_s: r.metrics.time_s,
+                        weight: r.metrics.weight,
+                        budget_s: remaining,
+                        cost: r.cost,
+                        cpu_s: r.cpu_s,
+                    });
+                    route = r.route;
+                    pos_in_route = 0;
+                }
+                Err(_) => {
+                    // Nothing fits the budget any more: head for the destination by the fastest
+                    // route (the mission will be reported late).
+                    over_budget = true;
+                    let open = reroute_network(
+                        net0,
+                        j,
+                        f64::MAX / 4.0,
+                        &[traversed.clone(), removed.clone()].concat(),
+                        &visited,
+                    );
+                    let to_dest = fastest_route(&open, j).or_else(|| {
+                        fastest_route(
+                            &reroute_network(net0, j, f64::MAX / 4.0, &removed, &visited),
+                            j,
+                        )
+                    });
+                    match to_dest {
+                        Some(r) => {
+                            routes.push(RouteRecord {
+                                t_s: elapsed,
+                                reason: "over budget: fastest route to the destination".into(),
+                                route: ids(net0, &r),
+                                planned_time_s: 0.0,
+                                weight: 0.0,
+                                budget_s: remaining,
+                                cost: f64::NAN,
+                                cpu_s: 0.0,
+                            });
+                            route = r;
+                            pos_in_route = 0;
+                        }
+                        None => {
+                            failure = Some("the destination cannot be reached any more".into());
+                            break;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let residual = budget - elapsed;
+    let collisions: usize = legs.iter().map(|l| l.execution.collisions).sum();
+    let violation: f64 = legs
+        .iter()
+        .map(|l| viol_sum(&l.execution.true_violations))
+        .sum();
+    let path_replans: usize = legs.iter().map(|l| l.execution.replans).sum();
+    let cpu_orpp: f64 = legs.iter().map(|l| l.execution.cpu_s).sum();
+    let reached = failure.is_none()
+        && legs
+            .last()
+            .is_some_and(|l| net0.index_of(l.to) == Some(dest))
+        || (net0.is_closed_tour() && legs.is_empty() && failure.is_none());
+    if failure.is_none() {
+        if !reached {
+            failure = Some("did not reach the destination".into());
+        } else if residual <= 0.0 {
+            failure = Some(format!(
+                "reached the destination {:.0} s after the budget ran out",
+                -residual
+            ));
+        } else if collisions > 0 {
+            failure = Some(format!("{collisions} collisions with obstacles"));
+        } else if violation > 1e-9 {
+            failure = Some(format!(
+                "constraints violated on the executed path ({violation:.3})"
+            ));
+        }
+    }
+    let path_cost_ratio = if legs.is_empty() {
+        1.0
+    } else {
+        legs.iter()
+            .map(|l| l.actual_time_s / l.expected_time_s.max(1e-9))
+            .sum::<f64>()
+            / legs.len() as f64
+    };
+    let summary = MissionSummary {
+        success: failure.is_none(),
+        failure,
+        budget_s: budget,
+        residual_time_s: residual,
+        route_time_s: elapsed,
+        planned_route_time_s: planned_route_time,
+        weight,
+        tasks_completed: tasks,
+        mission_replans,
+        path_replans,
+        collisions,
+        legs: legs.len(),
+        tar_cost,
+        path_cost_ratio,
+        cost_total: tar_cost * path_cost_ratio + cpu_orpp + cpu_tar_replans,
+        violation,
+        cpu_tar_s: cpu_tar,
+        cpu_orpp_s: cpu_orpp,
+        wall_s: started.elapsed().as_secs_f64(),
+    };
+    Ok(MissionLog {
+        summary,
+        tar: tar_alg.name().into(),
+        orpp: orpp_alg.name().into(),
+        seed,
+        routes,
+        legs,
+    })
+}
+
+/// The fastest route from `from` to the network's destination (no budget).
+fn fastest_route(net: &Network, from: usize) -> Option<Vec<usize>> {
+    let dist = net.shortest_times_to(net.destination, |_| false);
+    if !dist[from].is_finite() {
+        return None;
+    }
+    let mut route = vec![from];
+    let mut cur = from;
+    while cur != net.destination && route.len() <= net.node_count() {
+        let next = net
+            .neighbours(cur)
+            .iter()
+            .filter(|(w, _)| !route.contains(w) || *w == net.destination)
+            .min_by(|(w1, k1), (w2, k2)| {
+                (net.edge(*k1).time_s + net.node_time(*w1) + dist[*w1])
+                    .total_cmp(&(net.edge(*k2).time_s + net.node_time(*w2) + dist[*w2]))
+            })?;
+        cur = next.0;
+        route.push(cur);
+    }
+    (cur == net.destination).then_some(route)
+}
+
+fn blocked_leg() -> ExecutedLeg {
+    ExecutedLeg {
+        feasible: false,
+        reason: Some("edge marked blocked (mission.blocked_edges)".into()),
+        reached: false,
+        samples: Vec::new(),
+        time_s: 0.0,
+        length_m: 0.0,
+        planned_time_s: 0.0,
+        replans: 0,
+        replan_attempts: 0,
+        plans: Vec::new(),
+        true_violations: orpp::Violations::default(),
+        collisions: 0,
+        cpu_s: 0.0,
+        obstacles_start: Vec::new(),
+        obstacles_end: Vec::new(),
+    }
+}

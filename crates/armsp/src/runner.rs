@@ -1,0 +1,108 @@
+//! Building a mission from a configuration and writing its outputs — shared by `armsp run`,
+//! the Monte Carlo and the tests.
+
+use std::path::Path;
+
+use environment::Environment;
+use serde_json::json;
+
+use crate::config::ArmspConfig;
+use crate::error::ArmspError;
+use crate::mission::{MissionLog, MissionSetup, run_mission};
+use crate::outputs::OutDir;
+use crate::{exports, render};
+
+/// A built world plus the settings to fly it.
+pub struct Prepared {
+    /// The configuration (seed applied).
+    pub config: ArmspConfig,
+    /// The world.
+    pub env: Environment,
+    /// The coast dilated by the ORPP's clearance.
+    pub mask: environment::map::CellMask,
+}
+
+/// Builds the world of `config` (obstacle trajectories long enough for the budget).
+pub fn prepare(mut config: ArmspConfig, base_dir: Option<&Path>) -> Result<Prepared, ArmspError> {
+    config.validate()?;
+    config.obstacles.horizon_s = config
+        .obstacles
+        .horizon_s
+        .max(1.5 * config.network.budget_s + 600.0);
+    let env = Environment::build(&config.environment(), config.seed, base_dir)?;
+    let mask = env.map.coast_mask(config.orpp.clearance_m);
+    env.network
+        .check_on_map(&env.map, &env.map.coast_mask(0.0))?;
+    Ok(Prepared { config, env, mask })
+}
+
+/// Flies the mission of a prepared world.
+pub fn fly(p: &Prepared) -> Result<MissionLog, ArmspError> {
+    let setup = MissionSetup {
+        env: &p.env,
+        mask: &p.mask,
+        tar: &p.config.tar,
+        orpp: &p.config.orpp,
+        mission: &p.config.mission,
+    };
+    run_mission(&setup, p.config.seed)
+}
+
+/// The full `mission.json`: summary, settings, network, routes and legs.
+pub fn mission_json(p: &Prepared, log: &MissionLog) -> serde_json::Value {
+    let map = &p.env.map;
+    json!({
+        "summary": log.summary,
+        "tar": log.tar,
+        "orpp": log.orpp,
+        "seed": log.seed,
+        "map": {"source": map.source(), "x0": map.origin_m().0, "y0": map.origin_m().1, "cell_m": map.cell_m(), "width_m": map.width_m(), "height_m": map.height_m(), "georef": map.georef()},
+        "config": p.config,
+        "network": p.env.network.to_file(),
+        "routes": log.routes,
+        "legs": log.legs,
+    })
+}
+
+/// Writes every output of a mission into `dir` (see [`OutDir`] for the no-half-written rule).
+pub fn write_outputs(dir: &OutDir, p: &Prepared, log: &MissionLog) -> Result<(), ArmspError> {
+    let text =
+        serde_json::to_string_pretty(&mission_json(p, log)).map_err(|e| ArmspError::Output {
+            path: "mission.json".into(),
+            message: e.to_string(),
+        })?;
+    dir.write("mission.json", text.as_bytes())?;
+    let chart = match p.config.map.source {
+        environment::MapSource::Chart => p.config.map.open_chart(None).ok(),
+        environment::MapSource::Synthetic => None,
+    };
+    dir.figure(
+        "mission.png",
+        &render::mission_figure(&p.env, chart.as_ref(), log),
+    )?;
+    dir.write(
+        "samples.csv",
+        exports::samples_csv(log, p.env.map.georef()).as_bytes(),
+    )?;
+    dir.write(
+        "mission.bhv",
+        exports::moos_bhv(log, p.config.orpp.vehicle.speed_mps, 50.0).as_bytes(),
+    )?;
+    if let Some(geo) = p.env.map.georef() {
+        let g = exports::geojson(log, &p.env.network, geo);
+        dir.write(
+            "mission.geojson",
+            serde_json::to_string_pretty(&g)
+                .unwrap_or_default()
+                .as_bytes(),
+        )?;
+        let plan = exports::qgc_plan(log, &p.env.network, geo, p.config.orpp.vehicle.speed_mps);
+        dir.write(
+            "mission.plan",
+            serde_json::to_string_pretty(&plan)
+                .unwrap_or_default()
+                .as_bytes(),
+        )?;
+    }
+    Ok(())
+}

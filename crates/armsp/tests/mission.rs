@@ -1,0 +1,416 @@
+//! Small missions end to end: success, fault injection, blocked edges, thread-count
+//! independence, exports, bad input.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::process::Command;
+
+use armsp::config::ArmspConfig;
+use armsp::mission::SlowLeg;
+use armsp::runner;
+use serde_json::Value;
+
+const SMALL: &str = r#"
+seed = 3
+[map]
+chart = "builtin:hook-passage-10km"
+window = [600, 600, 300, 300]
+[current]
+vortices = 12
+max_speed_mps = 0.4
+[obstacles]
+quasi_static = 2
+moving = 1
+current_driven = 0
+[network]
+waypoints_min = 8
+waypoints_max = 9
+tasks = 4
+budget_s = 3000.0
+min_separation_m = 200.0
+[tar]
+iterations = 30
+[orpp]
+iterations = 30
+replan_iterations = 10
+[orpp.de]
+population = 30
+[orpp.pso]
+population = 30
+[mission]
+tar = "ga"
+orpp = "de"
+"#;
+
+fn small() -> ArmspConfig {
+    ArmspConfig::from_toml(SMALL, "test").unwrap()
+}
+
+#[test]
+fn a_small_mission_reaches_the_destination_in_time() {
+    let p = runner::prepare(small(), None).unwrap();
+    let log = runner::fly(&p).unwrap();
+    let s = &log.summary;
+    assert!(s.success, "{:?}", s.failure);
+    assert!(s.residual_time_s > 0.0 && s.collisions == 0);
+    let net = &p.env.network;
+    // Legs chain from the start to the destination over existing edges.
+    assert_eq!(net.index_of(log.legs[0].from), Some(net.start));
+    assert_eq!(
+        net.index_of(log.legs.last().unwrap().to),
+        Some(net.destination)
+    );
+    for w in log.legs.windows(2) {
+        assert_eq!(w[0].to, w[1].from);
+    }
+    for l in &log.legs {
+        let (a, b) = (net.index_of(l.from).unwrap(), net.index_of(l.to).unwrap());
+        assert!(net.edge_between(a, b).is_some());
+        let (first, last) = (
+            l.execution.samples.first().unwrap(),
+            l.execution.samples.last().unwrap(),
+        );
+        assert!(
+            (first.x - net.node(a).position.x).abs() < 1e-6
+                && (last.y - net.node(b).position.y).abs() < 1e-6
+        );
+        assert!(l.execution.true_violations.none());
+    }
+    let elapsed: f64 = log.legs.iter().map(|l| l.actual_time_s).sum();
+    assert!((s.budget_s - elapsed - s.residual_time_s).abs() < 1e-6);
+    // Every route planned is a valid route of the network it was planned on.
+    for r in &log.routes {
+        for w in r.route.windows(2) {
+            assert!(
+                net.edge_between(net.index_of(w[0]).unwrap(), net.index_of(w[1]).unwrap())
+                    .is_some()
+            );
+        }
+    }
+}
+
+#[test]
+fn a_slowed_leg_triggers_a_mission_replan_within_budget() {
+    let mut c = small();
+    c.network.budget_s = 4000.0;
+    c.mission.slow_legs = vec![SlowLeg {
+        leg: 0,
+        factor: 1.6,
+    }];
+    let p = runner::prepare(c, None).unwrap();
+    let log = runner::fly(&p).unwrap();
+    assert!(log.summary.mission_replans >= 1);
+    assert!(
+        log.routes[1].reason.contains("took"),
+        "{}",
+        log.routes[1].reason
+    );
+    assert!(log.legs[0].actual_time_s > log.legs[0].expected_time_s);
+    assert!(log.summary.success, "{:?}", log.summary.failure);
+    assert!(
+        log.routes[1].planned_time_s <= log.routes[1].budget_s + 1e-6,
+        "the re-planned route fits the shrunk budget"
+    );
+}
+
+#[test]
+fn a_blocked_edge_is_routed_around() {
+    let c = small();
+    let p = runner::prepare(c.clone(), None).unwrap();
+    let first = runner::fly(&p).unwrap();
+    let (a, b) = (first.legs[0].from, first.legs[0].to);
+    let mut c2 = c;
+    c2.mission.blocked_edges = vec![[a, b]];
+    let p2 = runner::prepare(c2, None).unwrap();
+    let log = runner::fly(&p2).unwrap();
+    assert!(
+        log.routes
+            .iter()
+            .any(|r| r.reason.starts_with("blocked edge")),
+        "{:?}",
+        log.routes.iter().map(|r| &r.reason).collect::<Vec<_>>()
+    );
+    for l in &log.legs {
+        assert!(
+            !((l.from == a && l.to == b) || (l.from == b && l.to == a)),
+            "flew the blocked edge"
+        );
+    }
+}
+
+fn strip_timing(v: &mut Value) {
+    match v {
+        Value::Object(m) => {
+            // Measured times, and Cost_total (5-3), which adds CPU seconds.
+            m.retain(|k, _| !(k.contains("cpu") || k.contains("wall") || k == "cost_total"));
+            for x in m.values_mut() {
+                strip_timing(x);
+            }
+        }
+        Value::Array(a) => a.iter_mut().for_each(strip_timing),
+        _ => {}
+    }
+}
+
+#[test]
+fn one_and_two_threads_give_the_same_mission() {
+    let run = |threads| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut c = small();
+            c.orpp.parallel = true;
+            let p = runner::prepare(c, None).unwrap();
+            let log = runner::fly(&p).unwrap();
+            let mut v = runner::mission_json(&p, &log);
+            strip_timing(&mut v);
+            v
+        })
+    };
+    assert_eq!(run(1), run(2));
+}
+
+fn cli(args: &[&str], env: &[(&str, &str)]) -> std::process::Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_armsp"));
+    c.args(args);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().unwrap()
+}
+
+#[test]
+fn cli_outputs_are_identical_across_thread_settings_and_exports_parse() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("small.toml");
+    std::fs::write(&cfg, SMALL.replace("[orpp]\n", "[orpp]\nparallel = true\n")).unwrap();
+    let (o1, o2, o3) = (
+        dir.path().join("one"),
+        dir.path().join("two"),
+        dir.path().join("env2"),
+    );
+    for (out, args, env) in [
+        (&o1, vec!["--threads", "1"], vec![]),
+        (&o2, vec!["--threads", "2"], vec![]),
+        (&o3, vec![], vec![("RAYON_NUM_THREADS", "2")]),
+    ] {
+        let mut a = vec![
+            "run",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        a.extend(args);
+        let r = cli(&a, &env);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    }
+    let read = |d: &std::path::Path| {
+        let mut v: Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("mission.json")).unwrap())
+                .unwrap();
+        strip_timing(&mut v);
+        v
+    };
+    assert_eq!(read(&o1), read(&o2));
+    assert_eq!(read(&o1), read(&o3));
+    let mission = read(&o1);
+    assert!(mission["summary"]["success"].is_boolean());
+    for k in [
+        "residual_time_s",
+        "route_time_s",
+        "weight",
+        "tasks_completed",
+        "mission_replans",
+        "path_replans",
+    ] {
+        assert!(!mission["summary"][k].is_null(), "summary.{k}");
+    }
+    // QGroundControl plan.
+    let plan: Value =
+        serde_json::from_str(&std::fs::read_to_string(o1.join("mission.plan")).unwrap()).unwrap();
+    assert_eq!(plan["fileType"], "Plan");
+    assert_eq!(plan["groundStation"], "QGroundControl");
+    assert_eq!(plan["mission"]["vehicleType"], 12);
+    let items = plan["mission"]["items"].as_array().unwrap();
+    assert!(items.len() >= 2);
+    for it in items {
+        assert_eq!(it["type"], "SimpleItem");
+        assert_eq!(it["command"], 16);
+        let params = it["params"].as_array().unwrap();
+        assert_eq!(params.len(), 7);
+        assert!(
+            params[6].as_f64().unwrap() <= 0.0,
+            "depth as negative relative altitude"
+        );
+    }
+    assert_eq!(
+        plan["mission"]["plannedHomePosition"]
+            .as_array()
+            .unwrap()
+            .len(),
+        3
+    );
+    // GeoJSON inside the chart window.
+    let geo: Value =
+        serde_json::from_str(&std::fs::read_to_string(o1.join("mission.geojson")).unwrap())
+            .unwrap();
+    let g = &mission["map"]["georef"];
+    let (lat0, lat1) = (
+        g["south_west_lat"].as_f64().unwrap(),
+        g["north_east_lat"].as_f64().unwrap(),
+    );
+    let (lon0, lon1) = (
+        g["south_west_lon"].as_f64().unwrap(),
+        g["north_east_lon"].as_f64().unwrap(),
+    );
+    let mut n = 0;
+    for f in geo["features"].as_array().unwrap() {
+        let c = &f["geometry"]["coordinates"];
+        let pts: Vec<&Value> = if f["geometry"]["type"] == "Point" {
+            vec![c]
+        } else {
+            c.as_array().unwrap().iter().collect()
+        };
+        for p in pts {
+            let (lon, lat) = (p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
+            assert!(
+                lon >= lon0 - 1e-9
+                    && lon <= lon1 + 1e-9
+                    && lat >= lat0 - 1e-9
+                    && lat <= lat1 + 1e-9
+            );
+            n += 1;
+        }
+    }
+    assert!(n > 10);
+    // MOOS behaviour points lines.
+    let bhv = std::fs::read_to_string(o1.join("mission.bhv")).unwrap();
+    let mut lines = 0;
+    for l in bhv.lines().filter(|l| l.trim_start().starts_with("points")) {
+        let v = l.split('=').nth(1).unwrap().trim();
+        for p in v.split(':') {
+            let xy: Vec<f64> = p.split(',').map(|s| s.trim().parse().unwrap()).collect();
+            assert_eq!(xy.len(), 2);
+        }
+        lines += 1;
+    }
+    assert!(lines >= 1);
+    let csv = std::fs::read_to_string(o1.join("samples.csv")).unwrap();
+    assert!(csv.lines().count() > 10 && csv.starts_with("t_mission_s,"));
+    assert!(o1.join("mission.png").exists());
+}
+
+#[test]
+fn bad_input_is_a_clear_error_and_leaves_nothing_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("c.toml");
+    // A budget that cannot reach the destination.
+    std::fs::write(
+        &cfg,
+        SMALL.replace(
+            "budget_s = 3000.0",
+            "budget_s = 3000.0\ndestination_max_fraction = 0.5",
+        ),
+    )
+    .unwrap();
+    let net_file = dir.path().join("net.json");
+    std::fs::write(
+        &net_file,
+        r#"{"speed_mps": 2.5, "budget_s": 10.0, "start": 0, "destination": 1,
+        "nodes": [{"id": 0, "x": 500, "y": 500, "z": 10}, {"id": 1, "x": 2500, "y": 2500, "z": 10}],
+        "edges": [{"from": 0, "to": 1}]}"#,
+    )
+    .unwrap();
+    std::fs::write(
+        &cfg,
+        SMALL.replace(
+            "[network]\n",
+            &format!("[network]\nfile = \"{}\"\n", net_file.display()),
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let r = cli(
+        &[
+            "run",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(!r.status.success());
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        err.contains("budget 10.0 s is below the shortest start→destination time"),
+        "{err}"
+    );
+    assert!(!out.exists(), "nothing written");
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        2,
+        "no temporary left"
+    );
+    // A start on land.
+    std::fs::write(
+        &net_file,
+        r#"{"speed_mps": 2.5, "budget_s": 9000.0, "start": 0, "destination": 1,
+        "nodes": [{"id": 0, "x": 5, "y": 5, "z": 10}, {"id": 1, "x": 2500, "y": 2500, "z": 10}],
+        "edges": [{"from": 0, "to": 1}]}"#,
+    )
+    .unwrap();
+    let land_cfg = SMALL
+        .replace(
+            "window = [600, 600, 300, 300]",
+            "window = [0, 600, 300, 300]",
+        )
+        .replace(
+            "[network]\n",
+            &format!("[network]\nfile = \"{}\"\n", net_file.display()),
+        );
+    std::fs::write(&cfg, land_cfg).unwrap();
+    let r = cli(&["run", "--config", cfg.to_str().unwrap()], &[]);
+    assert!(!r.status.success());
+    assert!(
+        String::from_utf8_lossy(&r.stderr).contains("start waypoint 0"),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    // Unknown algorithm.
+    std::fs::write(&cfg, SMALL).unwrap();
+    let r = cli(
+        &["run", "--config", cfg.to_str().unwrap(), "--orpp", "sa"],
+        &[],
+    );
+    assert!(!r.status.success());
+    assert!(
+        String::from_utf8_lossy(&r.stderr).contains("unknown ORPP algorithm `sa`"),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    // Unwritable output.
+    let r = cli(
+        &[
+            "run",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out",
+            "/proc/armsp-cannot-write/here",
+        ],
+        &[],
+    );
+    assert!(!r.status.success());
+    assert!(
+        String::from_utf8_lossy(&r.stderr).contains("/proc/armsp-cannot-write"),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    // Malformed config.
+    std::fs::write(&cfg, "[mission]\nbogus = 1\n").unwrap();
+    let r = cli(&["run", "--config", cfg.to_str().unwrap()], &[]);
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("bogus"));
+}
