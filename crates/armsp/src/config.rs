@@ -117,3 +117,26 @@ mod tests {
         assert_eq!(ok.seed, 3);
     }
 }
+
+#[cfg(test)]
+mod shipped_configs {
+    use super::*;
+
+    /// Every config shipped in `configs/` parses and validates.
+    #[test]
+    fn every_shipped_config_loads() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+        let mut n = 0;
+        for e in std::fs::read_dir(&dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "toml") {
+                ArmspConfig::load(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+                n += 1;
+            }
+        }
+        assert!(n >= 4);
+        // The default file is exactly the built-in default.
+        let (file, _) = ArmspConfig::load(&dir.join("default.toml")).unwrap();
+        assert_eq!(file, ArmspConfig::mission_default());
+    }
+}

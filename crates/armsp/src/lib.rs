@@ -6,6 +6,7 @@ pub mod config;
 pub mod error;
 pub mod exports;
 pub mod mission;
+pub mod montecarlo;
 pub mod output;
 pub mod outputs;
 pub mod render;

@@ -10,6 +10,7 @@ macro_rules! outln {
 }
 
 mod env;
+mod montecarlo;
 mod optimize;
 mod orpp;
 mod run;
@@ -41,6 +42,12 @@ enum Command {
     Tar(tar::TarArgs),
     /// Online path planning of one leg (thesis §4.5 scenarios).
     Orpp(orpp::OrppArgs),
+    /// Monte Carlo over random missions for every TAR × ORPP pair (shardable).
+    Montecarlo(montecarlo::McArgs),
+    /// Merge Monte Carlo shard outputs.
+    Merge(montecarlo::MergeArgs),
+    /// Print the default configuration (every key with its default) as TOML.
+    Config,
 }
 
 /// Options shared by commands that build an environment.
@@ -74,6 +81,9 @@ pub fn main() -> ExitCode {
         Command::Optimize(a) => optimize::run(a),
         Command::Tar(a) => tar::run(a),
         Command::Orpp(a) => orpp::run(a),
+        Command::Montecarlo(a) => montecarlo::run(a),
+        Command::Merge(a) => montecarlo::merge(a),
+        Command::Config => print_default_config(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -98,4 +108,10 @@ pub fn write_out(args: std::fmt::Arguments<'_>) {
         eprintln!("error: writing to stdout: {e}");
         std::process::exit(1);
     }
+}
+
+fn print_default_config() -> anyhow::Result<()> {
+    let text = toml::to_string_pretty(&crate::ArmspConfig::mission_default())?;
+    outln!("# ARMSP-rs default configuration (`armsp config`): the built-in mission of `armsp run`.\n{text}");
+    Ok(())
 }

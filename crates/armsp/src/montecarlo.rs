@@ -1,0 +1,266 @@
+//! Monte Carlo over randomised missions (thesis §5.5.3): every requested TAR × ORPP pair on
+//! each of N random worlds, in parallel, sharded deterministically across machines.
+//!
+//! Item `k = run · P + pair` (P pairs) is flown in world `derive_seed(seed, "mc-run", run)`;
+//! shard `I/K` flies the items with `k mod K = I`. Each item depends only on its seeds, so the
+//! merge of K shards equals the single-machine result (timing columns aside).
+
+use std::fmt::Write as _;
+
+use environment::seeding::derive_seed;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use viz::plot::BoxPlot;
+
+use crate::config::ArmspConfig;
+use crate::error::ArmspError;
+use crate::runner;
+
+/// One row: a mission flown by one pair in one world.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRow {
+    /// Item index `run · pairs + pair`.
+    pub item: usize,
+    /// Run (world) index.
+    pub run: usize,
+    /// TAR algorithm.
+    pub tar: String,
+    /// ORPP algorithm.
+    pub orpp: String,
+    /// World seed.
+    pub seed: u64,
+    /// Waypoints of the world's network.
+    pub waypoints: usize,
+    /// Budget, seconds.
+    pub budget_s: f64,
+    /// Mission success.
+    pub success: bool,
+    /// Why it failed (empty on success).
+    pub failure: String,
+    /// Residual time, seconds.
+    pub residual_time_s: f64,
+    /// Executed route time, seconds.
+    pub route_time_s: f64,
+    /// Weight collected.
+    pub weight: f64,
+    /// Tasks completed.
+    pub tasks_completed: usize,
+    /// Mission re-plans.
+    pub mission_replans: usize,
+    /// Path re-plans.
+    pub path_replans: usize,
+    /// Collisions.
+    pub collisions: usize,
+    /// Sum of integrated violations of the executed legs.
+    pub violation: f64,
+    /// Cost of the first route, `C_TAR`.
+    pub tar_cost: f64,
+    /// `Cost_total` (5-3; includes CPU seconds).
+    pub cost_total: f64,
+    /// CPU of the TAR, seconds.
+    pub cpu_tar_s: f64,
+    /// CPU of the ORPP, seconds.
+    pub cpu_orpp_s: f64,
+    /// Wall time of the mission, seconds.
+    pub wall_s: f64,
+}
+
+/// What a Monte Carlo was asked to do.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct McMeta {
+    /// Runs (worlds).
+    pub runs: usize,
+    /// Master seed.
+    pub seed: u64,
+    /// TAR algorithms.
+    pub tar: Vec<String>,
+    /// ORPP algorithms.
+    pub orpp: Vec<String>,
+    /// `I/K` of a shard, `None` for a complete result.
+    pub shard: Option<(usize, usize)>,
+}
+
+/// The rows and their description (`runs.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct McResult {
+    /// The request.
+    pub meta: McMeta,
+    /// One row per item flown, in item order.
+    pub rows: Vec<RunRow>,
+}
+
+/// The CSV columns (timing columns last).
+pub const CSV_HEADER: &str = "item,run,tar,orpp,seed,waypoints,budget_s,success,failure,residual_time_s,route_time_s,weight,tasks_completed,mission_replans,path_replans,collisions,violation,tar_cost,cost_total,cpu_tar_s,cpu_orpp_s,wall_s";
+
+impl McResult {
+    /// Rows as CSV.
+    pub fn csv(&self) -> String {
+        let mut s = String::from(CSV_HEADER);
+        s.push('\n');
+        for r in &self.rows {
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{},{},{},{},\"{}\",{:.3},{:.3},{:.4},{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
+                r.item, r.run, r.tar, r.orpp, r.seed, r.waypoints, r.budget_s, r.success, r.failure.replace('"', "'"), r.residual_time_s, r.route_time_s, r.weight, r.tasks_completed, r.mission_replans, r.path_replans, r.collisions, r.violation, r.tar_cost, r.cost_total, r.cpu_tar_s, r.cpu_orpp_s, r.wall_s
+            );
+        }
+        s
+    }
+
+    /// The pairs in request order.
+    pub fn pairs(&self) -> Vec<(String, String)> {
+        self.meta.tar.iter().flat_map(|t| self.meta.orpp.iter().map(move |o| (t.clone(), o.clone()))).collect()
+    }
+
+    /// A Markdown summary per pair.
+    pub fn summary_md(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(s, "# Monte Carlo summary\n\n{} runs × {} pairs, master seed {}{}.\n", self.meta.runs, self.pairs().len(), self.meta.seed, self.meta.shard.map_or(String::new(), |(i, k)| format!(", shard {i}/{k}")));
+        let _ = writeln!(s, "| TAR | ORPP | missions | success | median residual s | median weight | median tasks | median mission re-plans | median path re-plans | collisions | median CPU TAR s | median CPU ORPP s |\n|---|---|---|---|---|---|---|---|---|---|---|---|");
+        for (t, o) in self.pairs() {
+            let rows: Vec<&RunRow> = self.rows.iter().filter(|r| r.tar == t && r.orpp == o).collect();
+            if rows.is_empty() {
+                continue;
+            }
+            let med = |f: &dyn Fn(&RunRow) -> f64| {
+                let mut v: Vec<f64> = rows.iter().map(|r| f(r)).collect();
+                v.sort_by(f64::total_cmp);
+                viz::plot::quantile(&v, 0.5)
+            };
+            let ok = rows.iter().filter(|r| r.success).count();
+            let _ = writeln!(
+                s,
+                "| {t} | {o} | {} | {ok} ({:.0} %) | {:.0} | {:.1} | {:.0} | {:.0} | {:.0} | {} | {:.3} | {:.3} |",
+                rows.len(),
+                100.0 * ok as f64 / rows.len() as f64,
+                med(&|r| r.residual_time_s),
+                med(&|r| r.weight),
+                med(&|r| r.tasks_completed as f64),
+                med(&|r| r.mission_replans as f64),
+                med(&|r| r.path_replans as f64),
+                rows.iter().map(|r| r.collisions).sum::<usize>(),
+                med(&|r| r.cpu_tar_s),
+                med(&|r| r.cpu_orpp_s)
+            );
+        }
+        s
+    }
+
+    /// Box plots per pair (thesis Figures 5.14–5.17): `(file name, figure)`.
+    pub fn box_plots(&self) -> Vec<(String, viz::Figure)> {
+        let metrics: [(&str, &str, fn(&RunRow) -> f64); 7] = [
+            ("residual", "residual time s", |r| r.residual_time_s),
+            ("weight", "weight", |r| r.weight),
+            ("tasks", "tasks completed", |r| r.tasks_completed as f64),
+            ("cost_total", "Cost_total (5-3)", |r| r.cost_total),
+            ("cpu_tar", "TAR CPU s", |r| r.cpu_tar_s),
+            ("cpu_orpp", "ORPP CPU s", |r| r.cpu_orpp_s),
+            ("violation", "violation", |r| r.violation),
+        ];
+        metrics
+            .iter()
+            .map(|(name, label, f)| {
+                let groups = self
+                    .pairs()
+                    .into_iter()
+                    .map(|(t, o)| (format!("{t}/{o}"), self.rows.iter().filter(|r| r.tar == t && r.orpp == o).map(f).collect()))
+                    .collect();
+                let plot = BoxPlot { title: format!("{label} over {} runs", self.meta.runs), ylabel: (*label).into(), groups };
+                let w = (120 + 60 * self.pairs().len()).clamp(480, 1400);
+                (format!("box_{name}.png"), plot.figure(w, 420))
+            })
+            .collect()
+    }
+}
+
+/// The configuration of Monte Carlo run `run`: the base with its own world seed.
+pub fn run_config(base: &ArmspConfig, seed: u64, run: usize) -> ArmspConfig {
+    let mut c = base.clone();
+    c.seed = derive_seed(seed, "mc-run", run as u64);
+    c.orpp.parallel = false;
+    c.tar.parallel = false;
+    c
+}
+
+/// Flies every item of the shard (`None`: all items).
+pub fn run(base: &ArmspConfig, meta: &McMeta, progress: bool) -> Result<McResult, ArmspError> {
+    for t in &meta.tar {
+        tar::Algorithm::parse(t).map_err(|e| ArmspError::Config(e.to_string()))?;
+    }
+    for o in &meta.orpp {
+        orpp::OrppAlgorithm::parse(o).map_err(|e| ArmspError::Config(e.to_string()))?;
+    }
+    let pairs: Vec<(String, String)> = meta.tar.iter().flat_map(|t| meta.orpp.iter().map(move |o| (t.clone(), o.clone()))).collect();
+    let p = pairs.len();
+    let wanted = |k: usize| meta.shard.is_none_or(|(i, n)| k % n == i);
+    let runs: Vec<usize> = (0..meta.runs).filter(|r| (0..p).any(|j| wanted(r * p + j))).collect();
+    let total: u64 = (0..meta.runs * p).filter(|&k| wanted(k)).count() as u64;
+    let bar = if progress { ProgressBar::new(total) } else { ProgressBar::hidden() };
+    bar.set_style(ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} missions ({eta} left)").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    let results: Vec<Result<Vec<RunRow>, ArmspError>> = runs
+        .par_iter()
+        .map(|&r| {
+            let cfg = run_config(base, meta.seed, r);
+            let mut rows = Vec::new();
+            let prepared = runner::prepare(cfg.clone(), None)?;
+            for (j, (t, o)) in pairs.iter().enumerate() {
+                let k = r * p + j;
+                if !wanted(k) {
+                    continue;
+                }
+                let mut pc = prepared.config.clone();
+                pc.mission.tar = t.clone();
+                pc.mission.orpp = o.clone();
+                let pr = runner::Prepared { config: pc, env: prepared.env.clone(), mask: prepared.mask.clone() };
+                let row = match runner::fly(&pr) {
+                    Ok(log) => {
+                        let s = log.summary;
+                        RunRow { item: k, run: r, tar: t.clone(), orpp: o.clone(), seed: cfg.seed, waypoints: pr.env.network.node_count(), budget_s: s.budget_s, success: s.success, failure: s.failure.unwrap_or_default(), residual_time_s: s.residual_time_s, route_time_s: s.route_time_s, weight: s.weight, tasks_completed: s.tasks_completed, mission_replans: s.mission_replans, path_replans: s.path_replans, collisions: s.collisions, violation: s.violation, tar_cost: s.tar_cost, cost_total: s.cost_total, cpu_tar_s: s.cpu_tar_s, cpu_orpp_s: s.cpu_orpp_s, wall_s: s.wall_s }
+                    }
+                    Err(e) => RunRow { item: k, run: r, tar: t.clone(), orpp: o.clone(), seed: cfg.seed, waypoints: pr.env.network.node_count(), budget_s: pr.env.network.budget_s, success: false, failure: e.to_string(), residual_time_s: f64::NAN, route_time_s: f64::NAN, weight: 0.0, tasks_completed: 0, mission_replans: 0, path_replans: 0, collisions: 0, violation: 0.0, tar_cost: f64::NAN, cost_total: f64::NAN, cpu_tar_s: 0.0, cpu_orpp_s: 0.0, wall_s: 0.0 },
+                };
+                rows.push(row);
+                bar.inc(1);
+            }
+            Ok(rows)
+        })
+        .collect();
+    bar.finish_and_clear();
+    let mut rows = Vec::new();
+    for r in results {
+        rows.extend(r?);
+    }
+    rows.sort_by_key(|r| r.item);
+    Ok(McResult { meta: meta.clone(), rows })
+}
+
+/// Combines shard results: they must describe the same Monte Carlo; the union must hold each
+/// item once.
+pub fn merge(parts: Vec<McResult>) -> Result<McResult, ArmspError> {
+    let Some(first) = parts.first() else {
+        return Err(ArmspError::Config("merge: no inputs".into()));
+    };
+    let mut meta = first.meta.clone();
+    meta.shard = None;
+    let mut rows = Vec::new();
+    for p in &parts {
+        let mut m = p.meta.clone();
+        m.shard = None;
+        if m != meta {
+            return Err(ArmspError::Config(format!("merge: shard {:?} describes another Monte Carlo ({} runs, seed {}) than the first ({} runs, seed {})", p.meta.shard, p.meta.runs, p.meta.seed, meta.runs, meta.seed)));
+        }
+        rows.extend(p.rows.iter().cloned());
+    }
+    rows.sort_by_key(|r| r.item);
+    for w in rows.windows(2) {
+        if w[0].item == w[1].item {
+            return Err(ArmspError::Config(format!("merge: item {} appears twice (overlapping shards)", w[0].item)));
+        }
+    }
+    let expected = meta.runs * meta.tar.len() * meta.orpp.len();
+    if rows.len() != expected {
+        return Err(ArmspError::Config(format!("merge: {} of {expected} items present (a shard is missing)", rows.len())));
+    }
+    Ok(McResult { meta, rows })
+}
