@@ -102,7 +102,28 @@ impl McResult {
             let _ = writeln!(
                 s,
                 "{},{},{},{},{},{},{},{},\"{}\",{:.3},{:.3},{:.4},{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
-                r.item, r.run, r.tar, r.orpp, r.seed, r.waypoints, r.budget_s, r.success, r.failure.replace('"', "'"), r.residual_time_s, r.route_time_s, r.weight, r.tasks_completed, r.mission_replans, r.path_replans, r.collisions, r.violation, r.tar_cost, r.cost_total, r.cpu_tar_s, r.cpu_orpp_s, r.wall_s
+                r.item,
+                r.run,
+                r.tar,
+                r.orpp,
+                r.seed,
+                r.waypoints,
+                r.budget_s,
+                r.success,
+                r.failure.replace('"', "'"),
+                r.residual_time_s,
+                r.route_time_s,
+                r.weight,
+                r.tasks_completed,
+                r.mission_replans,
+                r.path_replans,
+                r.collisions,
+                r.violation,
+                r.tar_cost,
+                r.cost_total,
+                r.cpu_tar_s,
+                r.cpu_orpp_s,
+                r.wall_s
             );
         }
         s
@@ -110,16 +131,36 @@ impl McResult {
 
     /// The pairs in request order.
     pub fn pairs(&self) -> Vec<(String, String)> {
-        self.meta.tar.iter().flat_map(|t| self.meta.orpp.iter().map(move |o| (t.clone(), o.clone()))).collect()
+        self.meta
+            .tar
+            .iter()
+            .flat_map(|t| self.meta.orpp.iter().map(move |o| (t.clone(), o.clone())))
+            .collect()
     }
 
     /// A Markdown summary per pair.
     pub fn summary_md(&self) -> String {
         let mut s = String::new();
-        let _ = writeln!(s, "# Monte Carlo summary\n\n{} runs × {} pairs, master seed {}{}.\n", self.meta.runs, self.pairs().len(), self.meta.seed, self.meta.shard.map_or(String::new(), |(i, k)| format!(", shard {i}/{k}")));
-        let _ = writeln!(s, "| TAR | ORPP | missions | success | median residual s | median weight | median tasks | median mission re-plans | median path re-plans | collisions | median CPU TAR s | median CPU ORPP s |\n|---|---|---|---|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(
+            s,
+            "# Monte Carlo summary\n\n{} runs × {} pairs, master seed {}{}.\n",
+            self.meta.runs,
+            self.pairs().len(),
+            self.meta.seed,
+            self.meta
+                .shard
+                .map_or(String::new(), |(i, k)| format!(", shard {i}/{k}"))
+        );
+        let _ = writeln!(
+            s,
+            "| TAR | ORPP | missions | success | median residual s | median weight | median tasks | median mission re-plans | median path re-plans | collisions | median CPU TAR s | median CPU ORPP s |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
+        );
         for (t, o) in self.pairs() {
-            let rows: Vec<&RunRow> = self.rows.iter().filter(|r| r.tar == t && r.orpp == o).collect();
+            let rows: Vec<&RunRow> = self
+                .rows
+                .iter()
+                .filter(|r| r.tar == t && r.orpp == o)
+                .collect();
             if rows.is_empty() {
                 continue;
             }
@@ -149,7 +190,8 @@ impl McResult {
 
     /// Box plots per pair (thesis Figures 5.14–5.17): `(file name, figure)`.
     pub fn box_plots(&self) -> Vec<(String, viz::Figure)> {
-        let metrics: [(&str, &str, fn(&RunRow) -> f64); 7] = [
+        type Metric = (&'static str, &'static str, fn(&RunRow) -> f64);
+        let metrics: [Metric; 7] = [
             ("residual", "residual time s", |r| r.residual_time_s),
             ("weight", "weight", |r| r.weight),
             ("tasks", "tasks completed", |r| r.tasks_completed as f64),
@@ -164,9 +206,22 @@ impl McResult {
                 let groups = self
                     .pairs()
                     .into_iter()
-                    .map(|(t, o)| (format!("{t}/{o}"), self.rows.iter().filter(|r| r.tar == t && r.orpp == o).map(f).collect()))
+                    .map(|(t, o)| {
+                        (
+                            format!("{t}/{o}"),
+                            self.rows
+                                .iter()
+                                .filter(|r| r.tar == t && r.orpp == o)
+                                .map(f)
+                                .collect(),
+                        )
+                    })
                     .collect();
-                let plot = BoxPlot { title: format!("{label} over {} runs", self.meta.runs), ylabel: (*label).into(), groups };
+                let plot = BoxPlot {
+                    title: format!("{label} over {} runs", self.meta.runs),
+                    ylabel: (*label).into(),
+                    groups,
+                };
                 let w = (120 + 60 * self.pairs().len()).clamp(480, 1400);
                 (format!("box_{name}.png"), plot.figure(w, 420))
             })
@@ -191,13 +246,28 @@ pub fn run(base: &ArmspConfig, meta: &McMeta, progress: bool) -> Result<McResult
     for o in &meta.orpp {
         orpp::OrppAlgorithm::parse(o).map_err(|e| ArmspError::Config(e.to_string()))?;
     }
-    let pairs: Vec<(String, String)> = meta.tar.iter().flat_map(|t| meta.orpp.iter().map(move |o| (t.clone(), o.clone()))).collect();
+    let pairs: Vec<(String, String)> = meta
+        .tar
+        .iter()
+        .flat_map(|t| meta.orpp.iter().map(move |o| (t.clone(), o.clone())))
+        .collect();
     let p = pairs.len();
     let wanted = |k: usize| meta.shard.is_none_or(|(i, n)| k % n == i);
-    let runs: Vec<usize> = (0..meta.runs).filter(|r| (0..p).any(|j| wanted(r * p + j))).collect();
+    let runs: Vec<usize> = (0..meta.runs)
+        .filter(|r| (0..p).any(|j| wanted(r * p + j)))
+        .collect();
     let total: u64 = (0..meta.runs * p).filter(|&k| wanted(k)).count() as u64;
-    let bar = if progress { ProgressBar::new(total) } else { ProgressBar::hidden() };
-    bar.set_style(ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} missions ({eta} left)").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    let bar = if progress {
+        ProgressBar::new(total)
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} missions ({eta} left)",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
     let results: Vec<Result<Vec<RunRow>, ArmspError>> = runs
         .par_iter()
         .map(|&r| {
@@ -212,13 +282,63 @@ pub fn run(base: &ArmspConfig, meta: &McMeta, progress: bool) -> Result<McResult
                 let mut pc = prepared.config.clone();
                 pc.mission.tar = t.clone();
                 pc.mission.orpp = o.clone();
-                let pr = runner::Prepared { config: pc, env: prepared.env.clone(), mask: prepared.mask.clone() };
+                let pr = runner::Prepared {
+                    config: pc,
+                    env: prepared.env.clone(),
+                    mask: prepared.mask.clone(),
+                };
                 let row = match runner::fly(&pr) {
                     Ok(log) => {
                         let s = log.summary;
-                        RunRow { item: k, run: r, tar: t.clone(), orpp: o.clone(), seed: cfg.seed, waypoints: pr.env.network.node_count(), budget_s: s.budget_s, success: s.success, failure: s.failure.unwrap_or_default(), residual_time_s: s.residual_time_s, route_time_s: s.route_time_s, weight: s.weight, tasks_completed: s.tasks_completed, mission_replans: s.mission_replans, path_replans: s.path_replans, collisions: s.collisions, violation: s.violation, tar_cost: s.tar_cost, cost_total: s.cost_total, cpu_tar_s: s.cpu_tar_s, cpu_orpp_s: s.cpu_orpp_s, wall_s: s.wall_s }
+                        RunRow {
+                            item: k,
+                            run: r,
+                            tar: t.clone(),
+                            orpp: o.clone(),
+                            seed: cfg.seed,
+                            waypoints: pr.env.network.node_count(),
+                            budget_s: s.budget_s,
+                            success: s.success,
+                            failure: s.failure.unwrap_or_default(),
+                            residual_time_s: s.residual_time_s,
+                            route_time_s: s.route_time_s,
+                            weight: s.weight,
+                            tasks_completed: s.tasks_completed,
+                            mission_replans: s.mission_replans,
+                            path_replans: s.path_replans,
+                            collisions: s.collisions,
+                            violation: s.violation,
+                            tar_cost: s.tar_cost,
+                            cost_total: s.cost_total,
+                            cpu_tar_s: s.cpu_tar_s,
+                            cpu_orpp_s: s.cpu_orpp_s,
+                            wall_s: s.wall_s,
+                        }
                     }
-                    Err(e) => RunRow { item: k, run: r, tar: t.clone(), orpp: o.clone(), seed: cfg.seed, waypoints: pr.env.network.node_count(), budget_s: pr.env.network.budget_s, success: false, failure: e.to_string(), residual_time_s: f64::NAN, route_time_s: f64::NAN, weight: 0.0, tasks_completed: 0, mission_replans: 0, path_replans: 0, collisions: 0, violation: 0.0, tar_cost: f64::NAN, cost_total: f64::NAN, cpu_tar_s: 0.0, cpu_orpp_s: 0.0, wall_s: 0.0 },
+                    Err(e) => RunRow {
+                        item: k,
+                        run: r,
+                        tar: t.clone(),
+                        orpp: o.clone(),
+                        seed: cfg.seed,
+                        waypoints: pr.env.network.node_count(),
+                        budget_s: pr.env.network.budget_s,
+                        success: false,
+                        failure: e.to_string(),
+                        residual_time_s: f64::NAN,
+                        route_time_s: f64::NAN,
+                        weight: 0.0,
+                        tasks_completed: 0,
+                        mission_replans: 0,
+                        path_replans: 0,
+                        collisions: 0,
+                        violation: 0.0,
+                        tar_cost: f64::NAN,
+                        cost_total: f64::NAN,
+                        cpu_tar_s: 0.0,
+                        cpu_orpp_s: 0.0,
+                        wall_s: 0.0,
+                    },
                 };
                 rows.push(row);
                 bar.inc(1);
@@ -232,7 +352,10 @@ pub fn run(base: &ArmspConfig, meta: &McMeta, progress: bool) -> Result<McResult
         rows.extend(r?);
     }
     rows.sort_by_key(|r| r.item);
-    Ok(McResult { meta: meta.clone(), rows })
+    Ok(McResult {
+        meta: meta.clone(),
+        rows,
+    })
 }
 
 /// Combines shard results: they must describe the same Monte Carlo; the union must hold each
@@ -248,19 +371,28 @@ pub fn merge(parts: Vec<McResult>) -> Result<McResult, ArmspError> {
         let mut m = p.meta.clone();
         m.shard = None;
         if m != meta {
-            return Err(ArmspError::Config(format!("merge: shard {:?} describes another Monte Carlo ({} runs, seed {}) than the first ({} runs, seed {})", p.meta.shard, p.meta.runs, p.meta.seed, meta.runs, meta.seed)));
+            return Err(ArmspError::Config(format!(
+                "merge: shard {:?} describes another Monte Carlo ({} runs, seed {}) than the first ({} runs, seed {})",
+                p.meta.shard, p.meta.runs, p.meta.seed, meta.runs, meta.seed
+            )));
         }
         rows.extend(p.rows.iter().cloned());
     }
     rows.sort_by_key(|r| r.item);
     for w in rows.windows(2) {
         if w[0].item == w[1].item {
-            return Err(ArmspError::Config(format!("merge: item {} appears twice (overlapping shards)", w[0].item)));
+            return Err(ArmspError::Config(format!(
+                "merge: item {} appears twice (overlapping shards)",
+                w[0].item
+            )));
         }
     }
     let expected = meta.runs * meta.tar.len() * meta.orpp.len();
     if rows.len() != expected {
-        return Err(ArmspError::Config(format!("merge: {} of {expected} items present (a shard is missing)", rows.len())));
+        return Err(ArmspError::Config(format!(
+            "merge: {} of {expected} items present (a shard is missing)",
+            rows.len()
+        )));
     }
     Ok(McResult { meta, rows })
 }

@@ -90,7 +90,7 @@ pub struct ExecutedLeg {
 /// The current as sensed at `t`: the snapshot in force, gridded over `region`.
 fn sensed_grid(world: &World<'_>, t: f64, region: [f64; 4]) -> CurrentGrid {
     let snap = Arc::new(world.current.snapshot(t));
-    CurrentGrid::build(snap, region, world.current.config().grid_spacing_m)
+    CurrentGrid::lazy(snap, region, world.current.config().grid_spacing_m)
 }
 
 fn leg_region(cfg: &OrppConfig, map: &TerrainMap, a: Vec3, b: Vec3) -> [f64; 4] {

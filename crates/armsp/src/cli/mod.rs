@@ -112,6 +112,8 @@ pub fn write_out(args: std::fmt::Arguments<'_>) {
 
 fn print_default_config() -> anyhow::Result<()> {
     let text = toml::to_string_pretty(&crate::ArmspConfig::mission_default())?;
-    outln!("# ARMSP-rs default configuration (`armsp config`): the built-in mission of `armsp run`.\n{text}");
+    outln!(
+        "# ARMSP-rs default configuration (`armsp config`): the built-in mission of `armsp run`.\n{text}"
+    );
     Ok(())
 }

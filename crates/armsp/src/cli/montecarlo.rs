@@ -3,7 +3,7 @@
 use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context as _};
+use anyhow::{Context as _, bail};
 
 use crate::config::ArmspConfig;
 use crate::montecarlo::{self, McMeta, McResult};
@@ -62,22 +62,35 @@ pub fn mc_default() -> ArmspConfig {
 
 fn parse_shard(a: &McArgs) -> anyhow::Result<Option<(usize, usize)>> {
     let parse = |i: &str, k: &str, what: &str| -> anyhow::Result<(usize, usize)> {
-        let i: usize = i.trim().parse().with_context(|| format!("{what}: shard index `{i}`"))?;
-        let k: usize = k.trim().parse().with_context(|| format!("{what}: shard count `{k}`"))?;
+        let i: usize = i
+            .trim()
+            .parse()
+            .with_context(|| format!("{what}: shard index `{i}`"))?;
+        let k: usize = k
+            .trim()
+            .parse()
+            .with_context(|| format!("{what}: shard count `{k}`"))?;
         if k == 0 || i >= k {
             bail!("{what}: shard {i}/{k} (allowed: I from 0 to K−1, K ≥ 1)");
         }
         Ok((i, k))
     };
     if let Some(s) = &a.shard {
-        let (i, k) = s.split_once('/').with_context(|| format!("--shard {s}: expected I/K"))?;
+        let (i, k) = s
+            .split_once('/')
+            .with_context(|| format!("--shard {s}: expected I/K"))?;
         return parse(i, k, "--shard").map(Some);
     }
-    if let (Ok(i), Ok(k)) = (std::env::var("SLURM_ARRAY_TASK_ID"), std::env::var("SLURM_ARRAY_TASK_COUNT")) {
+    if let (Ok(i), Ok(k)) = (
+        std::env::var("SLURM_ARRAY_TASK_ID"),
+        std::env::var("SLURM_ARRAY_TASK_COUNT"),
+    ) {
         return parse(&i, &k, "SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT").map(Some);
     }
     if let Ok(i) = std::env::var("JOB_COMPLETION_INDEX") {
-        let Some(k) = a.shards else { bail!("JOB_COMPLETION_INDEX is set: give the slice count with --shards K") };
+        let Some(k) = a.shards else {
+            bail!("JOB_COMPLETION_INDEX is set: give the slice count with --shards K")
+        };
         return parse(&i, &k.to_string(), "JOB_COMPLETION_INDEX/--shards").map(Some);
     }
     if a.shards.is_some() {
@@ -106,7 +119,13 @@ pub fn run(a: McArgs) -> anyhow::Result<()> {
         Some(p) => ArmspConfig::load(p)?.0,
         None => mc_default(),
     };
-    let meta = McMeta { runs: a.runs, seed: a.seed, tar: a.tar.clone(), orpp: a.orpp.clone(), shard };
+    let meta = McMeta {
+        runs: a.runs,
+        seed: a.seed,
+        tar: a.tar.clone(),
+        orpp: a.orpp.clone(),
+        shard,
+    };
     if let Some(o) = &a.out {
         // Fail before hours of work if the output cannot be written.
         drop(OutDir::prepare(o)?);
@@ -126,7 +145,9 @@ pub fn merge(a: MergeArgs) -> anyhow::Result<()> {
     for d in &a.dirs {
         let p = d.join("runs.json");
         let text = std::fs::read_to_string(&p).with_context(|| p.display().to_string())?;
-        parts.push(serde_json::from_str::<McResult>(&text).with_context(|| p.display().to_string())?);
+        parts.push(
+            serde_json::from_str::<McResult>(&text).with_context(|| p.display().to_string())?,
+        );
     }
     let merged = montecarlo::merge(parts)?;
     let d = write(&a.out, &merged)?;

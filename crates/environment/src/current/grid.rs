@@ -1,13 +1,21 @@
 //! The fast path of the current field: per-layer grids with bilinear interpolation in the plane
-//! and linear interpolation in depth.
+//! and linear interpolation in depth, computed tile by tile.
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use super::{CurrentSampler, CurrentSnapshot, bracket};
 use crate::Vec3;
 
+/// Cells per tile side.
+const TILE: usize = 32;
+
 /// A snapshot's field precomputed on a regular grid over a rectangular region and a range of
 /// layers.
+///
+/// The grid is split into tiles of 32 × 32 cells (all built layers). [`build`](Self::build)
+/// computes every tile up front; [`lazy`](Self::lazy) computes a tile the first time a query
+/// needs it — a path planner queries a corridor, not the whole region. Either way a tile is a
+/// pure function of the snapshot, so answers never depend on the order of queries or threads.
 ///
 /// With the default spacing (20 m, a seventh of the smallest vortex radius) the interpolated
 /// field is within 0.3 % of `max_speed_mps` of the analytic sum (see `docs/benchmarks.md`).
@@ -19,19 +27,21 @@ pub struct CurrentGrid {
     y0: f64,
     spacing: f64,
     inv_spacing: f64,
+    /// Nodes east-west and north-south.
     nx: usize,
     ny: usize,
     /// First and last layer built.
     layer_lo: usize,
     layer_hi: usize,
-    /// `(layer - layer_lo) * nx * ny + iy * nx + ix` → `(u, v, w)`.
-    data: Vec<[f32; 3]>,
     /// Depth of layer 0 and inverse layer spacing (layers are evenly spaced).
     depth0: f64,
     inv_dz: f64,
     last_layer: usize,
     /// Whether the snapshot's layers are evenly spaced (they are when built by `CurrentModel`).
     uniform: bool,
+    tiles_x: usize,
+    /// Tile `ty * tiles_x + tx`: `(layer − layer_lo) · (TILE+1)² + ly · (TILE+1) + lx`.
+    tiles: Vec<OnceLock<Box<[[f32; 3]]>>>,
     snapshot: Arc<CurrentSnapshot>,
 }
 
@@ -39,8 +49,15 @@ impl CurrentGrid {
     /// Precomputes every layer of `snapshot` over `[x_min, x_max] × [y_min, y_max]` at
     /// `spacing_m`.
     pub fn build(snapshot: Arc<CurrentSnapshot>, region: [f64; 4], spacing_m: f64) -> Self {
+        let g = Self::lazy(snapshot, region, spacing_m);
+        g.fill_all();
+        g
+    }
+
+    /// Like [`build`](Self::build), computing each tile on first use.
+    pub fn lazy(snapshot: Arc<CurrentSnapshot>, region: [f64; 4], spacing_m: f64) -> Self {
         let last = snapshot.depths.len() - 1;
-        Self::build_layers(snapshot, region, spacing_m, 0, last)
+        Self::new(snapshot, region, spacing_m, 0, last)
     }
 
     /// Precomputes only the layers needed for depths in `[z_lo, z_hi]`.
@@ -53,10 +70,12 @@ impl CurrentGrid {
     ) -> Self {
         let (lo, _, _) = bracket(&snapshot.depths, z_lo.min(z_hi));
         let (a, b, _) = bracket(&snapshot.depths, z_lo.max(z_hi));
-        Self::build_layers(snapshot, region, spacing_m, lo, a.max(b))
+        let g = Self::new(snapshot, region, spacing_m, lo, a.max(b));
+        g.fill_all();
+        g
     }
 
-    fn build_layers(
+    fn new(
         snapshot: Arc<CurrentSnapshot>,
         region: [f64; 4],
         spacing_m: f64,
@@ -67,26 +86,8 @@ impl CurrentGrid {
         let spacing = spacing_m.max(1e-3);
         let nx = (((x_max - x_min) / spacing).ceil().max(1.0) as usize) + 1;
         let ny = (((y_max - y_min) / spacing).ceil().max(1.0) as usize) + 1;
-        let plane = nx * ny;
-        let n_layers = layer_hi - layer_lo + 1;
-        let mut data = vec![[0.0f32; 3]; plane * n_layers];
-        let fill_row = |(row_index, row): (usize, &mut [[f32; 3]])| {
-            let layer = layer_lo + row_index / ny;
-            let iy = row_index % ny;
-            let y = y_min + iy as f64 * spacing;
-            for (ix, cell) in row.iter_mut().enumerate() {
-                let x = x_min + ix as f64 * spacing;
-                let v = snapshot.layer_velocity3(layer, x, y);
-                *cell = [v[0] as f32, v[1] as f32, v[2] as f32];
-            }
-        };
-        #[cfg(feature = "parallel")]
-        {
-            use rayon::prelude::*;
-            data.par_chunks_mut(nx).enumerate().for_each(fill_row);
-        }
-        #[cfg(not(feature = "parallel"))]
-        data.chunks_mut(nx).enumerate().for_each(fill_row);
+        let tiles_x = (nx - 1).div_ceil(TILE);
+        let tiles_y = (ny - 1).div_ceil(TILE);
         let depths = &snapshot.depths;
         let last_layer = depths.len() - 1;
         let inv_dz = if last_layer == 0 {
@@ -94,15 +95,12 @@ impl CurrentGrid {
         } else {
             last_layer as f64 / (depths[last_layer] - depths[0])
         };
-        let uniform = depths.iter().enumerate().all(|(k, d)| {
-            (d - (depths[0] + k as f64 / inv_dz.max(f64::MIN_POSITIVE))).abs() < 1e-9
-                || last_layer == 0
-        });
-        Self {
-            uniform,
-            depth0: depths[0],
-            inv_dz,
-            last_layer,
+        let uniform = last_layer == 0
+            || depths
+                .iter()
+                .enumerate()
+                .all(|(k, d)| (d - (depths[0] + k as f64 / inv_dz)).abs() < 1e-9);
+        CurrentGrid {
             x0: x_min,
             y0: y_min,
             spacing,
@@ -111,9 +109,51 @@ impl CurrentGrid {
             ny,
             layer_lo,
             layer_hi,
-            data,
+            depth0: depths[0],
+            inv_dz,
+            last_layer,
+            uniform,
+            tiles_x,
+            tiles: (0..tiles_x * tiles_y).map(|_| OnceLock::new()).collect(),
             snapshot,
         }
+    }
+
+    fn fill_all(&self) {
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            (0..self.tiles.len()).into_par_iter().for_each(|t| {
+                self.tile(t);
+            });
+        }
+        #[cfg(not(feature = "parallel"))]
+        for t in 0..self.tiles.len() {
+            self.tile(t);
+        }
+    }
+
+    /// The values of tile `t`, computed on first use.
+    fn tile(&self, t: usize) -> &[[f32; 3]] {
+        self.tiles[t].get_or_init(|| {
+            let (tx, ty) = (t % self.tiles_x, t / self.tiles_x);
+            let side = TILE + 1;
+            let layers = self.layer_hi - self.layer_lo + 1;
+            let mut v = vec![[0.0f32; 3]; layers * side * side];
+            for l in 0..layers {
+                for ly in 0..side {
+                    let gy = (ty * TILE + ly).min(self.ny - 1);
+                    let y = self.y0 + gy as f64 * self.spacing;
+                    for lx in 0..side {
+                        let gx = (tx * TILE + lx).min(self.nx - 1);
+                        let x = self.x0 + gx as f64 * self.spacing;
+                        let w = self.snapshot.layer_velocity3(self.layer_lo + l, x, y);
+                        v[(l * side + ly) * side + lx] = [w[0] as f32, w[1] as f32, w[2] as f32];
+                    }
+                }
+            }
+            v.into_boxed_slice()
+        })
     }
 
     /// The snapshot this grid was built from.
@@ -136,18 +176,40 @@ impl CurrentGrid {
         self.spacing
     }
 
-    /// Memory held by the grid values, bytes.
+    /// Memory held by the computed tiles, bytes.
     pub fn bytes(&self) -> usize {
-        self.data.len() * std::mem::size_of::<[f32; 3]>()
+        self.tiles
+            .iter()
+            .filter_map(|t| t.get())
+            .map(|t| t.len() * std::mem::size_of::<[f32; 3]>())
+            .sum()
+    }
+
+    /// Number of tiles computed so far, and in all.
+    pub fn tiles_computed(&self) -> (usize, usize) {
+        (
+            self.tiles.iter().filter(|t| t.get().is_some()).count(),
+            self.tiles.len(),
+        )
     }
 
     #[inline]
-    fn bilinear(&self, layer: usize, ix: usize, iy: usize, tx: f64, ty: f64) -> [f64; 3] {
-        let base = (layer - self.layer_lo) * self.nx * self.ny + iy * self.nx + ix;
-        let a = self.data[base];
-        let b = self.data[base + 1];
-        let c = self.data[base + self.nx];
-        let d = self.data[base + self.nx + 1];
+    fn bilinear(
+        tile: &[[f32; 3]],
+        layer_off: usize,
+        lx: usize,
+        ly: usize,
+        tx: f64,
+        ty: f64,
+    ) -> [f64; 3] {
+        let side = TILE + 1;
+        let base = (layer_off * side + ly) * side + lx;
+        let (a, b, c, d) = (
+            tile[base],
+            tile[base + 1],
+            tile[base + side],
+            tile[base + side + 1],
+        );
         let (tx, ty) = (tx as f32, ty as f32);
         let mut out = [0.0; 3];
         for i in 0..3 {
@@ -188,11 +250,14 @@ impl CurrentSampler for CurrentGrid {
         let ix = (fx as usize).min(self.nx - 2);
         let iy = (fy as usize).min(self.ny - 2);
         let (tx, ty) = (fx - ix as f64, fy - iy as f64);
-        let a = self.bilinear(k0, ix, iy, tx, ty);
+        let (cx, cy) = (ix / TILE, iy / TILE);
+        let tile = self.tile(cy * self.tiles_x + cx);
+        let (lx, ly) = (ix - cx * TILE, iy - cy * TILE);
+        let a = Self::bilinear(tile, k0 - self.layer_lo, lx, ly, tx, ty);
         if k0 == k1 || w == 0.0 {
             return Vec3::new(a[0], a[1], a[2]);
         }
-        let b = self.bilinear(k1, ix, iy, tx, ty);
+        let b = Self::bilinear(tile, k1 - self.layer_lo, lx, ly, tx, ty);
         Vec3::new(
             a[0] + w * (b[0] - a[0]),
             a[1] + w * (b[1] - a[1]),

@@ -314,3 +314,22 @@ fn grid_handles_unevenly_spaced_layers() {
         );
     }
 }
+
+#[test]
+fn lazy_grid_equals_the_built_one_and_computes_only_what_is_queried() {
+    let m = model(8);
+    let snap = Arc::new(m.snapshot(0.0));
+    let built = CurrentGrid::build(snap.clone(), [0.0, 0.0, 5000.0, 5000.0], 20.0);
+    let lazy = CurrentGrid::lazy(snap.clone(), [0.0, 0.0, 5000.0, 5000.0], 20.0);
+    for i in 0..200 {
+        let p = Vec3::new(
+            1000.0 + i as f64 * 7.3,
+            2000.0 + i as f64 * 3.1,
+            (i % 100) as f64,
+        );
+        assert_eq!(lazy.velocity(&p), built.velocity(&p));
+    }
+    let (done, all) = lazy.tiles_computed();
+    assert!(done < all / 10, "{done} of {all} tiles");
+    assert_eq!(built.tiles_computed().0, built.tiles_computed().1);
+}
