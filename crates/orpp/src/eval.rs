@@ -426,22 +426,38 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
                 s = 0.05 * speed;
             }
             let dt = len / s;
-            // Body frame: heading along the water-relative velocity.
+            // Body frame: heading along the horizontal water-relative velocity `vr`. Surge and
+            // sway are the ground velocity's components along and across it; they are compared
+            // with their limits on squares scaled by |vr_h|², so the normalisation (a square
+            // root and two divisions) is paid only when a limit is exceeded or samples are
+            // recorded.
             let g = e * s;
             let vr = g - c;
-            let (hx, hy) = {
-                let n = (vr.x * vr.x + vr.y * vr.y).sqrt();
-                if n > 1e-9 {
-                    (vr.x / n, vr.y / n)
-                } else {
-                    let nh = (e.x * e.x + e.y * e.y).sqrt().max(1e-12);
-                    (e.x / nh, e.y / nh)
-                }
+            let mut n2 = vr.x * vr.x + vr.y * vr.y;
+            let (mut hx, mut hy) = (vr.x, vr.y);
+            if n2 <= 1e-18 {
+                // Drifting with the current: heading along the track.
+                hx = e.x;
+                hy = e.y;
+                n2 = (hx * hx + hy * hy).max(1e-24);
+            }
+            let surge_n = g.x * hx + g.y * hy; // surge · |h|
+            let sway_n = -g.x * hy + g.y * hx; // sway · |h|
+            let over_surge =
+                surge_n > 0.0 && surge_n * surge_n > self.surge_max * self.surge_max * n2;
+            let over_sway = sway_n * sway_n > self.sway_max * self.sway_max * n2;
+            let (surge, sway) = if over_surge || over_sway || samples.is_some() {
+                let inv = 1.0 / n2.sqrt();
+                (surge_n * inv, sway_n * inv)
+            } else {
+                (0.0, 0.0)
             };
-            let surge = g.x * hx + g.y * hy;
-            let sway = -g.x * hy + g.y * hx;
-            viol.surge += (surge - self.surge_max).max(0.0) * dt;
-            viol.sway += (sway.abs() - self.sway_max).max(0.0) * dt;
+            if over_surge {
+                viol.surge += (surge - self.surge_max).max(0.0) * dt;
+            }
+            if over_sway {
+                viol.sway += (sway.abs() - self.sway_max).max(0.0) * dt;
+            }
             // Pitch from the tangent: tan θ = −Δz / horizontal length (tested without division).
             let horiz2 = d.x * d.x + d.y * d.y;
             let horiz = horiz2.sqrt();

@@ -12,9 +12,9 @@ const TILE: usize = 32;
 /// A snapshot's field precomputed on a regular grid over a rectangular region and a range of
 /// layers.
 ///
-/// The grid is split into tiles of 32 × 32 cells (all built layers). [`build`](Self::build)
+/// The grid is split into tiles of 32 × 32 cells, one per built layer. [`build`](Self::build)
 /// computes every tile up front; [`lazy`](Self::lazy) computes a tile the first time a query
-/// needs it — a path planner queries a corridor, not the whole region. Either way a tile is a
+/// needs it — a path planner queries a corridor and a few depths, not the whole region. Either way a tile is a
 /// pure function of the snapshot, so answers never depend on the order of queries or threads.
 ///
 /// With the default spacing (20 m, a seventh of the smallest vortex radius) the interpolated
@@ -40,7 +40,7 @@ pub struct CurrentGrid {
     /// Whether the snapshot's layers are evenly spaced (they are when built by `CurrentModel`).
     uniform: bool,
     tiles_x: usize,
-    /// Tile `ty * tiles_x + tx`: `(layer − layer_lo) · (TILE+1)² + ly · (TILE+1) + lx`.
+    /// Tile `(ty * tiles_x + tx) * layers + (layer − layer_lo)`, indexed `ly · (TILE+1) + lx`.
     tiles: Vec<OnceLock<Box<[[f32; 3]]>>>,
     snapshot: Arc<CurrentSnapshot>,
 }
@@ -114,7 +114,9 @@ impl CurrentGrid {
             last_layer,
             uniform,
             tiles_x,
-            tiles: (0..tiles_x * tiles_y).map(|_| OnceLock::new()).collect(),
+            tiles: (0..tiles_x * tiles_y * (layer_hi - layer_lo + 1))
+                .map(|_| OnceLock::new())
+                .collect(),
             snapshot,
         }
     }
@@ -133,23 +135,22 @@ impl CurrentGrid {
         }
     }
 
-    /// The values of tile `t`, computed on first use.
+    /// The values of tile `t` (plane tile × built layer), computed on first use.
     fn tile(&self, t: usize) -> &[[f32; 3]] {
         self.tiles[t].get_or_init(|| {
-            let (tx, ty) = (t % self.tiles_x, t / self.tiles_x);
-            let side = TILE + 1;
             let layers = self.layer_hi - self.layer_lo + 1;
-            let mut v = vec![[0.0f32; 3]; layers * side * side];
-            for l in 0..layers {
-                for ly in 0..side {
-                    let gy = (ty * TILE + ly).min(self.ny - 1);
-                    let y = self.y0 + gy as f64 * self.spacing;
-                    for lx in 0..side {
-                        let gx = (tx * TILE + lx).min(self.nx - 1);
-                        let x = self.x0 + gx as f64 * self.spacing;
-                        let w = self.snapshot.layer_velocity3(self.layer_lo + l, x, y);
-                        v[(l * side + ly) * side + lx] = [w[0] as f32, w[1] as f32, w[2] as f32];
-                    }
+            let (plane, l) = (t / layers, t % layers);
+            let (tx, ty) = (plane % self.tiles_x, plane / self.tiles_x);
+            let side = TILE + 1;
+            let mut v = vec![[0.0f32; 3]; side * side];
+            for ly in 0..side {
+                let gy = (ty * TILE + ly).min(self.ny - 1);
+                let y = self.y0 + gy as f64 * self.spacing;
+                for lx in 0..side {
+                    let gx = (tx * TILE + lx).min(self.nx - 1);
+                    let x = self.x0 + gx as f64 * self.spacing;
+                    let w = self.snapshot.layer_velocity3(self.layer_lo + l, x, y);
+                    v[ly * side + lx] = [w[0] as f32, w[1] as f32, w[2] as f32];
                 }
             }
             v.into_boxed_slice()
@@ -194,16 +195,9 @@ impl CurrentGrid {
     }
 
     #[inline]
-    fn bilinear(
-        tile: &[[f32; 3]],
-        layer_off: usize,
-        lx: usize,
-        ly: usize,
-        tx: f64,
-        ty: f64,
-    ) -> [f64; 3] {
+    fn bilinear(tile: &[[f32; 3]], lx: usize, ly: usize, tx: f64, ty: f64) -> [f64; 3] {
         let side = TILE + 1;
-        let base = (layer_off * side + ly) * side + lx;
+        let base = ly * side + lx;
         let (a, b, c, d) = (
             tile[base],
             tile[base + 1],
@@ -251,13 +245,14 @@ impl CurrentSampler for CurrentGrid {
         let iy = (fy as usize).min(self.ny - 2);
         let (tx, ty) = (fx - ix as f64, fy - iy as f64);
         let (cx, cy) = (ix / TILE, iy / TILE);
-        let tile = self.tile(cy * self.tiles_x + cx);
+        let layers = self.layer_hi - self.layer_lo + 1;
+        let first = (cy * self.tiles_x + cx) * layers;
         let (lx, ly) = (ix - cx * TILE, iy - cy * TILE);
-        let a = Self::bilinear(tile, k0 - self.layer_lo, lx, ly, tx, ty);
+        let a = Self::bilinear(self.tile(first + (k0 - self.layer_lo)), lx, ly, tx, ty);
         if k0 == k1 || w == 0.0 {
             return Vec3::new(a[0], a[1], a[2]);
         }
-        let b = Self::bilinear(tile, k1 - self.layer_lo, lx, ly, tx, ty);
+        let b = Self::bilinear(self.tile(first + (k1 - self.layer_lo)), lx, ly, tx, ty);
         Vec3::new(
             a[0] + w * (b[0] - a[0]),
             a[1] + w * (b[1] - a[1]),

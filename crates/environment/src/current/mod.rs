@@ -444,11 +444,22 @@ impl CurrentModel {
                 (u * u + v * v).sqrt()
             };
             let mut grid = vec![0.0; nx * ny];
-            for iy in 0..ny {
-                for ix in 0..nx {
+            let fill_row = |iy: usize, row: &mut [f64]| {
+                for (ix, g) in row.iter_mut().enumerate() {
                     let (x, y) = clamp(ix as f64 * h, iy as f64 * h);
-                    grid[iy * nx + ix] = speed(x, y);
+                    *g = speed(x, y);
                 }
+            };
+            #[cfg(feature = "parallel")]
+            {
+                use rayon::prelude::*;
+                grid.par_chunks_mut(nx)
+                    .enumerate()
+                    .for_each(|(iy, row)| fill_row(iy, row));
+            }
+            #[cfg(not(feature = "parallel"))]
+            for (iy, row) in grid.chunks_mut(nx).enumerate() {
+                fill_row(iy, row);
             }
             // Local maxima of the coarse grid, best first.
             let mut cands: Vec<(f64, usize)> = Vec::new();

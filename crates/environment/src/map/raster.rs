@@ -93,28 +93,47 @@ pub fn squared_distance_transform(
     is_source: impl Fn(usize) -> bool,
 ) -> Vec<f64> {
     let big = 1e20;
-    let mut grid: Vec<f64> = (0..nx * ny)
+    let src: Vec<f64> = (0..nx * ny)
         .map(|i| if is_source(i) { 0.0 } else { big })
         .collect();
-    let n = nx.max(ny);
-    let mut f = vec![0.0; n];
-    let mut d = vec![0.0; n];
-    let mut v = vec![0usize; n];
-    let mut z = vec![0.0; n + 1];
-    // Columns, then rows.
-    for ix in 0..nx {
+    // Columns (into a column-major buffer), then rows; every line is independent of the others,
+    // so the passes run in parallel with the same result.
+    let column = |ix: usize, out: &mut [f64]| {
+        let mut f = vec![0.0; ny];
+        let (mut v, mut z) = (vec![0usize; ny], vec![0.0; ny + 1]);
         for iy in 0..ny {
-            f[iy] = grid[iy * nx + ix];
+            f[iy] = src[iy * nx + ix];
         }
-        dt_1d(&f[..ny], &mut d[..ny], &mut v, &mut z);
-        for iy in 0..ny {
-            grid[iy * nx + ix] = d[iy];
+        dt_1d(&f, out, &mut v, &mut z);
+    };
+    let mut cols = vec![0.0; nx * ny];
+    let mut grid = vec![0.0; nx * ny];
+    let row = |iy: usize, out: &mut [f64], cols: &[f64]| {
+        let mut f = vec![0.0; nx];
+        let (mut v, mut z) = (vec![0usize; nx], vec![0.0; nx + 1]);
+        for ix in 0..nx {
+            f[ix] = cols[ix * ny + iy];
         }
+        dt_1d(&f, out, &mut v, &mut z);
+    };
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        cols.par_chunks_mut(ny)
+            .enumerate()
+            .for_each(|(ix, out)| column(ix, out));
+        grid.par_chunks_mut(nx)
+            .enumerate()
+            .for_each(|(iy, out)| row(iy, out, &cols));
     }
-    for iy in 0..ny {
-        f[..nx].copy_from_slice(&grid[iy * nx..(iy + 1) * nx]);
-        dt_1d(&f[..nx], &mut d[..nx], &mut v, &mut z);
-        grid[iy * nx..(iy + 1) * nx].copy_from_slice(&d[..nx]);
+    #[cfg(not(feature = "parallel"))]
+    {
+        for (ix, out) in cols.chunks_mut(ny).enumerate() {
+            column(ix, out);
+        }
+        for (iy, out) in grid.chunks_mut(nx).enumerate() {
+            row(iy, out, &cols);
+        }
     }
     for g in &mut grid {
         if *g >= big * 0.5 {
