@@ -1,4 +1,4 @@
-//! ORPP hot paths on scenario 4's leg (3.2 km around the island's northern tip, 420 samples):
+//! ORPP hot paths on scenario 4's leg (3.2 km around the island's northern tip, 324 samples):
 //! one path-cost evaluation, and one full plan (population 100, 100 iterations, 7 control
 //! points, serial evaluation).
 #![allow(clippy::unwrap_used)]

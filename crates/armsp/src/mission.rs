@@ -70,7 +70,7 @@ impl MissionConfig {
             .map_err(|e| ArmspError::Config(format!("mission.tar: {e}")))?;
         if tar == Algorithm::Exact {
             return Err(ArmspError::Config(
-                "mission.tar = \"exact\" (allowed: aco, ga, bbo, pso)".into(),
+                "mission.tar = \"exact\" (allowed: aco, ga, bbo, pso, de)".into(),
             ));
         }
         OrppAlgorithm::parse(&self.orpp)
@@ -283,7 +283,8 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
     let mut visited: Vec<usize> = vec![net0.start];
     let mut legs: Vec<LegRecord> = Vec::new();
     let mut failure: Option<String> = None;
-    let mut over_budget = false;
+    // Heading for the destination by the fastest route: no task route fits any more.
+    let mut heading_home = false;
     let mut weight = net0.node_weight(net0.start);
     let mut tasks = usize::from(net0.node(net0.start).task.is_some());
     let mut mission_replans = 0;
@@ -354,7 +355,7 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
             removed.push(k);
             mission_replans += 1;
             let cut = [traversed.clone(), removed.clone()].concat();
-            if over_budget {
+            if heading_home {
                 // Already heading home late: take the fastest way around the blocked edge.
                 let open = reroute_network(net0, i, f64::MAX / 4.0, &cut, &visited);
                 match fastest_route(&open, i).or_else(|| {
@@ -417,12 +418,42 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
                     continue;
                 }
                 Err(e) => {
-                    failure = Some(format!(
-                        "edge {} – {} is blocked and no route around it fits: {e}",
-                        net0.node(i).id,
-                        net0.node(j).id
-                    ));
-                    break;
+                    // No task route fits around the blocked edge (often the destination is cut
+                    // off once the traversed edges are gone): head for the destination by the
+                    // fastest way round, over traversed edges if it must, as when over budget.
+                    let open = reroute_network(net0, i, f64::MAX / 4.0, &cut, &visited);
+                    let home = fastest_route(&open, i).or_else(|| {
+                        fastest_route(
+                            &reroute_network(net0, i, f64::MAX / 4.0, &removed, &visited),
+                            i,
+                        )
+                    });
+                    let Some(r) = home else {
+                        failure = Some(format!(
+                            "edge {} – {} is blocked and no route around it fits: {e}",
+                            net0.node(i).id,
+                            net0.node(j).id
+                        ));
+                        break;
+                    };
+                    heading_home = true;
+                    routes.push(RouteRecord {
+                        t_s: elapsed,
+                        reason: format!(
+                            "blocked edge {} – {} and no task route fits: fastest way to the destination",
+                            net0.node(i).id,
+                            net0.node(j).id
+                        ),
+                        route: ids(net0, &r),
+                        planned_time_s: 0.0,
+                        weight: 0.0,
+                        budget_s: budget - elapsed,
+                        cost: f64::NAN,
+                        cpu_s: 0.0,
+                    });
+                    route = r;
+                    pos_in_route = 0;
+                    continue;
                 }
             }
         }
@@ -469,7 +500,7 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
         if j == dest && (!net0.is_closed_tour() || pos_in_route > 0) {
             break;
         }
-        if over_budget {
+        if heading_home {
             continue; // heading home by the fastest route already
         }
         if actual > expected * (1.0 + 1e-9) {
@@ -510,7 +541,7 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
                 Err(_) => {
                     // Nothing fits the budget any more: head for the destination by the fastest
                     // route (the mission will be reported late).
-                    over_budget = true;
+                    heading_home = true;
                     let open = reroute_network(
                         net0,
                         j,

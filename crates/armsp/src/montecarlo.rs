@@ -153,7 +153,7 @@ impl McResult {
         );
         let _ = writeln!(
             s,
-            "| TAR | ORPP | missions | success | median residual s | median weight | median tasks | median mission re-plans | median path re-plans | collisions | median CPU TAR s | median CPU ORPP s |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
+            "| TAR | ORPP | missions | success | median residual s | median weight | median tasks | median mission re-plans | median path re-plans | collisions | max violation | median TAR cost | median Cost_total | median CPU TAR s | median CPU ORPP s |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
         );
         for (t, o) in self.pairs() {
             let rows: Vec<&RunRow> = self
@@ -172,7 +172,7 @@ impl McResult {
             let ok = rows.iter().filter(|r| r.success).count();
             let _ = writeln!(
                 s,
-                "| {t} | {o} | {} | {ok} ({:.0} %) | {:.0} | {:.1} | {:.0} | {:.0} | {:.0} | {} | {:.3} | {:.3} |",
+                "| {t} | {o} | {} | {ok} ({:.0} %) | {:.0} | {:.1} | {:.0} | {:.0} | {:.0} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
                 rows.len(),
                 100.0 * ok as f64 / rows.len() as f64,
                 med(&|r| r.residual_time_s),
@@ -181,9 +181,22 @@ impl McResult {
                 med(&|r| r.mission_replans as f64),
                 med(&|r| r.path_replans as f64),
                 rows.iter().map(|r| r.collisions).sum::<usize>(),
+                rows.iter().map(|r| r.violation).fold(0.0, f64::max),
+                med(&|r| r.tar_cost),
+                med(&|r| r.cost_total),
                 med(&|r| r.cpu_tar_s),
                 med(&|r| r.cpu_orpp_s)
             );
+        }
+        let mut reasons: std::collections::BTreeMap<&str, usize> = Default::default();
+        for r in self.rows.iter().filter(|r| !r.success) {
+            *reasons.entry(r.failure.as_str()).or_default() += 1;
+        }
+        if !reasons.is_empty() {
+            let _ = writeln!(s, "\nFailures by reason:\n");
+            for (reason, n) in reasons {
+                let _ = writeln!(s, "- {n} × {reason}");
+            }
         }
         s
     }

@@ -1,8 +1,8 @@
 //! The TAR planner: configuration, the built-in algorithms, any user solver, re-routing.
 
 use metaheur::{
-    Aco, AcoConfig, Bbo, BboConfig, Executor, Ga, GaConfig, IterRecord, Pso, PsoConfig, Solver,
-    Termination,
+    Aco, AcoConfig, Bbo, BboConfig, De, DeConfig, Executor, Ga, GaConfig, IterRecord, Pso,
+    PsoConfig, Solver, Termination,
 };
 use serde::{Deserialize, Serialize};
 
@@ -27,6 +27,9 @@ pub enum Algorithm {
     Bbo,
     /// Particle swarm on priority vectors.
     Pso,
+    /// Differential evolution on priority vectors — not one of chapter 3's four, but the TAR
+    /// of the thesis's chapter-5 missions (§5.5.2 pairs DE in the TAR with FA in the ORPP).
+    De,
     /// The exact MILP reference (max-weight).
     Exact,
 }
@@ -47,6 +50,7 @@ impl Algorithm {
             Algorithm::Ga => "ga",
             Algorithm::Bbo => "bbo",
             Algorithm::Pso => "pso",
+            Algorithm::De => "de",
             Algorithm::Exact => "exact",
         }
     }
@@ -58,9 +62,10 @@ impl Algorithm {
             "ga" => Ok(Algorithm::Ga),
             "bbo" => Ok(Algorithm::Bbo),
             "pso" => Ok(Algorithm::Pso),
+            "de" => Ok(Algorithm::De),
             "exact" => Ok(Algorithm::Exact),
             other => Err(TarError::Config(format!(
-                "unknown TAR algorithm `{other}` (allowed: aco, ga, bbo, pso, exact)"
+                "unknown TAR algorithm `{other}` (allowed: aco, ga, bbo, pso, de, exact)"
             ))),
         }
     }
@@ -90,6 +95,8 @@ pub struct TarConfig {
     pub bbo: BboConfig,
     /// ACO parameters.
     pub aco: AcoConfig,
+    /// DE parameters (default: the ORPP's DE with the TAR's population of 70).
+    pub de: DeConfig,
     /// The exact reference.
     #[cfg(feature = "exact")]
     pub exact: crate::exact::ExactConfig,
@@ -107,6 +114,10 @@ impl Default for TarConfig {
             ga: GaConfig::default(),
             bbo: BboConfig::tar_thesis(),
             aco: AcoConfig::default(),
+            de: DeConfig {
+                population: 70,
+                ..DeConfig::default()
+            },
             #[cfg(feature = "exact")]
             exact: crate::exact::ExactConfig::default(),
         }
@@ -229,6 +240,7 @@ impl<'a> Planner<'a> {
             Algorithm::Ga => self.plan_with("ga", Ga::new(c.ga.clone()), seed),
             Algorithm::Bbo => self.plan_with("bbo", Bbo::new(c.bbo.clone()), seed),
             Algorithm::Pso => self.plan_with("pso", Pso::new(c.pso.clone()), seed),
+            Algorithm::De => self.plan_with("de", De::new(c.de.clone()), seed),
             Algorithm::Exact => self.plan_exact(),
         }
     }

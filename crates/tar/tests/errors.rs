@@ -84,6 +84,6 @@ fn invalid_settings() {
         Algorithm::parse("sa")
             .unwrap_err()
             .to_string()
-            .contains("allowed: aco, ga, bbo, pso, exact")
+            .contains("allowed: aco, ga, bbo, pso, de, exact")
     );
 }

@@ -77,7 +77,7 @@ proptest! {
         if sub.check_mission().is_err() {
             return Ok(()); // nothing fits: the Synchron reports it
         }
-        for alg in [Algorithm::Aco, Algorithm::Pso] {
+        for alg in [Algorithm::Aco, Algorithm::Pso, Algorithm::De] {
             let r = Planner::new(&sub, TarConfig { iterations: 10, ..Default::default() }).unwrap().plan(alg, seed).unwrap();
             prop_assert_eq!(r.route[0], at);
             let m = route::check(&sub, &r.route, true).unwrap();
@@ -97,7 +97,7 @@ fn results_are_reproducible_and_thread_independent() {
         ..Default::default()
     };
     let planner = Planner::new(&net, cfg).unwrap();
-    for alg in Algorithm::METAHEURISTICS {
+    for alg in Algorithm::METAHEURISTICS.into_iter().chain([Algorithm::De]) {
         let run = |t| {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(t)

@@ -15,7 +15,7 @@ pub struct McArgs {
     /// Number of random worlds.
     #[arg(long)]
     runs: usize,
-    /// TAR algorithms, comma-separated (aco,ga,bbo,pso).
+    /// TAR algorithms, comma-separated (aco,ga,bbo,pso; de too).
     #[arg(long, default_value = "aco,ga,bbo,pso", value_delimiter = ',')]
     tar: Vec<String>,
     /// ORPP algorithms, comma-separated (pso,bbo,de,fa).

@@ -17,7 +17,7 @@ pub struct RunArgs {
     /// Seed overriding the config's.
     #[arg(long)]
     seed: Option<u64>,
-    /// TAR algorithm (aco, ga, bbo, pso).
+    /// TAR algorithm (aco, ga, bbo, pso, de).
     #[arg(long)]
     tar: Option<String>,
     /// ORPP algorithm (pso, bbo, de, fa).

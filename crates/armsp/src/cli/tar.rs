@@ -23,6 +23,8 @@ pub enum AlgorithmArg {
     Bbo,
     /// Particle swarm optimisation.
     Pso,
+    /// Differential evolution (the TAR of thesis §5.5.2; not in `all`).
+    De,
     /// The exact MILP reference (max-weight).
     Exact,
     /// The four metaheuristics, plus exact when the network is small enough.
@@ -146,6 +148,7 @@ pub fn run(a: TarArgs) -> anyhow::Result<()> {
         AlgorithmArg::Ga => vec![Algorithm::Ga],
         AlgorithmArg::Bbo => vec![Algorithm::Bbo],
         AlgorithmArg::Pso => vec![Algorithm::Pso],
+        AlgorithmArg::De => vec![Algorithm::De],
         AlgorithmArg::Exact => vec![Algorithm::Exact],
         AlgorithmArg::All => {
             let mut v = Algorithm::METAHEURISTICS.to_vec();
