@@ -137,6 +137,54 @@ fn a_blocked_edge_is_routed_around() {
     }
 }
 
+#[test]
+fn a_waypoint_cut_off_by_blocked_edges_heads_home_over_traversed_ones() {
+    let c = small();
+    let p = runner::prepare(c.clone(), None).unwrap();
+    let first = runner::fly(&p).unwrap();
+    assert!(first.legs.len() >= 2, "the test needs a route of two legs or more");
+    let net = &p.env.network;
+    let (a, x) = (first.legs[0].from, first.legs[0].to);
+    let xi = net.index_of(x).unwrap();
+    // Every edge out of the first leg's end is blocked except the one the vehicle came by, so
+    // no task route is left from there (traversed edges are out of the TAR's network).
+    let blocked: Vec<[i64; 2]> = net
+        .neighbours(xi)
+        .iter()
+        .map(|(w, _)| net.node(*w).id)
+        .filter(|&w| w != a)
+        .map(|w| [x, w])
+        .collect();
+    assert!(!blocked.is_empty());
+    let mut c2 = c;
+    c2.mission.blocked_edges = blocked.clone();
+    let p2 = runner::prepare(c2, None).unwrap();
+    let log = runner::fly(&p2).unwrap();
+    let reasons: Vec<&String> = log.routes.iter().map(|r| &r.reason).collect();
+    assert!(
+        reasons
+            .iter()
+            .any(|r| r.contains("no task route fits: fastest way to the destination")),
+        "{reasons:?}"
+    );
+    for l in &log.legs {
+        assert!(
+            !blocked.contains(&[l.from, l.to]) && !blocked.contains(&[l.to, l.from]),
+            "flew blocked edge {} – {}",
+            l.from,
+            l.to
+        );
+    }
+    // It went back over the edge it came by and reached the destination.
+    assert!(log.legs.iter().any(|l| l.from == x && l.to == a));
+    assert_eq!(
+        net.index_of(log.legs.last().unwrap().to),
+        Some(net.destination),
+        "{:?}",
+        log.summary.failure
+    );
+}
+
 fn strip_timing(v: &mut Value) {
     match v {
         Value::Object(m) => {
