@@ -142,7 +142,10 @@ fn a_waypoint_cut_off_by_blocked_edges_heads_home_over_traversed_ones() {
     let c = small();
     let p = runner::prepare(c.clone(), None).unwrap();
     let first = runner::fly(&p).unwrap();
-    assert!(first.legs.len() >= 2, "the test needs a route of two legs or more");
+    assert!(
+        first.legs.len() >= 2,
+        "the test needs a route of two legs or more"
+    );
     let net = &p.env.network;
     let (a, x) = (first.legs[0].from, first.legs[0].to);
     let xi = net.index_of(x).unwrap();
