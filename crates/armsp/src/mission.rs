@@ -357,28 +357,19 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
             let cut = [traversed.clone(), removed.clone()].concat();
             if heading_home {
                 // Already heading home late: take the fastest way around the blocked edge.
-                let open = reroute_network(net0, i, f64::MAX / 4.0, &cut, &visited);
-                match fastest_route(&open, i).or_else(|| {
-                    fastest_route(
-                        &reroute_network(net0, i, f64::MAX / 4.0, &removed, &visited),
-                        i,
-                    )
-                }) {
+                match route_home(net0, i, &traversed, &removed, &visited) {
                     Some(r) => {
-                        routes.push(RouteRecord {
-                            t_s: elapsed,
-                            reason: format!(
+                        routes.push(home_record(
+                            net0,
+                            elapsed,
+                            format!(
                                 "blocked edge {} – {} while over budget: fastest way round",
                                 net0.node(i).id,
                                 net0.node(j).id
                             ),
-                            route: ids(net0, &r),
-                            planned_time_s: 0.0,
-                            weight: 0.0,
-                            budget_s: budget - elapsed,
-                            cost: f64::NAN,
-                            cpu_s: 0.0,
-                        });
+                            &r,
+                            budget - elapsed,
+                        ));
                         route = r;
                         pos_in_route = 0;
                         continue;
@@ -421,14 +412,7 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
                     // No task route fits around the blocked edge (often the destination is cut
                     // off once the traversed edges are gone): head for the destination by the
                     // fastest way round, over traversed edges if it must, as when over budget.
-                    let open = reroute_network(net0, i, f64::MAX / 4.0, &cut, &visited);
-                    let home = fastest_route(&open, i).or_else(|| {
-                        fastest_route(
-                            &reroute_network(net0, i, f64::MAX / 4.0, &removed, &visited),
-                            i,
-                        )
-                    });
-                    let Some(r) = home else {
+                    let Some(r) = route_home(net0, i, &traversed, &removed, &visited) else {
                         failure = Some(format!(
                             "edge {} – {} is blocked and no route around it fits: {e}",
                             net0.node(i).id,
@@ -437,20 +421,17 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
                         break;
                     };
                     heading_home = true;
-                    routes.push(RouteRecord {
-                        t_s: elapsed,
-                        reason: format!(
+                    routes.push(home_record(
+                        net0,
+                        elapsed,
+                        format!(
                             "blocked edge {} – {} and no task route fits: fastest way to the destination",
                             net0.node(i).id,
                             net0.node(j).id
                         ),
-                        route: ids(net0, &r),
-                        planned_time_s: 0.0,
-                        weight: 0.0,
-                        budget_s: budget - elapsed,
-                        cost: f64::NAN,
-                        cpu_s: 0.0,
-                    });
+                        &r,
+                        budget - elapsed,
+                    ));
                     route = r;
                     pos_in_route = 0;
                     continue;
@@ -542,31 +523,15 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
                     // Nothing fits the budget any more: head for the destination by the fastest
                     // route (the mission will be reported late).
                     heading_home = true;
-                    let open = reroute_network(
-                        net0,
-                        j,
-                        f64::MAX / 4.0,
-                        &[traversed.clone(), removed.clone()].concat(),
-                        &visited,
-                    );
-                    let to_dest = fastest_route(&open, j).or_else(|| {
-                        fastest_route(
-                            &reroute_network(net0, j, f64::MAX / 4.0, &removed, &visited),
-                            j,
-                        )
-                    });
-                    match to_dest {
+                    match route_home(net0, j, &traversed, &removed, &visited) {
                         Some(r) => {
-                            routes.push(RouteRecord {
-                                t_s: elapsed,
-                                reason: "over budget: fastest route to the destination".into(),
-                                route: ids(net0, &r),
-                                planned_time_s: 0.0,
-                                weight: 0.0,
-                                budget_s: remaining,
-                                cost: f64::NAN,
-                                cpu_s: 0.0,
-                            });
+                            routes.push(home_record(
+                                net0,
+                                elapsed,
+                                "over budget: fastest route to the destination".into(),
+                                &r,
+                                remaining,
+                            ));
                             route = r;
                             pos_in_route = 0;
                         }
@@ -645,6 +610,48 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
         routes,
         legs,
     })
+}
+
+/// The fastest way from `from` to the destination without budget: over untraversed edges if
+/// there is one, else over traversed edges too; blocked (`removed`) edges never.
+fn route_home(
+    net0: &Network,
+    from: usize,
+    traversed: &[usize],
+    removed: &[usize],
+    visited: &[usize],
+) -> Option<Vec<usize>> {
+    let cut = [traversed, removed].concat();
+    fastest_route(
+        &reroute_network(net0, from, f64::MAX / 4.0, &cut, visited),
+        from,
+    )
+    .or_else(|| {
+        fastest_route(
+            &reroute_network(net0, from, f64::MAX / 4.0, removed, visited),
+            from,
+        )
+    })
+}
+
+/// The record of a fastest route home (no TAR run: no planned time, weight, cost or CPU).
+fn home_record(
+    net0: &Network,
+    t_s: f64,
+    reason: String,
+    route: &[usize],
+    budget_s: f64,
+) -> RouteRecord {
+    RouteRecord {
+        t_s,
+        reason,
+        route: ids(net0, route),
+        planned_time_s: 0.0,
+        weight: 0.0,
+        budget_s,
+        cost: f64::NAN,
+        cpu_s: 0.0,
+    }
 }
 
 /// The fastest route from `from` to the network's destination (no budget).
