@@ -189,21 +189,14 @@ pub fn execute_leg(
                 from_reference: false,
             }
         }
-        Some((x, _)) => plan_leg_with_fallback(
+        // An infeasible initial plan seeds the new one.
+        stale => plan_leg_with_fallback(
             &leg,
             make_solver(),
             Some(make_solver()),
             cfg.iterations,
             seed,
-            vec![x],
-        )?,
-        None => plan_leg_with_fallback(
-            &leg,
-            make_solver(),
-            Some(make_solver()),
-            cfg.iterations,
-            seed,
-            Vec::new(),
+            stale.map(|(x, _)| x).into_iter().collect(),
         )?,
     };
     let mut cpu = plan.cpu_s;
