@@ -3,7 +3,7 @@
 //! planner's, re-plans, CPU; and the re-planning speed-up (iterations a warm start needs to
 //! reach the cold start's final cost).
 //!
-//! `cargo run --release -p armsp --example orpp_study` (about ten minutes on two cores).
+//! `cargo run --release -p armsp --example orpp_study` (about 20 minutes on two cores).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stdout)]
 
 use std::fmt::Write as _;
@@ -41,6 +41,74 @@ struct Row {
     reference: Option<f64>,
     replans: usize,
     cpu: f64,
+    /// Why the leg failed (empty when feasible).
+    failure: String,
+    seed: u64,
+}
+
+/// The reason class of a failed leg, for the study's failure column.
+fn failure_class(leg: &orpp::ExecutedLeg) -> String {
+    if !leg.feasible {
+        let why = leg.reason.as_deref().unwrap_or("");
+        let short = [
+            "coast", "current", "obstacle", "depth", "surge", "sway", "pitch", "yaw",
+        ]
+        .iter()
+        .filter(|k| why.contains(*k))
+        .copied()
+        .collect::<Vec<_>>()
+        .join("+");
+        return format!("no feasible plan ({short})");
+    }
+    if leg.collisions > 0 {
+        return "collision".into();
+    }
+    if !leg.reached {
+        return "target not reached".into();
+    }
+    let v = &leg.true_violations;
+    let mut parts = Vec::new();
+    for (name, x) in [
+        ("depth", v.depth),
+        ("surge", v.surge),
+        ("sway", v.sway),
+        ("pitch", v.pitch),
+        ("yaw rate", v.yaw_rate),
+        ("coast", v.land),
+        ("obstacle", v.obstacle),
+        ("current", v.current),
+    ] {
+        if x > 1e-9 {
+            parts.push(name);
+        }
+    }
+    if parts.is_empty() {
+        String::new()
+    } else {
+        format!("{} violated in the true world", parts.join("+"))
+    }
+}
+
+/// "2 collision (seeds 4, 9); 1 …" from the rows' failure classes, most frequent first.
+fn failure_summary(rows: &[Row]) -> String {
+    let mut by_class: std::collections::BTreeMap<&str, Vec<u64>> = Default::default();
+    for r in rows.iter().filter(|r| !r.failure.is_empty()) {
+        by_class.entry(r.failure.as_str()).or_default().push(r.seed);
+    }
+    let mut v: Vec<(&str, Vec<u64>)> = by_class.into_iter().collect();
+    v.sort_by(|a, b| b.1.len().cmp(&a.1.len()).then(a.0.cmp(b.0)));
+    if v.is_empty() {
+        "—".into()
+    } else {
+        v.iter()
+            .map(|(k, seeds)| {
+                let list: Vec<String> = seeds.iter().map(u64::to_string).collect();
+                let word = if seeds.len() == 1 { "seed" } else { "seeds" };
+                format!("{} {k} ({word} {})", seeds.len(), list.join(", "))
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
+    }
 }
 
 fn main() {
@@ -51,8 +119,9 @@ fn main() {
         Each scenario file in `configs/orpp/` is run with seeds 1–20 for each algorithm (population 100, 100 iterations, 7 control points; \
         re-planning at every field update, 40 warm-started iterations). *Feasible* means the executed leg reached the target with no \
         constraint violated under the true world and no collision; the reference time is the grid planner's (32-neighbour stencil, 20 m) \
-        at the start of the leg.\n").unwrap();
-    writeln!(md, "| scenario | algorithm | feasible | median time / reference | worst time / reference | median re-plans | median CPU s |\n|---|---|---|---|---|---|---|").unwrap();
+        at the start of the leg. *Failures* names each failed leg's cause: no feasible first plan (with the constraints the best \
+        path still broke; the vehicle does not set off), a collision with an obstacle's true sphere, or a limit broken while flying in the true world.\n").unwrap();
+    writeln!(md, "| scenario | algorithm | feasible | median time / reference | worst time / reference | median re-plans | median CPU s | failures |\n|---|---|---|---|---|---|---|---|").unwrap();
     for (si, text) in SCENARIOS.iter().enumerate() {
         let file: ScenarioFile = toml::from_str(text).unwrap();
         for alg in OrppAlgorithm::ALL {
@@ -87,11 +156,11 @@ fn main() {
                         None,
                     )
                     .unwrap();
+                    let failure = failure_class(&leg);
                     Row {
-                        feasible: leg.feasible
-                            && leg.reached
-                            && leg.true_violations.none()
-                            && leg.collisions == 0,
+                        feasible: failure.is_empty(),
+                        failure,
+                        seed,
                         time: leg.time_s,
                         reference,
                         replans: leg.replans,
@@ -110,14 +179,15 @@ fn main() {
             let mut cpu: Vec<f64> = rows.iter().map(|r| r.cpu).collect();
             writeln!(
                 md,
-                "| {} | {} | {ok} / {} | {:.3} | {:.3} | {:.0} | {:.2} |",
+                "| {} | {} | {ok} / {} | {:.3} | {:.3} | {:.0} | {:.2} | {} |",
                 si + 1,
                 alg.name(),
                 rows.len(),
                 median(&mut ratios),
                 worst,
                 median(&mut replans),
-                median(&mut cpu)
+                median(&mut cpu),
+                failure_summary(&rows)
             )
             .unwrap();
             println!(

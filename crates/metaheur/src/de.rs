@@ -165,7 +165,8 @@ impl Solver for De {
                 };
             }
         }
-        ctx.evaluate(&mut self.trials, &mut self.trial_costs);
+        // A trial only matters if it is as good as its parent (4-28).
+        ctx.evaluate_below(&mut self.trials, &self.costs, &mut self.trial_costs);
         for i in 0..n {
             if self.trial_costs[i] <= self.costs[i] {
                 self.costs[i] = self.trial_costs[i];

@@ -234,6 +234,20 @@ impl<'a> Context<'a> {
     /// runs out part-way, the remaining points get `INFINITY` without being evaluated, and the
     /// run stops after this iteration.
     pub fn evaluate(&mut self, xs: &mut [Vec<f64>], costs: &mut [f64]) {
+        self.evaluate_inner(xs, None, costs);
+    }
+
+    /// Evaluates `xs` where each point only matters if it does at least as well as its bound
+    /// ([`Problem::cost_mut_below`]): `costs[i]` is exact when `≤ bounds[i]`, otherwise some
+    /// value `> bounds[i]`. Counted, budgeted and tracked for the best like
+    /// [`evaluate`](Self::evaluate); a point beyond its bound costs more than its bound, which
+    /// is never below the best so far when the bound is a cost already evaluated.
+    pub fn evaluate_below(&mut self, xs: &mut [Vec<f64>], bounds: &[f64], costs: &mut [f64]) {
+        assert_eq!(xs.len(), bounds.len(), "one bound per point");
+        self.evaluate_inner(xs, Some(bounds), costs);
+    }
+
+    fn evaluate_inner(&mut self, xs: &mut [Vec<f64>], bounds: Option<&[f64]>, costs: &mut [f64]) {
         assert_eq!(xs.len(), costs.len(), "one cost slot per point");
         let n = match self.evals_left() {
             Some(left) => left.min(xs.len()),
@@ -245,7 +259,7 @@ impl<'a> Context<'a> {
                 *c = f64::INFINITY;
             }
         }
-        self.batch(&mut xs[..n], &mut costs[..n]);
+        self.batch(&mut xs[..n], bounds.map(|b| &b[..n]), &mut costs[..n]);
         self.evals += n;
         for c in &mut costs[..n] {
             if !c.is_finite() {
@@ -272,20 +286,32 @@ impl<'a> Context<'a> {
         c[0]
     }
 
-    fn batch(&self, xs: &mut [Vec<f64>], out: &mut [f64]) {
+    fn batch(&self, xs: &mut [Vec<f64>], bounds: Option<&[f64]>, out: &mut [f64]) {
+        let eval = |x: &mut [Vec<f64>], b: Option<&[f64]>, o: &mut [f64]| match b {
+            Some(b) => self.problem.cost_batch_below(x, b, o),
+            None => self.problem.cost_batch(x, o),
+        };
         #[cfg(feature = "parallel")]
         if self.parallel && xs.len() > 1 {
             use rayon::prelude::*;
             // Chunks depend on the batch size only, never on the thread count, so that even a
             // problem whose `cost_batch` looks at its whole chunk gives the same results.
             let chunk = xs.len().div_ceil(16).max(1);
-            xs.par_chunks_mut(chunk)
-                .zip(out.par_chunks_mut(chunk))
-                .for_each(|(x, o)| self.problem.cost_batch(x, o));
+            match bounds {
+                Some(b) => xs
+                    .par_chunks_mut(chunk)
+                    .zip(b.par_chunks(chunk))
+                    .zip(out.par_chunks_mut(chunk))
+                    .for_each(|((x, b), o)| eval(x, Some(b), o)),
+                None => xs
+                    .par_chunks_mut(chunk)
+                    .zip(out.par_chunks_mut(chunk))
+                    .for_each(|(x, o)| eval(x, None, o)),
+            }
             return;
         }
         let _ = self.parallel;
-        self.problem.cost_batch(xs, out);
+        eval(xs, bounds, out);
     }
 }
 

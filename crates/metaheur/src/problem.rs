@@ -114,6 +114,25 @@ pub trait Problem: Sync {
             *o = self.cost_mut(x);
         }
     }
+
+    /// Like [`cost_mut`](Problem::cost_mut) where the caller only needs to know whether `x`
+    /// does at least as well as `bound`: the exact cost when it is `≤ bound`, otherwise any
+    /// value `> bound`. Solvers call it for a candidate that only replaces a known point when
+    /// it is as good (DE's trial against its parent, a PSO particle against its personal
+    /// best), so a problem whose cost accumulates term by term can stop as soon as the sum
+    /// passes `bound` — with exactly the run it would have had otherwise. The default is exact.
+    /// It must be deterministic in `(x, bound)`.
+    fn cost_mut_below(&self, x: &mut [f64], bound: f64) -> f64 {
+        let _ = bound;
+        self.cost_mut(x)
+    }
+
+    /// [`cost_mut_below`](Problem::cost_mut_below) over a batch, one bound per point.
+    fn cost_batch_below(&self, xs: &mut [Vec<f64>], bounds: &[f64], out: &mut [f64]) {
+        for ((x, b), o) in xs.iter_mut().zip(bounds).zip(out.iter_mut()) {
+            *o = self.cost_mut_below(x, *b);
+        }
+    }
 }
 
 impl<P: Problem + ?Sized> Problem for &P {
@@ -128,6 +147,12 @@ impl<P: Problem + ?Sized> Problem for &P {
     }
     fn cost_batch(&self, xs: &mut [Vec<f64>], out: &mut [f64]) {
         (**self).cost_batch(xs, out)
+    }
+    fn cost_mut_below(&self, x: &mut [f64], bound: f64) -> f64 {
+        (**self).cost_mut_below(x, bound)
+    }
+    fn cost_batch_below(&self, xs: &mut [Vec<f64>], bounds: &[f64], out: &mut [f64]) {
+        (**self).cost_batch_below(xs, bounds, out)
     }
 }
 

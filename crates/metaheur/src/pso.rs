@@ -179,7 +179,8 @@ impl Solver for Pso {
                 v[d] = vd;
             }
         }
-        ctx.evaluate(&mut self.x, &mut self.costs);
+        // A new position only matters if it beats the particle's personal best.
+        ctx.evaluate_below(&mut self.x, &self.pbest_cost, &mut self.costs);
         for i in 0..self.x.len() {
             if self.costs[i] < self.pbest_cost[i] {
                 self.pbest_cost[i] = self.costs[i];
@@ -188,7 +189,9 @@ impl Solver for Pso {
         }
     }
 
+    /// The personal bests' costs: the particles' current costs are exact only where they
+    /// improved on them ([`Context::evaluate_below`]).
     fn population_costs(&self) -> &[f64] {
-        &self.costs
+        &self.pbest_cost
     }
 }

@@ -296,3 +296,61 @@ proptest! {
         }
     }
 }
+
+/// Rastrigin summed term by term, stopping as soon as the partial sum passes the bound (every
+/// term is non-negative), counting the evaluations that stopped early.
+struct EarlyExit {
+    inner: TestProblem,
+    stopped: std::sync::atomic::AtomicUsize,
+}
+
+impl Problem for EarlyExit {
+    fn bounds(&self) -> &Bounds {
+        self.inner.bounds()
+    }
+    fn cost(&self, x: &[f64]) -> f64 {
+        self.inner.cost(x)
+    }
+    fn cost_mut_below(&self, x: &mut [f64], bound: f64) -> f64 {
+        let mut sum = 0.0;
+        for &v in x.iter() {
+            sum += 10.0 + v * v - 10.0 * (std::f64::consts::TAU * v).cos();
+            // A margin far above rounding keeps "partial > bound ⇒ cost > bound" exact.
+            if sum > bound + 1e-9 * (1.0 + bound.abs()) {
+                self.stopped
+                    .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                return sum;
+            }
+        }
+        self.inner.cost(x)
+    }
+}
+
+#[test]
+fn stopping_evaluations_at_their_bound_changes_nothing_but_the_work() {
+    let exact = TestProblem::new(TestFn::Rastrigin, 8).unwrap();
+    let early = EarlyExit {
+        inner: TestProblem::new(TestFn::Rastrigin, 8).unwrap(),
+        stopped: Default::default(),
+    };
+    for name in ["de", "pso"] {
+        let run = |p: &dyn Problem| {
+            Executor::new(p, solver_by_name(name).unwrap())
+                .termination(Termination::iterations(40))
+                .seed(7)
+                .run()
+                .unwrap()
+        };
+        let before = early.stopped.load(std::sync::atomic::Ordering::Relaxed);
+        let (a, b) = (run(&exact), run(&early));
+        let stopped = early.stopped.load(std::sync::atomic::Ordering::Relaxed) - before;
+        assert!(
+            stopped > 100,
+            "{name}: only {stopped} evaluations stopped early"
+        );
+        assert_eq!(a.best_x, b.best_x, "{name}");
+        assert_eq!(a.best_cost.to_bits(), b.best_cost.to_bits(), "{name}");
+        assert_eq!(a.history, b.history, "{name}");
+        assert_eq!(a.evals, b.evals, "{name}");
+    }
+}

@@ -24,6 +24,10 @@ pub struct VehicleConfig {
     pub pitch_max_deg: f64,
     /// Largest yaw-rate magnitude, degrees per second.
     pub yaw_rate_max_deg_s: f64,
+    /// Whether the vehicle slows through the water where a following current would push its
+    /// surge above `surge_max_mps` (to the speed at which surge equals the limit), instead of
+    /// holding `speed_mps` and violating the limit. See [`throttled_speed`](crate::eval::throttled_speed).
+    pub throttle: bool,
 }
 
 impl Default for VehicleConfig {
@@ -36,6 +40,7 @@ impl Default for VehicleConfig {
             sway_max_mps: 0.5,
             pitch_max_deg: 20.0,
             yaw_rate_max_deg_s: 17.0,
+            throttle: true,
         }
     }
 }

@@ -190,6 +190,9 @@ pub struct LegProblem<'a, C: CurrentSampler> {
     surge_max: f64,
     sway_max: f64,
     infeasible_offset: f64,
+    /// A lower bound on the cost per metre of horizontal progress (s/m), for the early stop
+    /// of bounded evaluations; 0 when none holds.
+    min_cost_per_m: f64,
 }
 
 impl<'a, C: CurrentSampler> LegProblem<'a, C> {
@@ -292,6 +295,25 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
             surge_max: cfg.vehicle.surge_max_mps * (1.0 - cfg.limit_margin),
             sway_max: cfg.vehicle.sway_max_mps * (1.0 - cfg.limit_margin),
             infeasible_offset: 2.0 * straight.max(1.0) / cfg.vehicle.speed_mps,
+            min_cost_per_m: {
+                // Throttled, surge stays within its (tightened) limit U wherever it can; the
+                // horizontal ground speed is √(surge² + sway²) ≤ √(U² + S²) = G while sway is
+                // within S, and every m/s above the limits costs at least 1 s per second
+                // (penalty weights ≥ 1), which more than pays for the extra speed. So every
+                // horizontal metre costs at least 1/G. Without throttle (or with weaker
+                // penalties) no such bound holds.
+                let p = &cfg.penalty;
+                let (u, sw) = (
+                    cfg.vehicle.surge_max_mps * (1.0 - cfg.limit_margin),
+                    cfg.vehicle.sway_max_mps * (1.0 - cfg.limit_margin),
+                );
+                let g = (u * u + sw * sw).sqrt();
+                if cfg.vehicle.throttle && p.surge >= 1.0 && p.sway >= 1.0 && g > 0.0 {
+                    (1.0 - 1e-9) / g
+                } else {
+                    0.0
+                }
+            },
         })
     }
 
@@ -310,6 +332,11 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
     /// The configuration.
     pub fn config(&self) -> &OrppConfig {
         &self.cfg
+    }
+    /// The surge and sway limits the planner holds (the vehicle's, tightened by
+    /// `limit_margin`), m/s.
+    pub fn body_limits(&self) -> (f64, f64) {
+        (self.surge_max, self.sway_max)
     }
     /// The view of the world this leg is planned in.
     pub fn view(&self) -> &LegView<'a, C> {
@@ -377,11 +404,58 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
         self.evaluate_points(&pts, samples)
     }
 
+    /// The cost of the path of `x` if it is `≤ bound`; otherwise a value `> bound`
+    /// ([`Problem::cost_mut_below`]). Every term of (4-17) adds up along the path (time,
+    /// integrated violations, risk; the infeasibility offset once anything is violated), so
+    /// the walk stops as soon as the partial cost passes `bound`.
+    pub fn cost_below(&self, x: &[f64], bound: f64) -> f64 {
+        let cps = self.control_points(x);
+        let mut pts = Vec::with_capacity(self.basis.samples());
+        self.basis.eval_into(&cps, &mut pts);
+        self.walk(&pts, None, bound).cost
+    }
+
     /// Evaluates a sampled path (its points in order).
-    pub fn evaluate_points(
+    pub fn evaluate_points(&self, pts: &[Vec3], samples: Option<&mut Vec<PathSample>>) -> PathEval {
+        self.walk(pts, samples, f64::INFINITY)
+    }
+
+    /// (4-17) with the penalty weights over violations and risk accumulated so far, plus the
+    /// infeasibility offset when anything is violated.
+    #[inline]
+    fn penalised(&self, time: f64, viol: &Violations, risk: f64) -> f64 {
+        let p = &self.cfg.penalty;
+        let cost = time
+            + p.depth * viol.depth
+            + p.surge * viol.surge
+            + p.sway * viol.sway
+            + p.pitch * viol.pitch
+            + p.yaw_rate * viol.yaw_rate
+            + p.land * viol.land
+            + p.obstacle * viol.obstacle
+            + p.current * viol.current
+            + p.risk * risk;
+        // Any feasible path beats any infeasible one: infeasible costs carry an offset of twice
+        // the straight leg's still-water time on top of their penalties.
+        if viol.none() {
+            cost
+        } else {
+            cost + self.infeasible_offset
+        }
+    }
+
+    /// The walk along the samples behind [`evaluate_points`](Self::evaluate_points) and
+    /// [`cost_below`](Self::cost_below). When the partial cost plus a lower bound on the rest
+    /// (the horizontal distance left to the target times the least cost per metre) passes
+    /// `bound` — checked every 8 segments; the partial cost never decreases along the path
+    /// and rounding is monotone, so this is a lower bound of the full cost — the walk stops
+    /// and returns that lower bound in a partial evaluation, which is then only good for its
+    /// cost.
+    fn walk(
         &self,
         pts: &[Vec3],
         mut samples: Option<&mut Vec<PathSample>>,
+        bound: f64,
     ) -> PathEval {
         let cfg = &self.cfg;
         let veh = &cfg.vehicle;
@@ -397,6 +471,11 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
             s.clear();
         }
         let ref_len = 10.0;
+        // Mid-segment mission times, for the obstacle pass (only when obstacles matter).
+        let mut t_mids: Vec<f64> = Vec::new();
+        if !self.relevant.is_empty() {
+            t_mids.reserve(pts.len());
+        }
         for (i, w) in pts.windows(2).enumerate() {
             let (a, b) = (w[0], w[1]);
             let d = b - a;
@@ -406,6 +485,9 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
             }
             viol.depth += depth_excess(b.z, zmin, zmax) * (len / ref_len).max(0.1);
             if len < 1e-9 {
+                if !self.relevant.is_empty() {
+                    t_mids.push(f64::NAN);
+                }
                 continue;
             }
             length += len;
@@ -425,26 +507,36 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
                 viol.current += len;
                 s = 0.05 * speed;
             }
-            let dt = len / s;
             // Body frame: heading along the horizontal water-relative velocity `vr`. Surge and
             // sway are the ground velocity's components along and across it; they are compared
             // with their limits on squares scaled by |vr_h|², so the normalisation (a square
             // root and two divisions) is paid only when a limit is exceeded or samples are
             // recorded.
-            let g = e * s;
-            let vr = g - c;
-            let mut n2 = vr.x * vr.x + vr.y * vr.y;
-            let (mut hx, mut hy) = (vr.x, vr.y);
-            if n2 <= 1e-18 {
-                // Drifting with the current: heading along the track.
-                hx = e.x;
-                hy = e.y;
-                n2 = (hx * hx + hy * hy).max(1e-24);
-            }
-            let surge_n = g.x * hx + g.y * hy; // surge · |h|
-            let sway_n = -g.x * hy + g.y * hx; // sway · |h|
-            let over_surge =
+            let body = |s: f64| {
+                let g = e * s;
+                let vr = g - c;
+                let mut n2 = vr.x * vr.x + vr.y * vr.y;
+                let (mut hx, mut hy) = (vr.x, vr.y);
+                if n2 <= 1e-18 {
+                    // Drifting with the current: heading along the track.
+                    hx = e.x;
+                    hy = e.y;
+                    n2 = (hx * hx + hy * hy).max(1e-24);
+                }
+                let surge_n = g.x * hx + g.y * hy; // surge · |h|
+                let sway_n = -g.x * hy + g.y * hx; // sway · |h|
+                (g, n2, surge_n, sway_n)
+            };
+            let (mut g, mut n2, mut surge_n, mut sway_n) = body(s);
+            let mut over_surge =
                 surge_n > 0.0 && surge_n * surge_n > self.surge_max * self.surge_max * n2;
+            if over_surge && veh.throttle {
+                s = throttled_speed(&e, &c, s, self.surge_max);
+                (g, n2, surge_n, sway_n) = body(s);
+                over_surge =
+                    surge_n > 0.0 && surge_n * surge_n > self.surge_max * self.surge_max * n2;
+            }
+            let dt = len / s;
             let over_sway = sway_n * sway_n > self.sway_max * self.sway_max * n2;
             let (surge, sway) = if over_surge || over_sway || samples.is_some() {
                 let inv = 1.0 / n2.sqrt();
@@ -501,21 +593,8 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
                     risk += f64::from(1.0 - v) * len;
                 }
             }
-            // Obstacles at the time this segment is traversed (a cheap bound on the largest
-            // boundary over the leg rejects the distant ones first).
-            let t_mid = self.view.t0 + time + 0.5 * dt;
-            for &(k, r_max) in &self.relevant {
-                let o = &self.view.obstacles[k];
-                let oc = o.centre + o.velocity * (t_mid - o.sensed_at_s).max(0.0);
-                let reach = r_max + 0.5 * len;
-                if t_mid <= self.horizon_end && (oc - mid).norm_squared() > reach * reach {
-                    continue;
-                }
-                let (oc, r) = o.predict(t_mid);
-                let dist = seg_point_distance(a, b, oc);
-                if dist < r {
-                    viol.obstacle += (r - dist) * (len / ref_len).max(0.1);
-                }
+            if !self.relevant.is_empty() {
+                t_mids.push(self.view.t0 + time + 0.5 * dt);
             }
             if let Some(out) = samples.as_deref_mut() {
                 let tan_pitch = if horiz > 1e-12 { -d.z / horiz } else { 0.0 };
@@ -549,26 +628,29 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
             time += dt;
             prev_dir_h = Some(dir_h);
             prev_dt = dt;
+            if i % 8 == 7 && bound < f64::INFINITY {
+                // Partial cost plus a lower bound on the rest: the horizontal distance left to
+                // the target at the least cost per metre.
+                let rest = self.min_cost_per_m
+                    * ((self.target.x - b.x).powi(2) + (self.target.y - b.y).powi(2)).sqrt();
+                let partial = self.penalised(time, &viol, risk) + rest;
+                if partial > bound {
+                    return PathEval {
+                        time_s: time,
+                        length_m: length,
+                        risk_m: risk,
+                        feasible: false,
+                        violations: viol,
+                        cost: partial,
+                    };
+                }
+            }
         }
-        let p = &cfg.penalty;
-        let cost = time
-            + p.depth * viol.depth
-            + p.surge * viol.surge
-            + p.sway * viol.sway
-            + p.pitch * viol.pitch
-            + p.yaw_rate * viol.yaw_rate
-            + p.land * viol.land
-            + p.obstacle * viol.obstacle
-            + p.current * viol.current
-            + p.risk * risk;
+        if !self.relevant.is_empty() {
+            viol.obstacle = self.obstacle_violation(pts, &t_mids);
+        }
+        let cost = self.penalised(time, &viol, risk);
         let feasible = viol.none();
-        // Any feasible path beats any infeasible one: infeasible costs carry an offset of twice
-        // the straight leg's still-water time on top of their penalties.
-        let cost = if feasible {
-            cost
-        } else {
-            cost + self.infeasible_offset
-        };
         PathEval {
             time_s: time,
             length_m: length,
@@ -577,6 +659,85 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
             violations: viol,
             cost,
         }
+    }
+
+    /// Penetration of predicted obstacle boundaries along the path (see [`Violations`]):
+    /// each segment `i` (points `i`, `i + 1`) is checked against every relevant obstacle's
+    /// prediction at its mid-time `t_mids[i]` (NaN for a degenerate segment, skipped).
+    ///
+    /// Segments are taken in chunks: a chunk is skipped for an obstacle when the box its
+    /// points span and the box swept by the obstacle's boundary over the chunk's times (its
+    /// centre moves on a straight line; `r_max` bounds its boundary up to `horizon_end`) are
+    /// apart, which proves every segment of the chunk clear of it. The sum runs segment by
+    /// segment as without chunks, so the result is the same to the bit.
+    fn obstacle_violation(&self, pts: &[Vec3], t_mids: &[f64]) -> f64 {
+        const CHUNK: usize = 16;
+        let ref_len = 10.0;
+        let mut total = 0.0;
+        let mut live: Vec<(usize, f64)> = Vec::with_capacity(self.relevant.len());
+        let n = t_mids.len();
+        let mut s0 = 0;
+        while s0 < n {
+            let s1 = (s0 + CHUNK).min(n);
+            // Times of the chunk (degenerate segments carry NaN and are ignored by min/max).
+            let (mut ta, mut tb) = (f64::INFINITY, f64::NEG_INFINITY);
+            for &t in &t_mids[s0..s1] {
+                ta = ta.min(t);
+                tb = tb.max(t);
+            }
+            let (mut lo, mut hi) = (pts[s0], pts[s0]);
+            for p in &pts[s0 + 1..=s1] {
+                lo = lo.inf(p);
+                hi = hi.sup(p);
+            }
+            live.clear();
+            for &(k, r_max) in &self.relevant {
+                let o = &self.view.obstacles[k];
+                if ta <= tb && tb <= self.horizon_end {
+                    let ca = o.centre + o.velocity * (ta - o.sensed_at_s).max(0.0);
+                    let cb = o.centre + o.velocity * (tb - o.sensed_at_s).max(0.0);
+                    let (olo, ohi) = (ca.inf(&cb), ca.sup(&cb));
+                    let apart = olo.x - r_max > hi.x
+                        || ohi.x + r_max < lo.x
+                        || olo.y - r_max > hi.y
+                        || ohi.y + r_max < lo.y
+                        || olo.z - r_max > hi.z
+                        || ohi.z + r_max < lo.z;
+                    if apart {
+                        continue;
+                    }
+                }
+                live.push((k, r_max));
+            }
+            if !live.is_empty() {
+                for i in s0..s1 {
+                    let t_mid = t_mids[i];
+                    if t_mid.is_nan() {
+                        continue;
+                    }
+                    let (a, b) = (pts[i], pts[i + 1]);
+                    let len = (b - a).norm();
+                    let mid = (a + b) * 0.5;
+                    // A cheap bound on the largest boundary over the leg rejects the distant
+                    // obstacles first.
+                    for &(k, r_max) in &live {
+                        let o = &self.view.obstacles[k];
+                        let oc = o.centre + o.velocity * (t_mid - o.sensed_at_s).max(0.0);
+                        let reach = r_max + 0.5 * len;
+                        if t_mid <= self.horizon_end && (oc - mid).norm_squared() > reach * reach {
+                            continue;
+                        }
+                        let (oc, r) = o.predict(t_mid);
+                        let dist = seg_point_distance(a, b, oc);
+                        if dist < r {
+                            total += (r - dist) * (len / ref_len).max(0.1);
+                        }
+                    }
+                }
+            }
+            s0 = s1;
+        }
+        total
     }
 
     /// Evaluates the path of `x`.
@@ -590,6 +751,82 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
         self.basis.eval_into(&self.control_points(x), &mut pts);
         pts
     }
+}
+
+/// The ground speed on a segment with unit direction `e` in current `c` after slowing through
+/// the water so that the horizontal surge stays within `surge_max` (the `throttle` decision,
+/// docs/MODEL.md): `s` is the full-speed ground speed of SPEC §4, returned unchanged when its
+/// surge is within the limit.
+///
+/// In the horizontal plane, with `r` the water-relative speed along the track, `ce` and `k`
+/// the along-track current and the squared cross-track current, the ground speed is `ce + r`
+/// and the surge (ground velocity along the heading) is `r (r + ce) / √(r² + k)`, increasing
+/// in `r` when `ce ≥ 0` (a following current, the only case in which surge can exceed a
+/// limit above the water speed). The root of `r²(r + ce)² = u²(r² + k)` below the full-speed
+/// `r` is found by Newton's method from the right, which converges monotonically there (the
+/// polynomial is increasing and convex beyond the root); bisection covers the other cases.
+/// The target is `surge_max · (1 − 10⁻⁹)` so that rounding never leaves the result above the
+/// limit.
+pub fn throttled_speed(e: &Vec3, c: &Vec3, s: f64, surge_max: f64) -> f64 {
+    let eh2 = e.x * e.x + e.y * e.y;
+    if eh2 < 1e-12 || s.is_nan() || s <= 0.0 {
+        return s;
+    }
+    let eh = eh2.sqrt();
+    let ce = (c.x * e.x + c.y * e.y) / eh;
+    let k = (c.x * c.x + c.y * c.y - ce * ce).max(0.0);
+    let r_full = s * eh - ce;
+    if r_full <= 0.0 {
+        return s;
+    }
+    let u = surge_max * (1.0 - 1e-9);
+    let u2 = u * u;
+    let poly = |r: f64| r * r * (r + ce) * (r + ce) - u2 * (r * r + k);
+    if poly(r_full) <= 0.0 {
+        return s;
+    }
+    let mut r = r_full;
+    let mut solved = false;
+    if ce >= 0.0 {
+        for _ in 0..30 {
+            let p = poly(r);
+            if p <= 0.0 {
+                solved = true;
+                break;
+            }
+            let dp = 2.0 * r * ((r + ce) * (r + ce) + r * (r + ce) - u2);
+            if dp.is_nan() || dp <= 0.0 {
+                break;
+            }
+            let next = r - p / dp;
+            if next.is_nan() || next >= r || next <= 0.0 {
+                break;
+            }
+            if r - next < 1e-12 * r_full {
+                // Converged from the right: step once more past the root's rounding.
+                r = next - 1e-12 * r_full;
+                solved = poly(r) <= 0.0;
+                break;
+            }
+            r = next;
+        }
+    }
+    if !solved {
+        // Bisection on [0, r_full]: poly(0) = −u² k ≤ 0 < poly(r_full).
+        let (mut lo, mut hi) = (0.0, r_full);
+        for _ in 0..60 {
+            let m = 0.5 * (lo + hi);
+            if poly(m) <= 0.0 {
+                lo = m;
+            } else {
+                hi = m;
+            }
+        }
+        r = lo;
+    }
+    let slowed = (ce + r) / eh;
+    // Slowing down only helps while the vehicle still moves forward along the track.
+    if slowed > 0.0 { slowed } else { s }
 }
 
 #[inline]
@@ -616,5 +853,8 @@ impl<C: CurrentSampler> Problem for LegProblem<'_, C> {
     }
     fn cost(&self, x: &[f64]) -> f64 {
         self.evaluate(x).cost
+    }
+    fn cost_mut_below(&self, x: &mut [f64], bound: f64) -> f64 {
+        self.cost_below(x, bound)
     }
 }

@@ -230,6 +230,7 @@ pub fn execute_leg(
     }
     let period = world.current.config().update_period_s;
     let veh = &cfg.vehicle;
+    let surge_hold = veh.surge_max_mps * (1.0 - cfg.limit_margin);
     let mut t = t_start;
     let mut samples: Vec<PathSample> = Vec::new();
     let mut length = 0.0;
@@ -239,7 +240,10 @@ pub fn execute_leg(
     let mut attempts = 0;
     let mut true_viol = Violations::default();
     let mut collisions = 0;
-    let mut prev_psi: Option<f64> = None;
+    // Heading and duration so far of the segment last flown, and whether the next piece
+    // continues it (it was split at an update and the path was kept).
+    let mut prev_psi: Option<(f64, f64)> = None;
+    let mut continuing = false;
     let mut step = 0u64;
     loop {
         // Follow the path until the next update of the field, or to the end.
@@ -263,6 +267,9 @@ pub fn execute_leg(
             if s <= 0.0 {
                 true_viol.current += len;
                 s = 0.05 * veh.speed_mps;
+            } else if veh.throttle {
+                // The controller holds the surge the plan was made for: the tightened limit.
+                s = crate::eval::throttled_speed(&e, &c, s, surge_hold);
             }
             let seg_t = len / s;
             let (end, dt, done) = if t + seg_t > next_update {
@@ -285,13 +292,34 @@ pub fn execute_leg(
             } else {
                 0.0
             };
-            let psi_rate = match prev_psi {
-                Some(p) if dt > 1e-9 => wrap(psi - p) / dt,
-                _ => 0.0,
-            };
-            prev_psi = Some(psi);
+            // Yaw rate at the junction with the previous segment, over the mean of the two
+            // segments' times, as the planner measures it. A piece that continues a segment
+            // split at an update has no junction; it adds to the segment's time.
+            let piece_len = (end - a).norm();
+            let mut psi_rate = 0.0;
+            match prev_psi {
+                Some((p, p_dt)) if continuing => prev_psi = Some((p, p_dt + dt)),
+                Some((p, p_dt)) => {
+                    let dpsi = wrap(psi - p);
+                    let dtm = 0.5 * (seg_t + p_dt);
+                    if dtm > 1e-9 {
+                        psi_rate = dpsi / dtm;
+                    }
+                    let allowed =
+                        (veh.yaw_rate_max_deg_s.to_radians() * dtm).min(std::f64::consts::PI);
+                    true_viol.yaw_rate += (dpsi.abs() - allowed).max(0.0);
+                    prev_psi = Some((psi, dt));
+                }
+                None => prev_psi = Some((psi, dt)),
+            }
+            continuing = false;
             true_viol.surge += (surge - veh.surge_max_mps).max(0.0) * dt;
             true_viol.sway += (sway.abs() - veh.sway_max_mps).max(0.0) * dt;
+            true_viol.pitch +=
+                (theta.abs() - veh.pitch_max_deg.to_radians()).max(0.0) * (piece_len / 10.0);
+            true_viol.depth += ((veh.depth_min_m - end.z).max(0.0)
+                + (end.z - veh.depth_max_m).max(0.0))
+                * (piece_len / 10.0).max(0.1);
             if !world.mask.segment_clear((a.x, a.y), (end.x, end.y)) {
                 true_viol.land += world.mask.blocked_length((a.x, a.y), (end.x, end.y));
             }
@@ -334,6 +362,7 @@ pub fn execute_leg(
                 k += 1;
             } else {
                 reached_update = true;
+                continuing = true;
                 break;
             }
         }
@@ -407,17 +436,38 @@ pub fn execute_leg(
         };
         let e_rest = leg.evaluate_points(&rest, None);
         let warm = vec![leg.follow_polyline(&rest)];
+        // A path that is still feasible is only improved on (a short warm run); one that the
+        // new information made infeasible gets a full plan with the reference fallback, as a
+        // first plan does, because following it means violating a constraint.
+        let urgent = !e_rest.feasible;
         let p = plan_leg_with_fallback(
             &leg,
             make_solver(),
-            None,
-            cfg.replan_iterations,
+            urgent.then(make_solver),
+            if urgent {
+                cfg.iterations
+            } else {
+                cfg.replan_iterations
+            },
             seed.wrapping_add(step.wrapping_mul(0x9E37_79B9)),
             warm,
         )?;
         cpu += p.cpu_s;
         attempts += 1;
-        let adopt = p.eval.feasible && (p.eval.cost < e_rest.cost || !e_rest.feasible);
+        // Switch to a feasible path that is better, or to any feasible one when the old path
+        // became infeasible (Algorithm 4.1). When the vehicle is already within an obstacle's
+        // predicted boundary no path from where it is can be feasible; then it takes a path
+        // that enters the boundaries less (a lower cost) and breaks nothing else — an escape.
+        // Other infeasible paths are never taken: their lower cost may trade an obstacle entry
+        // for a kink no vehicle can fly.
+        let escape = !e_rest.feasible
+            && p.eval.cost < e_rest.cost
+            && Violations {
+                obstacle: 0.0,
+                ..p.eval.violations
+            }
+            .none();
+        let adopt = (p.eval.feasible && (p.eval.cost < e_rest.cost || !e_rest.feasible)) || escape;
         let new_path = leg.points(&p.x);
         plans.push(PlanRecord {
             t_s: t - t_start,
@@ -427,6 +477,7 @@ pub fn execute_leg(
             cpu_s: p.cpu_s,
         });
         if adopt {
+            continuing = false;
             path = new_path;
             k = 0;
             pos = path[0];

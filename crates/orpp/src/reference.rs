@@ -114,6 +114,8 @@ pub fn plan<C: CurrentSampler>(leg: &LegProblem<'_, C>) -> Option<ReferencePath>
         return None;
     }
     let veh = &cfg.vehicle;
+    // The planner's own (margin-tightened) limits, so that a reference path is feasible for it.
+    let (surge_max, sway_max) = leg.body_limits();
     let edge_time = |a: (f64, f64), bpt: (f64, f64)| -> Option<f64> {
         let (za, zb) = (depth_at(a.0, a.1), depth_at(bpt.0, bpt.1));
         let d = Vec3::new(bpt.0 - a.0, bpt.1 - a.1, zb - za);
@@ -132,18 +134,19 @@ pub fn plan<C: CurrentSampler>(leg: &LegProblem<'_, C>) -> Option<ReferencePath>
         if disc < 0.0 {
             return None;
         }
-        let s = ce + disc.sqrt();
+        let mut s = ce + disc.sqrt();
         if s <= 0.0 {
             return None;
+        }
+        if veh.throttle {
+            s = crate::eval::throttled_speed(&e, &c, s, surge_max);
         }
         // The same surge and sway limits as the planner's.
         let g = e * s;
         let vr = g - c;
         let n = (vr.x * vr.x + vr.y * vr.y).sqrt().max(1e-12);
         let (hx, hy) = (vr.x / n, vr.y / n);
-        if g.x * hx + g.y * hy > veh.surge_max_mps
-            || (-g.x * hy + g.y * hx).abs() > veh.sway_max_mps
-        {
+        if g.x * hx + g.y * hy > surge_max || (-g.x * hy + g.y * hx).abs() > sway_max {
             return None;
         }
         Some(len / s)

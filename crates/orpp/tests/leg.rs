@@ -78,6 +78,87 @@ fn straight_leg_in_uniform_current_has_the_closed_form_time() {
     }
 }
 
+/// A following current stronger than `surge_max − speed`: with `throttle` the vehicle slows
+/// through the water to fly at exactly the surge limit (ground speed 2.7 m/s along a pure
+/// following current, a closed form); without it, it holds 2.5 m/s and violates the limit.
+#[test]
+fn a_strong_following_current_is_throttled_to_the_surge_limit() {
+    let map = water(300);
+    let mask = map.coast_mask(20.0);
+    let (a, b) = (
+        Vec3::new(200.0, 1500.0, 30.0),
+        Vec3::new(2800.0, 1500.0, 30.0),
+    );
+    let cur = UniformCurrent(Vec3::new(0.6, 0.0, 0.0));
+    for throttle in [true, false] {
+        let mut cfg = OrppConfig {
+            limit_margin: 0.0,
+            ..Default::default()
+        };
+        cfg.vehicle.throttle = throttle;
+        let leg = LegProblem::new(
+            LegView {
+                map: &map,
+                mask: &mask,
+                current: &cur,
+                obstacles: &[],
+                t0: 0.0,
+                incoming: None,
+            },
+            &cfg,
+            a,
+            b,
+        )
+        .unwrap();
+        let mut samples = Vec::new();
+        let e = leg.evaluate_with(&leg.straight_line(), Some(&mut samples));
+        if throttle {
+            assert!(e.feasible, "{:?}", e.violations);
+            assert!((e.time_s - 2600.0 / 2.7).abs() < 1e-4, "{}", e.time_s);
+            assert!(samples.iter().all(|s| s.u <= 2.7 && s.u > 2.7 - 1e-6));
+        } else {
+            assert!(!e.feasible && e.violations.surge > 0.0);
+            assert!((e.time_s - 2600.0 / 3.1).abs() < 1e-4, "{}", e.time_s);
+        }
+    }
+}
+
+proptest! {
+    /// Slowing down for the surge limit keeps the track, never speeds the vehicle up, leaves
+    /// surge within the limit, and keeps the water speed within the vehicle's.
+    #[test]
+    fn throttled_speed_respects_the_surge_limit(
+        cx in -1.5f64..1.5, cy in -1.5f64..1.5, cz in -0.1f64..0.1,
+        ang in -3.2f64..3.2, pitch in -0.3f64..0.3, umax in 1.0f64..3.0,
+    ) {
+        let speed = 2.5;
+        let e = Vec3::new(ang.cos() * pitch.cos(), ang.sin() * pitch.cos(), pitch.sin());
+        let c = Vec3::new(cx, cy, cz);
+        let ce = c.dot(&e);
+        let disc = speed * speed - (c.norm_squared() - ce * ce);
+        prop_assume!(disc >= 0.0 && ce + disc.sqrt() > 0.0);
+        let s_full = ce + disc.sqrt();
+        let s = orpp::eval::throttled_speed(&e, &c, s_full, umax);
+        prop_assert!(s > 0.0 && s <= s_full);
+        let g = e * s;
+        let vr = g - c;
+        let n = (vr.x * vr.x + vr.y * vr.y).sqrt();
+        prop_assume!(n > 1e-9);
+        let surge = (g.x * vr.x + g.y * vr.y) / n;
+        let surge_full = {
+            let g = e * s_full;
+            let vr = g - c;
+            (g.x * vr.x + g.y * vr.y) / (vr.x * vr.x + vr.y * vr.y).sqrt()
+        };
+        if surge_full <= umax {
+            prop_assert_eq!(s, s_full);
+        } else {
+            prop_assert!(surge <= umax * (1.0 + 1e-12), "surge {} > {}", surge, umax);
+            prop_assert!(vr.norm() <= speed * (1.0 + 1e-9), "water speed {}", vr.norm());
+        }
+    }
+}
+
 #[test]
 fn yaw_and_pitch_of_known_lines() {
     let map = water(300);
@@ -336,4 +417,39 @@ fn most_random_island_legs_get_feasible_plans() {
         );
     }
     assert!(feasible >= 7, "{feasible} of 10");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// The bounded cost is the cost when it is within the bound, and above the bound otherwise
+    /// (what DE and PSO rely on to stop an evaluation early).
+    #[test]
+    fn cost_below_is_the_cost_or_above_the_bound(map_seed in 0u64..10, pick in 0usize..10_000, frac in 0.5f64..1.5, coords in proptest::collection::vec(0.0f64..1.0, 15)) {
+        let map = islands(map_seed);
+        let cfg = OrppConfig::default();
+        let mask = map.coast_mask(cfg.clearance_m);
+        let free: Vec<(f64, f64)> = (0..150 * 150)
+            .filter(|i| !mask.is_blocked_cell(i % 150, i / 150))
+            .map(|i| ((i % 150) as f64 * 10.0 + 5.0, (i / 150) as f64 * 10.0 + 5.0))
+            .collect();
+        prop_assume!(free.len() > 100);
+        let a = free[(pick * 7919) % free.len()];
+        let b = free[(pick * 104_729 + 13) % free.len()];
+        prop_assume!(((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() > 200.0);
+        let obstacle = ObstacleEstimate { id: 0, kind: ObstacleKind::Moving, centre: Vec3::new(750.0, 750.0, 20.0), velocity: Vec3::new(0.3, -0.2, 0.0), radius_m: 60.0, sigma_m: 5.0, sigma_growth_mps: 0.01, sigma_diffusion: 0.5, sensed_at_s: 0.0 };
+        let obs = [obstacle];
+        let cur = UniformCurrent(Vec3::new(0.5, -0.1, 0.0));
+        let leg = LegProblem::new(LegView { map: &map, mask: &mask, current: &cur, obstacles: &obs, t0: 0.0, incoming: None }, &cfg, Vec3::new(a.0, a.1, 10.0), Vec3::new(b.0, b.1, 30.0)).unwrap();
+        let bnd = leg.bounds();
+        let x: Vec<f64> = coords.iter().enumerate().map(|(i, f)| bnd.lower()[i] + f * bnd.range(i)).collect();
+        let full = leg.evaluate(&x).cost;
+        let bound = full * frac;
+        let c = leg.cost_below(&x, bound);
+        if full <= bound {
+            prop_assert_eq!(c.to_bits(), full.to_bits());
+        } else {
+            prop_assert!(c > bound && c <= full, "{} vs bound {} (full {})", c, bound, full);
+        }
+    }
 }

@@ -160,7 +160,7 @@ pub fn run(a: OrppArgs) -> anyhow::Result<()> {
             algorithm: alg.name().into(),
             feasible: l.feasible && l.true_violations.none() && l.collisions == 0,
             reached: l.reached,
-            reason: l.reason.clone(),
+            reason: flown_reason(l),
             path_time_s: l.time_s,
             path_length_m: l.length_m,
             planned_time_s: l.planned_time_s,
@@ -250,6 +250,29 @@ pub fn run(a: OrppArgs) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// Why a leg failed: the planner's reason when it found no feasible path, otherwise what went
+/// wrong when it was flown in the true world (collisions, violated limits); `None` for a
+/// successful leg.
+fn flown_reason(l: &orpp::ExecutedLeg) -> Option<String> {
+    if l.reason.is_some() {
+        return l.reason.clone();
+    }
+    let mut v = Vec::new();
+    if l.collisions > 0 {
+        v.push(format!(
+            "entered an obstacle's true sphere on {} segment(s)",
+            l.collisions
+        ));
+    }
+    if !l.true_violations.none() {
+        v.push(format!("flown: {}", l.true_violations.reason()));
+    }
+    if !l.reached {
+        v.push("target not reached".into());
+    }
+    (!v.is_empty()).then(|| v.join("; "))
 }
 
 fn reference_time(world: &ScenarioWorld) -> Option<f64> {

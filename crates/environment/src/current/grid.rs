@@ -136,6 +136,7 @@ impl CurrentGrid {
     }
 
     /// The values of tile `t` (plane tile × built layer), computed on first use.
+    #[inline]
     fn tile(&self, t: usize) -> &[[f32; 3]] {
         self.tiles[t].get_or_init(|| {
             let layers = self.layer_hi - self.layer_lo + 1;

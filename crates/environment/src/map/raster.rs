@@ -3,6 +3,19 @@
 
 use std::ops::ControlFlow;
 
+/// `v.floor() as i64` without the library call (x86-64's baseline has no rounding
+/// instruction, so `floor` is a function call there): the same value for every `f64`, NaN
+/// (0) and saturation included.
+#[inline]
+fn floor_i64(v: f64) -> i64 {
+    let i = v as i64;
+    if (i as f64) > v {
+        i.saturating_sub(1)
+    } else {
+        i
+    }
+}
+
 /// Visits, in order, every cell of a `nx` × `ny` grid of square cells of size `cell` that the
 /// segment `a → b` passes through (Amanatides–Woo traversal), with the parameter interval
 /// `[t0, t1] ⊂ [0, 1]` of the segment inside that cell.
@@ -20,10 +33,10 @@ pub fn walk_segment(
     let (ax, ay) = (a.0 / cell, a.1 / cell);
     let (bx, by) = (b.0 / cell, b.1 / cell);
     let (dx, dy) = (bx - ax, by - ay);
-    let mut ix = ax.floor() as i64;
-    let mut iy = ay.floor() as i64;
-    let end_x = bx.floor() as i64;
-    let end_y = by.floor() as i64;
+    let mut ix = floor_i64(ax);
+    let mut iy = floor_i64(ay);
+    let end_x = floor_i64(bx);
+    let end_y = floor_i64(by);
     let step_x: i64 = if dx > 0.0 { 1 } else { -1 };
     let step_y: i64 = if dy > 0.0 { 1 } else { -1 };
     // Parameter distance between vertical / horizontal cell boundaries.
@@ -192,6 +205,32 @@ fn dt_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn floor_i64_is_floor() {
+        let mut vals = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            -1.0 - 1e-12,
+            2.999_999_999_999,
+            -7.25,
+            1e300,
+            -1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            9.2e18,
+            -9.3e18,
+        ];
+        vals.extend((0..2000).map(|k| (k as f64 - 1000.0) * 0.37 + 1e-9 * k as f64));
+        for v in vals {
+            assert_eq!(floor_i64(v), v.floor() as i64, "{v}");
+        }
+    }
 
     #[test]
     fn walk_visits_contiguous_cells_and_covers_the_segment() {
