@@ -1,6 +1,7 @@
 //! Generic metaheuristic optimisation for ARMSP-rs — it knows nothing of maps, routes or paths.
 //!
-//! - [`Problem`]: a bounded continuous objective (with a batch-evaluation hook);
+//! - [`Problem`]: a bounded continuous objective (with hooks for batch evaluation, Lamarckian
+//!   repair, and evaluations that may stop once they pass a bound — DE and PSO use it);
 //! - [`Solver`]: `init` + `step` over the solver's explicit state: [`Pso`], [`De`], [`Fa`],
 //!   [`Bbo`], [`Ga`], or any solver a user writes;
 //! - [`Executor`]: owns a run — termination (iterations, evaluations, target cost, wall time),
