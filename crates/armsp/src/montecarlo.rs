@@ -193,6 +193,16 @@ impl McResult {
             *reasons.entry(r.failure.as_str()).or_default() += 1;
         }
         if !reasons.is_empty() {
+            let mut causes: std::collections::BTreeMap<&str, usize> = Default::default();
+            for (reason, n) in &reasons {
+                *causes.entry(failure_cause(reason)).or_default() += n;
+            }
+            let mut causes: Vec<(&str, usize)> = causes.into_iter().collect();
+            causes.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(b.0)));
+            let _ = writeln!(s, "\nFailures by cause:\n");
+            for (cause, n) in causes {
+                let _ = writeln!(s, "- {n} × {cause}");
+            }
             let _ = writeln!(s, "\nFailures by reason:\n");
             for (reason, n) in reasons {
                 let _ = writeln!(s, "- {n} × {reason}");
@@ -408,4 +418,49 @@ pub fn merge(parts: Vec<McResult>) -> Result<McResult, ArmspError> {
         )));
     }
     Ok(McResult { meta, rows })
+}
+
+/// The class of a mission's failure reason, for the summary: late, a collision, a limit broken
+/// on the executed path, the destination cut off by a blocked edge, or the reason itself.
+pub fn failure_cause(reason: &str) -> &str {
+    if reason.contains("is blocked") || reason.contains("cannot be reached") {
+        "destination cut off by a leg no path could make feasible"
+    } else if reason.contains("after the budget") {
+        "reached the destination late"
+    } else if reason.contains("collision") {
+        "collisions with obstacles"
+    } else if reason.contains("constraints violated") {
+        "a limit broken on the executed path"
+    } else {
+        reason
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::failure_cause;
+
+    #[test]
+    fn failure_reasons_fall_into_causes() {
+        assert_eq!(
+            failure_cause("edge 23 – 1 is blocked and the destination cannot be reached otherwise"),
+            "destination cut off by a leg no path could make feasible"
+        );
+        assert_eq!(
+            failure_cause("reached the destination 536 s after the budget ran out"),
+            "reached the destination late"
+        );
+        assert_eq!(
+            failure_cause("13 collisions with obstacles"),
+            "collisions with obstacles"
+        );
+        assert_eq!(
+            failure_cause("constraints violated on the executed path (0.039)"),
+            "a limit broken on the executed path"
+        );
+        assert_eq!(
+            failure_cause("did not reach the destination"),
+            "did not reach the destination"
+        );
+    }
 }
