@@ -7,7 +7,7 @@ use environment::map::TerrainMap;
 use environment::map::synthetic::{self, SyntheticConfig};
 use environment::obstacles::{ObstacleEstimate, ObstacleKind};
 use metaheur::{De, DeConfig, Problem};
-use orpp::{LegProblem, LegView, OrppConfig, plan_leg};
+use orpp::{LegProblem, LegView, OrppConfig, Violations, plan_leg};
 use proptest::prelude::*;
 
 fn water(n: usize) -> TerrainMap {
@@ -450,6 +450,35 @@ proptest! {
             prop_assert_eq!(c.to_bits(), full.to_bits());
         } else {
             prop_assert!(c > bound && c <= full, "{} vs bound {} (full {})", c, bound, full);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Without obstacles, the grid reference's path keeps every constraint the planner holds
+    /// except the yaw rate at its corners (the grid search has no turn limit; its path only
+    /// seeds the spline and gives the reference time): same coast clearance, same tightened
+    /// and throttled surge and sway limits, in a current strong enough for them to bind.
+    #[test]
+    fn reference_paths_keep_the_planners_limits_but_the_turn_rate(map_seed in 0u64..20, pick in 0usize..10_000, cx in -0.7f64..0.7, cy in -0.7f64..0.7) {
+        let map = islands(map_seed);
+        let cfg = OrppConfig::default();
+        let mask = map.coast_mask(cfg.clearance_m);
+        let free: Vec<(f64, f64)> = (0..150 * 150)
+            .filter(|i| !mask.is_blocked_cell(i % 150, i / 150))
+            .map(|i| ((i % 150) as f64 * 10.0 + 5.0, (i / 150) as f64 * 10.0 + 5.0))
+            .collect();
+        prop_assume!(free.len() > 100);
+        let a = free[(pick * 7919) % free.len()];
+        let b = free[(pick * 104_729 + 13) % free.len()];
+        prop_assume!(((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() > 200.0);
+        let cur = UniformCurrent(Vec3::new(cx, cy, 0.0));
+        let leg = LegProblem::new(LegView { map: &map, mask: &mask, current: &cur, obstacles: &[], t0: 0.0, incoming: None }, &cfg, Vec3::new(a.0, a.1, 10.0), Vec3::new(b.0, b.1, 30.0)).unwrap();
+        if let Some(r) = orpp::reference::plan(&leg) {
+            let v = Violations { yaw_rate: 0.0, ..r.eval.violations };
+            prop_assert!(v.none(), "reference path breaks {}", v.reason());
         }
     }
 }
