@@ -261,16 +261,7 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
     };
     let first =
         plan_route(net0, 0).map_err(|e| ArmspError::Mission(format!("no route at all: {e}")))?;
-    let mut routes = vec![RouteRecord {
-        t_s: 0.0,
-        reason: "initial".into(),
-        route: ids(net0, &first.route),
-        planned_time_s: first.metrics.time_s,
-        weight: first.metrics.weight,
-        budget_s: budget,
-        cost: first.cost,
-        cpu_s: first.cpu_s,
-    }];
+    let mut routes = vec![task_record(net0, 0.0, "initial".into(), &first, budget)];
     let tar_cost = first.cost;
     let planned_route_time = first.metrics.time_s;
     let mut cpu_tar = first.cpu_s;
@@ -354,89 +345,53 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
             // A blocked edge: route around it from here.
             removed.push(k);
             mission_replans += 1;
-            let cut = [traversed.clone(), removed.clone()].concat();
-            if heading_home {
-                // Already heading home late: take the fastest way around the blocked edge.
-                match route_home(net0, i, &traversed, &removed, &visited) {
-                    Some(r) => {
-                        routes.push(home_record(
-                            net0,
-                            elapsed,
-                            format!(
-                                "blocked edge {} – {} while over budget: fastest way round",
-                                net0.node(i).id,
-                                net0.node(j).id
-                            ),
-                            &r,
-                            budget - elapsed,
-                        ));
-                        route = r;
+            let edge = format!("{} – {}", net0.node(i).id, net0.node(j).id);
+            // Re-route with tasks around the blocked edge, unless already heading home late;
+            // `no_task_route` says why none was planned.
+            let no_task_route = if heading_home {
+                None
+            } else {
+                let cut = [traversed.clone(), removed.clone()].concat();
+                let sub = reroute_network(net0, i, budget - elapsed, &cut, &visited);
+                match plan_route(&sub, mission_replans as u64) {
+                    Ok(r) => {
+                        cpu_tar += r.cpu_s;
+                        cpu_tar_replans += r.cpu_s;
+                        let why = format!(
+                            "blocked edge {edge} ({})",
+                            exec.reason.clone().unwrap_or_default()
+                        );
+                        routes.push(task_record(net0, elapsed, why, &r, budget - elapsed));
+                        route = r.route;
                         pos_in_route = 0;
                         continue;
                     }
-                    None => {
-                        failure = Some(format!(
-                            "edge {} – {} is blocked and the destination cannot be reached otherwise",
-                            net0.node(i).id,
-                            net0.node(j).id
-                        ));
-                        break;
-                    }
+                    Err(e) => Some(e.to_string()),
                 }
-            }
-            let sub = reroute_network(net0, i, budget - elapsed, &cut, &visited);
-            match plan_route(&sub, mission_replans as u64) {
-                Ok(r) => {
-                    cpu_tar += r.cpu_s;
-                    cpu_tar_replans += r.cpu_s;
-                    routes.push(RouteRecord {
-                        t_s: elapsed,
-                        reason: format!(
-                            "blocked edge {} – {} ({})",
-                            net0.node(i).id,
-                            net0.node(j).id,
-                            exec.reason.clone().unwrap_or_default()
-                        ),
-                        route: ids(net0, &r.route),
-                        planned_time_s: r.metrics.time_s,
-                        weight: r.metrics.weight,
-                        budget_s: budget - elapsed,
-                        cost: r.cost,
-                        cpu_s: r.cpu_s,
-                    });
-                    route = r.route;
-                    pos_in_route = 0;
-                    continue;
-                }
-                Err(e) => {
-                    // No task route fits around the blocked edge (often the destination is cut
-                    // off once the traversed edges are gone): head for the destination by the
-                    // fastest way round, over traversed edges if it must, as when over budget.
-                    let Some(r) = route_home(net0, i, &traversed, &removed, &visited) else {
-                        failure = Some(format!(
-                            "edge {} – {} is blocked and no route around it fits: {e}",
-                            net0.node(i).id,
-                            net0.node(j).id
-                        ));
-                        break;
-                    };
-                    heading_home = true;
-                    routes.push(home_record(
-                        net0,
-                        elapsed,
-                        format!(
-                            "blocked edge {} – {} and no task route fits: fastest way to the destination",
-                            net0.node(i).id,
-                            net0.node(j).id
-                        ),
-                        &r,
-                        budget - elapsed,
-                    ));
-                    route = r;
-                    pos_in_route = 0;
-                    continue;
-                }
-            }
+            };
+            // No task route fits around the blocked edge (often the destination is cut off once
+            // the traversed edges are gone), or the vehicle is already heading home late: head
+            // for the destination by the fastest way round, over traversed edges if it must.
+            let Some(r) = route_home(net0, i, &traversed, &removed, &visited) else {
+                failure = Some(match &no_task_route {
+                    None => format!(
+                        "edge {edge} is blocked and the destination cannot be reached otherwise"
+                    ),
+                    Some(e) => format!("edge {edge} is blocked and no route around it fits: {e}"),
+                });
+                break;
+            };
+            let why = match &no_task_route {
+                None => format!("blocked edge {edge} while over budget: fastest way round"),
+                Some(_) => format!(
+                    "blocked edge {edge} and no task route fits: fastest way to the destination"
+                ),
+            };
+            heading_home = true;
+            routes.push(home_record(net0, elapsed, why, &r, budget - elapsed));
+            route = r;
+            pos_in_route = 0;
+            continue;
         }
         // The leg was flown.
         let slow = setup
@@ -500,22 +455,14 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
                 Ok(r) => {
                     cpu_tar += r.cpu_s;
                     cpu_tar_replans += r.cpu_s;
-                    routes.push(RouteRecord {
-                        t_s: elapsed,
-                        reason: format!(
-                            "leg {} – {} took {:.0} s, expected {:.0} s",
-                            net0.node(i).id,
-                            net0.node(j).id,
-                            actual,
-                            expected
-                        ),
-                        route: ids(net0, &r.route),
-                        planned_time_s: r.metrics.time_s,
-                        weight: r.metrics.weight,
-                        budget_s: remaining,
-                        cost: r.cost,
-                        cpu_s: r.cpu_s,
-                    });
+                    let why = format!(
+                        "leg {} – {} took {:.0} s, expected {:.0} s",
+                        net0.node(i).id,
+                        net0.node(j).id,
+                        actual,
+                        expected
+                    );
+                    routes.push(task_record(net0, elapsed, why, &r, remaining));
                     route = r.route;
                     pos_in_route = 0;
                 }
@@ -632,6 +579,26 @@ fn route_home(
             from,
         )
     })
+}
+
+/// The record of a task route the TAR planned at mission time `t_s` within `budget_s`.
+fn task_record(
+    net0: &Network,
+    t_s: f64,
+    reason: String,
+    plan: &tar::TarResult,
+    budget_s: f64,
+) -> RouteRecord {
+    RouteRecord {
+        t_s,
+        reason,
+        route: ids(net0, &plan.route),
+        planned_time_s: plan.metrics.time_s,
+        weight: plan.metrics.weight,
+        budget_s,
+        cost: plan.cost,
+        cpu_s: plan.cpu_s,
+    }
 }
 
 /// The record of a fastest route home (no TAR run: no planned time, weight, cost or CPU).

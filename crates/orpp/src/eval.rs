@@ -34,6 +34,10 @@ use crate::bspline::SampledBasis;
 use crate::config::OrppConfig;
 use crate::error::OrppError;
 
+/// Length that violations measured per segment are scaled to (depth, pitch, obstacle
+/// penetration × segment length / 10 m), metres; also used by the executed path's checks.
+pub(crate) const REF_LEN_M: f64 = 10.0;
+
 /// What the planner knows of the world for one leg.
 pub struct LegView<'a, C: CurrentSampler> {
     /// The terrain (its local frame).
@@ -280,6 +284,8 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
             .map(|(i, o)| (i, o.predict(view.t0 + horizon).1.max(o.predict(view.t0).1)))
             .collect();
         let horizon_end = view.t0 + horizon;
+        let surge_max = cfg.vehicle.surge_max_mps * (1.0 - cfg.limit_margin);
+        let sway_max = cfg.vehicle.sway_max_mps * (1.0 - cfg.limit_margin);
         Ok(LegProblem {
             view,
             cfg: cfg.clone(),
@@ -292,8 +298,8 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
             tan_pitch_max: (cfg.vehicle.pitch_max_deg.to_radians() * (1.0 - cfg.limit_margin))
                 .tan(),
             yaw_rate_max: cfg.vehicle.yaw_rate_max_deg_s.to_radians() * (1.0 - cfg.limit_margin),
-            surge_max: cfg.vehicle.surge_max_mps * (1.0 - cfg.limit_margin),
-            sway_max: cfg.vehicle.sway_max_mps * (1.0 - cfg.limit_margin),
+            surge_max,
+            sway_max,
             infeasible_offset: 2.0 * straight.max(1.0) / cfg.vehicle.speed_mps,
             min_cost_per_m: {
                 // Throttled, surge stays within its (tightened) limit U wherever it can; the
@@ -303,11 +309,7 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
                 // horizontal metre costs at least 1/G. Without throttle (or with weaker
                 // penalties) no such bound holds.
                 let p = &cfg.penalty;
-                let (u, sw) = (
-                    cfg.vehicle.surge_max_mps * (1.0 - cfg.limit_margin),
-                    cfg.vehicle.sway_max_mps * (1.0 - cfg.limit_margin),
-                );
-                let g = (u * u + sw * sw).sqrt();
+                let g = (surge_max * surge_max + sway_max * sway_max).sqrt();
                 if cfg.vehicle.throttle && p.surge >= 1.0 && p.sway >= 1.0 && g > 0.0 {
                     (1.0 - 1e-9) / g
                 } else {
@@ -470,7 +472,6 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
         if let Some(s) = samples.as_deref_mut() {
             s.clear();
         }
-        let ref_len = 10.0;
         // Mid-segment mission times, for the obstacle pass (only when obstacles matter).
         let mut t_mids: Vec<f64> = Vec::new();
         if !self.relevant.is_empty() {
@@ -483,7 +484,7 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
             if i == 0 {
                 viol.depth += depth_excess(a.z, zmin, zmax);
             }
-            viol.depth += depth_excess(b.z, zmin, zmax) * (len / ref_len).max(0.1);
+            viol.depth += depth_excess(b.z, zmin, zmax) * (len / REF_LEN_M).max(0.1);
             if len < 1e-9 {
                 if !self.relevant.is_empty() {
                     t_mids.push(f64::NAN);
@@ -559,7 +560,7 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
                 } else {
                     f64::INFINITY
                 };
-                viol.pitch += (tp.atan() - self.tan_pitch_max.atan()).max(0.0) * (len / ref_len);
+                viol.pitch += (tp.atan() - self.tan_pitch_max.atan()).max(0.0) * (len / REF_LEN_M);
             }
             // Yaw rate between this segment's and the previous one's horizontal directions.
             let dir_h = if horiz > 1e-12 {
@@ -573,7 +574,7 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
                 let dtm = 0.5 * (dt + prev_dt);
                 let cosd = (px * dir_h.0 + py * dir_h.1).clamp(-1.0, 1.0);
                 let sind = px * dir_h.1 - py * dir_h.0;
-                let allowed = (self.yaw_rate_max * dtm).min(std::f64::consts::PI);
+                let allowed = turn_allowance(self.yaw_rate_max, dtm);
                 // sin a ≥ a − a³/6: a turn with |sin Δ| below that bound (and cos Δ > 0) is
                 // within the limit, without any trigonometry.
                 let surely_ok =
@@ -672,7 +673,6 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
     /// segment as without chunks, so the result is the same to the bit.
     fn obstacle_violation(&self, pts: &[Vec3], t_mids: &[f64]) -> f64 {
         const CHUNK: usize = 16;
-        let ref_len = 10.0;
         let mut total = 0.0;
         let mut live: Vec<(usize, f64)> = Vec::with_capacity(self.relevant.len());
         let n = t_mids.len();
@@ -730,7 +730,7 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
                         let (oc, r) = o.predict(t_mid);
                         let dist = seg_point_distance(a, b, oc);
                         if dist < r {
-                            total += (r - dist) * (len / ref_len).max(0.1);
+                            total += (r - dist) * (len / REF_LEN_M).max(0.1);
                         }
                     }
                 }
@@ -829,8 +829,16 @@ pub fn throttled_speed(e: &Vec3, c: &Vec3, s: f64, surge_max: f64) -> f64 {
     if slowed > 0.0 { slowed } else { s }
 }
 
+/// The largest heading change (rad) a yaw-rate limit allows over `dt` seconds (at most a
+/// half turn).
 #[inline]
-fn depth_excess(z: f64, zmin: f64, zmax: f64) -> f64 {
+pub(crate) fn turn_allowance(yaw_rate_max: f64, dt: f64) -> f64 {
+    (yaw_rate_max * dt).min(std::f64::consts::PI)
+}
+
+/// Metres outside the depth band `[zmin, zmax]`.
+#[inline]
+pub(crate) fn depth_excess(z: f64, zmin: f64, zmax: f64) -> f64 {
     (zmin - z).max(0.0) + (z - zmax).max(0.0)
 }
 

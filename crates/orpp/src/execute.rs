@@ -22,7 +22,10 @@ use serde::Serialize;
 
 use crate::config::{OrppConfig, ReplanPolicy};
 use crate::error::OrppError;
-use crate::eval::{LegProblem, LegView, PathEval, PathSample, Violations, seg_point_distance};
+use crate::eval::{
+    LegProblem, LegView, PathEval, PathSample, REF_LEN_M, Violations, depth_excess,
+    seg_point_distance, turn_allowance,
+};
 use crate::planner::plan_leg_with_fallback;
 
 /// The true world a leg is executed in.
@@ -305,8 +308,7 @@ pub fn execute_leg(
                     if dtm > 1e-9 {
                         psi_rate = dpsi / dtm;
                     }
-                    let allowed =
-                        (veh.yaw_rate_max_deg_s.to_radians() * dtm).min(std::f64::consts::PI);
+                    let allowed = turn_allowance(veh.yaw_rate_max_deg_s.to_radians(), dtm);
                     true_viol.yaw_rate += (dpsi.abs() - allowed).max(0.0);
                     prev_psi = Some((psi, dt));
                 }
@@ -316,10 +318,9 @@ pub fn execute_leg(
             true_viol.surge += (surge - veh.surge_max_mps).max(0.0) * dt;
             true_viol.sway += (sway.abs() - veh.sway_max_mps).max(0.0) * dt;
             true_viol.pitch +=
-                (theta.abs() - veh.pitch_max_deg.to_radians()).max(0.0) * (piece_len / 10.0);
-            true_viol.depth += ((veh.depth_min_m - end.z).max(0.0)
-                + (end.z - veh.depth_max_m).max(0.0))
-                * (piece_len / 10.0).max(0.1);
+                (theta.abs() - veh.pitch_max_deg.to_radians()).max(0.0) * (piece_len / REF_LEN_M);
+            true_viol.depth += depth_excess(end.z, veh.depth_min_m, veh.depth_max_m)
+                * (piece_len / REF_LEN_M).max(0.1);
             if !world.mask.segment_clear((a.x, a.y), (end.x, end.y)) {
                 true_viol.land += world.mask.blocked_length((a.x, a.y), (end.x, end.y));
             }

@@ -2,13 +2,30 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use environment::Vec3;
-use environment::current::UniformCurrent;
-use environment::map::TerrainMap;
+use environment::current::{CurrentSampler, UniformCurrent};
 use environment::map::synthetic::{self, SyntheticConfig};
+use environment::map::{CellMask, TerrainMap};
 use environment::obstacles::{ObstacleEstimate, ObstacleKind};
 use metaheur::{De, DeConfig, Problem};
 use orpp::{LegProblem, LegView, OrppConfig, Violations, plan_leg};
 use proptest::prelude::*;
+
+/// The view of a leg planned from a waypoint at mission time 0.
+fn view_at_start<'a, C: CurrentSampler>(
+    map: &'a TerrainMap,
+    mask: &'a CellMask,
+    current: &'a C,
+    obstacles: &'a [ObstacleEstimate],
+) -> LegView<'a, C> {
+    LegView {
+        map,
+        mask,
+        current,
+        obstacles,
+        t0: 0.0,
+        incoming: None,
+    }
+}
 
 fn water(n: usize) -> TerrainMap {
     TerrainMap::from_values(n, n, 10.0, vec![1.0; n * n]).unwrap()
@@ -32,20 +49,7 @@ fn straight_leg_in_uniform_current_has_the_closed_form_time() {
         (Vec3::new(0.0, 0.4, 0.0), (2.5f64 * 2.5 - 0.16).sqrt()), // crossing
     ] {
         let cur = UniformCurrent(c);
-        let leg = LegProblem::new(
-            LegView {
-                map: &map,
-                mask: &mask,
-                current: &cur,
-                obstacles: &[],
-                t0: 0.0,
-                incoming: None,
-            },
-            &cfg,
-            a,
-            b,
-        )
-        .unwrap();
+        let leg = LegProblem::new(view_at_start(&map, &mask, &cur, &[]), &cfg, a, b).unwrap();
         let x = leg.straight_line();
         let mut samples = Vec::new();
         let e = leg.evaluate_with(&x, Some(&mut samples));
@@ -96,20 +100,7 @@ fn a_strong_following_current_is_throttled_to_the_surge_limit() {
             ..Default::default()
         };
         cfg.vehicle.throttle = throttle;
-        let leg = LegProblem::new(
-            LegView {
-                map: &map,
-                mask: &mask,
-                current: &cur,
-                obstacles: &[],
-                t0: 0.0,
-                incoming: None,
-            },
-            &cfg,
-            a,
-            b,
-        )
-        .unwrap();
+        let leg = LegProblem::new(view_at_start(&map, &mask, &cur, &[]), &cfg, a, b).unwrap();
         let mut samples = Vec::new();
         let e = leg.evaluate_with(&leg.straight_line(), Some(&mut samples));
         if throttle {
@@ -177,20 +168,7 @@ fn yaw_and_pitch_of_known_lines() {
         },
         ..cfg
     };
-    let leg = LegProblem::new(
-        LegView {
-            map: &map,
-            mask: &mask,
-            current: &still,
-            obstacles: &[],
-            t0: 0.0,
-            incoming: None,
-        },
-        &cfg_deep,
-        a,
-        b,
-    )
-    .unwrap();
+    let leg = LegProblem::new(view_at_start(&map, &mask, &still, &[]), &cfg_deep, a, b).unwrap();
     let mut samples = Vec::new();
     let e = leg.evaluate_with(&leg.straight_line(), Some(&mut samples));
     for s in &samples[1..] {
@@ -221,14 +199,7 @@ fn bad_legs_are_errors_or_explained_infeasibility() {
     let mask = map.coast_mask(20.0);
     let cfg = OrppConfig::default();
     let still = UniformCurrent(Vec3::zeros());
-    let view = || LegView {
-        map: &map,
-        mask: &mask,
-        current: &still,
-        obstacles: &[],
-        t0: 0.0,
-        incoming: None,
-    };
+    let view = || view_at_start(&map, &mask, &still, &[]);
     let e = LegProblem::new(
         view(),
         &cfg,
@@ -285,14 +256,7 @@ fn bad_legs_are_errors_or_explained_infeasibility() {
     // A current stronger than the vehicle everywhere against the leg.
     let strong = UniformCurrent(Vec3::new(-3.0, 0.0, 0.0));
     let leg = LegProblem::new(
-        LegView {
-            map: &map,
-            mask: &mask,
-            current: &strong,
-            obstacles: &[],
-            t0: 0.0,
-            incoming: None,
-        },
+        view_at_start(&map, &mask, &strong, &[]),
         &cfg,
         Vec3::new(100.0, 100.0, 10.0),
         Vec3::new(900.0, 100.0, 10.0),
@@ -354,7 +318,7 @@ proptest! {
         let obstacle = ObstacleEstimate { id: 0, kind: ObstacleKind::Moving, centre: Vec3::new(ox * 1500.0, oy * 1500.0, 20.0), velocity: Vec3::new(0.3, -0.2, 0.0), radius_m: 40.0, sigma_m: 5.0, sigma_growth_mps: 0.01, sigma_diffusion: 0.5, sensed_at_s: 0.0 };
         let obs = [obstacle];
         let cur = UniformCurrent(Vec3::new(0.2, -0.1, 0.0));
-        let leg = LegProblem::new(LegView { map: &map, mask: &mask, current: &cur, obstacles: &obs, t0: 0.0, incoming: None }, &cfg, a, b).unwrap();
+        let leg = LegProblem::new(view_at_start(&map, &mask, &cur, &obs), &cfg, a, b).unwrap();
         let plan = orpp::plan_builtin(&leg, orpp::OrppAlgorithm::De, 30, seed, vec![]).unwrap();
         if plan.eval.feasible {
             let s = &plan.samples;
@@ -396,14 +360,7 @@ fn most_random_island_legs_get_feasible_plans() {
         let b = free[(seed as usize * 104_729 + 13) % free.len()];
         let cur = UniformCurrent(Vec3::new(0.2, -0.1, 0.0));
         let leg = LegProblem::new(
-            LegView {
-                map: &map,
-                mask: &mask,
-                current: &cur,
-                obstacles: &[],
-                t0: 0.0,
-                incoming: None,
-            },
+            view_at_start(&map, &mask, &cur, &[]),
             &cfg,
             Vec3::new(a.0, a.1, 10.0),
             Vec3::new(b.0, b.1, 30.0),
@@ -440,7 +397,7 @@ proptest! {
         let obstacle = ObstacleEstimate { id: 0, kind: ObstacleKind::Moving, centre: Vec3::new(750.0, 750.0, 20.0), velocity: Vec3::new(0.3, -0.2, 0.0), radius_m: 60.0, sigma_m: 5.0, sigma_growth_mps: 0.01, sigma_diffusion: 0.5, sensed_at_s: 0.0 };
         let obs = [obstacle];
         let cur = UniformCurrent(Vec3::new(0.5, -0.1, 0.0));
-        let leg = LegProblem::new(LegView { map: &map, mask: &mask, current: &cur, obstacles: &obs, t0: 0.0, incoming: None }, &cfg, Vec3::new(a.0, a.1, 10.0), Vec3::new(b.0, b.1, 30.0)).unwrap();
+        let leg = LegProblem::new(view_at_start(&map, &mask, &cur, &obs), &cfg, Vec3::new(a.0, a.1, 10.0), Vec3::new(b.0, b.1, 30.0)).unwrap();
         let bnd = leg.bounds();
         let x: Vec<f64> = coords.iter().enumerate().map(|(i, f)| bnd.lower()[i] + f * bnd.range(i)).collect();
         let full = leg.evaluate(&x).cost;
@@ -475,7 +432,7 @@ proptest! {
         let b = free[(pick * 104_729 + 13) % free.len()];
         prop_assume!(((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() > 200.0);
         let cur = UniformCurrent(Vec3::new(cx, cy, 0.0));
-        let leg = LegProblem::new(LegView { map: &map, mask: &mask, current: &cur, obstacles: &[], t0: 0.0, incoming: None }, &cfg, Vec3::new(a.0, a.1, 10.0), Vec3::new(b.0, b.1, 30.0)).unwrap();
+        let leg = LegProblem::new(view_at_start(&map, &mask, &cur, &[]), &cfg, Vec3::new(a.0, a.1, 10.0), Vec3::new(b.0, b.1, 30.0)).unwrap();
         if let Some(r) = orpp::reference::plan(&leg) {
             let v = Violations { yaw_rate: 0.0, ..r.eval.violations };
             prop_assert!(v.none(), "reference path breaks {}", v.reason());
