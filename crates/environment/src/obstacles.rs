@@ -222,16 +222,34 @@ pub struct ObstacleEstimate {
     pub sigma_diffusion: f64,
     /// Mission time of the measurement, seconds.
     pub sensed_at_s: f64,
+    /// Mission time up to which the sensed velocity holds; `None`: for ever. A moving
+    /// obstacle's velocity is that of its current random-walk step, which ends at the next
+    /// step boundary; after it the walk's increments have mean zero.
+    #[serde(default)]
+    pub velocity_until_s: Option<f64>,
 }
 
 impl ObstacleEstimate {
+    /// Predicted centre at mission time `t_s`: the sensed centre moved at the sensed velocity
+    /// from the time of sensing up to `velocity_until_s` (for ever when `None`), held after.
+    /// The centre therefore moves on a straight line, monotonically in `t_s`.
+    #[inline]
+    pub fn centre_at(&self, t_s: f64) -> Vec3 {
+        let t = match self.velocity_until_s {
+            Some(until) => t_s.min(until),
+            None => t_s,
+        };
+        self.centre + self.velocity * (t - self.sensed_at_s).max(0.0)
+    }
+
     /// Predicted centre and collision boundary radius (radius + 2σ) at mission time `t_s`:
-    /// constant-velocity extrapolation, σ growing after sensing as `g Δt + d √Δt`.
+    /// the centre of [`centre_at`](Self::centre_at) (constant velocity while it holds), σ
+    /// growing after sensing as `g Δt + d √Δt`.
     #[inline]
     pub fn predict(&self, t_s: f64) -> (Vec3, f64) {
         let dt = (t_s - self.sensed_at_s).max(0.0);
         (
-            self.centre + self.velocity * dt,
+            self.centre_at(t_s),
             self.radius_m
                 + 2.0
                     * (self.sigma_m
@@ -497,6 +515,11 @@ impl ObstacleField {
                     sigma_growth_mps: self.prediction_growth(s.kind).0,
                     sigma_diffusion: self.prediction_growth(s.kind).1,
                     sensed_at_s: t_s,
+                    velocity_until_s: match s.kind {
+                        // The current random-walk step ends at the next step boundary.
+                        ObstacleKind::Moving => Some((step + 1) as f64 * self.config.step_s),
+                        ObstacleKind::QuasiStatic | ObstacleKind::CurrentDriven => None,
+                    },
                 }
             })
             .collect()
@@ -588,8 +611,49 @@ mod tests {
             assert!((e.centre - s.centre).norm() < 60.0);
             let (c, r) = e.predict(400.0);
             assert!(r > e.radius_m + 2.0 * e.sigma_m);
-            assert!((c - (e.centre + e.velocity * 300.0)).norm() < 1e-9);
+            // Moving obstacles: the step's velocity holds to the step's end (t = 110 s).
+            let held = if e.kind == ObstacleKind::Moving {
+                10.0
+            } else {
+                300.0
+            };
+            assert!((c - (e.centre + e.velocity * held)).norm() < 1e-9);
         }
+    }
+
+    /// The prediction of a moving (random-walk) obstacle a minute ahead: its true centre lies
+    /// within the predicted collision boundary's 2σ allowance nearly always, and the error is
+    /// smaller than extrapolating the step's velocity for the whole minute would make it.
+    #[test]
+    fn moving_obstacles_are_predicted_within_their_boundary() {
+        let (mut inside, mut total) = (0usize, 0usize);
+        let (mut err_held, mut err_linear) = (0.0, 0.0);
+        for seed in 0..20 {
+            let f = field(seed);
+            for k in 0..30 {
+                let t = 37.0 + 97.0 * k as f64;
+                for e in f.sense(&Vec3::new(1500.0, 1500.0, 50.0), t) {
+                    if e.kind != ObstacleKind::Moving {
+                        continue;
+                    }
+                    let ahead = t + 60.0;
+                    let truth = f.true_state(e.id, ahead).centre;
+                    let (c, r) = e.predict(ahead);
+                    total += 1;
+                    if (truth - c).norm() <= r - e.radius_m {
+                        inside += 1;
+                    }
+                    err_held += (truth - c).norm();
+                    err_linear += (truth - (e.centre + e.velocity * 60.0)).norm();
+                }
+            }
+        }
+        assert!(total >= 500, "{total} predictions");
+        assert!(
+            inside as f64 >= 0.95 * total as f64,
+            "{inside} of {total} inside"
+        );
+        assert!(err_held < 0.7 * err_linear, "{err_held} vs {err_linear}");
     }
 
     #[test]

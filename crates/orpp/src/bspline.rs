@@ -98,6 +98,85 @@ impl SampledBasis {
             out.push(p);
         }
     }
+
+    /// Interior control points (all but the first and last, which are `first` and `last`)
+    /// whose curve is closest to `targets` — one point per sample — in least squares over the
+    /// samples: the normal equations `AᵀA P = Aᵀ(Q − a₀ first − a_last last)` with `A` the
+    /// interior basis weights, solved per coordinate by Gaussian elimination with partial
+    /// pivoting. `None` when `targets` does not hold one point per sample or the system is
+    /// singular (fewer distinct samples than interior control points).
+    pub fn fit_interior(&self, targets: &[Vec3], first: Vec3, last: Vec3) -> Option<Vec<Vec3>> {
+        let (n, k) = (self.n, self.k);
+        if n < 3 || targets.len() != self.samples() {
+            return None;
+        }
+        let ni = n - 2;
+        // Normal matrix (ni × ni) and right-hand sides (ni × 3).
+        let mut a = vec![0.0; ni * ni];
+        let mut rhs = vec![Vec3::zeros(); ni];
+        for (j, &s) in self.span.iter().enumerate() {
+            let w = &self.weights[j * k..(j + 1) * k];
+            let mut r = targets[j];
+            for (i, wi) in w.iter().enumerate() {
+                let c = s + i;
+                if c == 0 {
+                    r -= first * *wi;
+                } else if c == n - 1 {
+                    r -= last * *wi;
+                }
+            }
+            for (i1, w1) in w.iter().enumerate() {
+                let c1 = s + i1;
+                if c1 == 0 || c1 == n - 1 {
+                    continue;
+                }
+                rhs[c1 - 1] += r * *w1;
+                for (i2, w2) in w.iter().enumerate() {
+                    let c2 = s + i2;
+                    if c2 == 0 || c2 == n - 1 {
+                        continue;
+                    }
+                    a[(c1 - 1) * ni + (c2 - 1)] += w1 * w2;
+                }
+            }
+        }
+        // Gaussian elimination with partial pivoting.
+        let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for col in 0..ni {
+            let piv = (col..ni)
+                .max_by(|&x, &y| a[x * ni + col].abs().total_cmp(&a[y * ni + col].abs()))?;
+            if a[piv * ni + col].abs() <= 1e-12 * scale.max(f64::MIN_POSITIVE) {
+                return None;
+            }
+            if piv != col {
+                for c in 0..ni {
+                    a.swap(piv * ni + c, col * ni + c);
+                }
+                rhs.swap(piv, col);
+            }
+            for row in col + 1..ni {
+                let f = a[row * ni + col] / a[col * ni + col];
+                if f != 0.0 {
+                    for c in col..ni {
+                        a[row * ni + c] -= f * a[col * ni + c];
+                    }
+                    let rc = rhs[col];
+                    rhs[row] -= rc * f;
+                }
+            }
+        }
+        let mut x = vec![Vec3::zeros(); ni];
+        for row in (0..ni).rev() {
+            let mut r = rhs[row];
+            for c in row + 1..ni {
+                r -= x[c] * a[row * ni + c];
+            }
+            x[row] = r / a[row * ni + row];
+        }
+        x.iter()
+            .all(|p| p.x.is_finite() && p.y.is_finite() && p.z.is_finite())
+            .then_some(x)
+    }
 }
 
 #[cfg(test)]
@@ -143,6 +222,23 @@ mod tests {
         }
         // Evenly spaced control points give uniform parameter speed for a cubic clamped spline
         // only approximately; monotone progress is what matters.
+    }
+
+    #[test]
+    fn least_squares_fit_recovers_the_control_points_of_its_own_curve() {
+        let b = SampledBasis::new(7, 4, 120);
+        let mut pts = Vec::new();
+        b.eval_into(&cps(), &mut pts);
+        let fit = b.fit_interior(&pts, cps()[0], cps()[6]).unwrap();
+        for (p, q) in fit.iter().zip(&cps()[1..6]) {
+            assert!((p - q).norm() < 1e-6, "{p:?} vs {q:?}");
+        }
+        // Too few samples to determine five interior points, or the wrong number of targets.
+        let few = SampledBasis::new(7, 4, 3);
+        let mut three = Vec::new();
+        few.eval_into(&cps(), &mut three);
+        assert!(few.fit_interior(&three, cps()[0], cps()[6]).is_none());
+        assert!(b.fit_interior(&three, cps()[0], cps()[6]).is_none());
     }
 
     #[test]

@@ -370,28 +370,29 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
         self.encode(&pts)
     }
 
-    /// Interior control points that follow a polyline from the start to the target (e.g. the
-    /// reference planner's path), placed at even arc-length fractions.
+    /// Interior control points whose curve follows a polyline from the start to the target
+    /// (the reference planner's path, or the rest of a path being re-planned): the least-squares
+    /// fit of the spline's samples to the points at the same arc-length fractions of the
+    /// polyline ([`SampledBasis::fit_interior`]), clamped into the bounds. Falls back to
+    /// [`place_on_polyline`](Self::place_on_polyline) when the fit is singular.
     pub fn follow_polyline(&self, poly: &[Vec3]) -> Vec<f64> {
-        let n = self.cfg.control_points;
-        let mut cum = vec![0.0];
-        for w in poly.windows(2) {
-            cum.push(cum[cum.len() - 1] + (w[1] - w[0]).norm());
+        let m = self.basis.samples();
+        let (at, total) = polyline_walker(poly, self.start, self.target);
+        let targets: Vec<Vec3> = (0..m)
+            .map(|j| at(total * j as f64 / (m - 1) as f64))
+            .collect();
+        match self.basis.fit_interior(&targets, self.start, self.target) {
+            Some(pts) => self.encode(&pts),
+            None => self.place_on_polyline(poly),
         }
-        let total = *cum.last().unwrap_or(&0.0);
-        let at = |s: f64| -> Vec3 {
-            if poly.len() < 2 || total <= 0.0 {
-                return self.start + (self.target - self.start) * (s / total.max(1e-9));
-            }
-            let k = cum.partition_point(|c| *c < s).clamp(1, poly.len() - 1);
-            let seg = cum[k] - cum[k - 1];
-            let f = if seg > 0.0 {
-                (s - cum[k - 1]) / seg
-            } else {
-                0.0
-            };
-            poly[k - 1] + (poly[k] - poly[k - 1]) * f
-        };
+    }
+
+    /// Interior control points placed on a polyline at even arc-length fractions, clamped
+    /// into the bounds (a cruder seed than [`follow_polyline`](Self::follow_polyline): the
+    /// curve cuts the polyline's bends).
+    pub fn place_on_polyline(&self, poly: &[Vec3]) -> Vec<f64> {
+        let n = self.cfg.control_points;
+        let (at, total) = polyline_walker(poly, self.start, self.target);
         let pts: Vec<Vec3> = (1..n - 1)
             .map(|i| at(total * i as f64 / (n - 1) as f64))
             .collect();
@@ -694,8 +695,8 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
             for &(k, r_max) in &self.relevant {
                 let o = &self.view.obstacles[k];
                 if ta <= tb && tb <= self.horizon_end {
-                    let ca = o.centre + o.velocity * (ta - o.sensed_at_s).max(0.0);
-                    let cb = o.centre + o.velocity * (tb - o.sensed_at_s).max(0.0);
+                    let ca = o.centre_at(ta);
+                    let cb = o.centre_at(tb);
                     let (olo, ohi) = (ca.inf(&cb), ca.sup(&cb));
                     let apart = olo.x - r_max > hi.x
                         || ohi.x + r_max < lo.x
@@ -722,7 +723,7 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
                     // obstacles first.
                     for &(k, r_max) in &live {
                         let o = &self.view.obstacles[k];
-                        let oc = o.centre + o.velocity * (t_mid - o.sensed_at_s).max(0.0);
+                        let oc = o.centre_at(t_mid);
                         let reach = r_max + 0.5 * len;
                         if t_mid <= self.horizon_end && (oc - mid).norm_squared() > reach * reach {
                             continue;
@@ -751,6 +752,41 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
         self.basis.eval_into(&self.control_points(x), &mut pts);
         pts
     }
+}
+
+/// The point at arc length `s` along `poly` (clamped to its ends), and its length; a
+/// polyline of fewer than two points or no length stands for the straight segment from
+/// `start` to `target`.
+fn polyline_walker<'p>(
+    poly: &'p [Vec3],
+    start: Vec3,
+    target: Vec3,
+) -> (impl Fn(f64) -> Vec3 + 'p, f64) {
+    let mut cum = vec![0.0];
+    for w in poly.windows(2) {
+        cum.push(cum[cum.len() - 1] + (w[1] - w[0]).norm());
+    }
+    let total = *cum.last().unwrap_or(&0.0);
+    let degenerate = poly.len() < 2 || total <= 0.0;
+    let len = if degenerate {
+        (target - start).norm()
+    } else {
+        total
+    };
+    let at = move |s: f64| -> Vec3 {
+        if degenerate {
+            return start + (target - start) * (s / len.max(1e-9)).clamp(0.0, 1.0);
+        }
+        let k = cum.partition_point(|c| *c < s).clamp(1, poly.len() - 1);
+        let seg = cum[k] - cum[k - 1];
+        let f = if seg > 0.0 {
+            ((s - cum[k - 1]) / seg).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        poly[k - 1] + (poly[k] - poly[k - 1]) * f
+    };
+    (at, len)
 }
 
 /// The ground speed on a segment with unit direction `e` in current `c` after slowing through

@@ -45,7 +45,8 @@ pub fn solver(alg: OrppAlgorithm, cfg: &OrppConfig) -> Box<dyn Solver + Send> {
 }
 
 /// Optimises `leg` with `solver` for `iterations`, the population seeded with `warm` (and the
-/// straight line). When the best path is infeasible, the reference planner's path seeds a
+/// straight line). When the best path is infeasible, the reference planner's path (fitted two
+/// ways, see [`LegProblem::follow_polyline`] and [`LegProblem::place_on_polyline`]) seeds a
 /// second run of the same length; its result is taken if it is better.
 pub fn plan_leg<C: CurrentSampler, S: Solver>(
     leg: &LegProblem<'_, C>,
@@ -81,18 +82,25 @@ pub fn plan_leg_with_fallback<C: CurrentSampler, S: Solver>(
     let mut from_reference = false;
     if !best.1.feasible {
         if let Some(r) = reference::plan(leg) {
-            let x_ref = leg.follow_polyline(&r.polyline);
-            let e_ref = leg.evaluate(&x_ref);
-            if e_ref.cost < best.1.cost {
-                best = (x_ref.clone(), e_ref);
-                from_reference = true;
+            // Two seeds from the reference path: the least-squares fit and control points on
+            // the polyline itself; the better one competes with the solver's best.
+            let fits = [
+                leg.follow_polyline(&r.polyline),
+                leg.place_on_polyline(&r.polyline),
+            ];
+            for x_ref in &fits {
+                let e_ref = leg.evaluate(x_ref);
+                if e_ref.cost < best.1.cost {
+                    best = (x_ref.clone(), e_ref);
+                    from_reference = true;
+                }
             }
             if let Some(fb) = fallback {
                 let rerun = Executor::new(leg, fb)
                     .termination(Termination::iterations(iterations))
                     .seed(seed ^ 0x5EED)
                     .parallel(cfg.parallel)
-                    .warm_start(vec![x_ref])
+                    .warm_start(fits.to_vec())
                     .run()?;
                 cpu += rerun.cpu_s;
                 evals += rerun.evals;

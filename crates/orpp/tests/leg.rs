@@ -315,7 +315,7 @@ proptest! {
         let b = free[(seed as usize * 104_729 + 13) % free.len()];
         prop_assume!(((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() > 200.0);
         let (a, b) = (Vec3::new(a.0, a.1, 10.0), Vec3::new(b.0, b.1, 30.0));
-        let obstacle = ObstacleEstimate { id: 0, kind: ObstacleKind::Moving, centre: Vec3::new(ox * 1500.0, oy * 1500.0, 20.0), velocity: Vec3::new(0.3, -0.2, 0.0), radius_m: 40.0, sigma_m: 5.0, sigma_growth_mps: 0.01, sigma_diffusion: 0.5, sensed_at_s: 0.0 };
+        let obstacle = ObstacleEstimate { id: 0, kind: ObstacleKind::Moving, centre: Vec3::new(ox * 1500.0, oy * 1500.0, 20.0), velocity: Vec3::new(0.3, -0.2, 0.0), radius_m: 40.0, sigma_m: 5.0, sigma_growth_mps: 0.01, sigma_diffusion: 0.5, sensed_at_s: 0.0, velocity_until_s: None };
         let obs = [obstacle];
         let cur = UniformCurrent(Vec3::new(0.2, -0.1, 0.0));
         let leg = LegProblem::new(view_at_start(&map, &mask, &cur, &obs), &cfg, a, b).unwrap();
@@ -394,7 +394,7 @@ proptest! {
         let a = free[(pick * 7919) % free.len()];
         let b = free[(pick * 104_729 + 13) % free.len()];
         prop_assume!(((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() > 200.0);
-        let obstacle = ObstacleEstimate { id: 0, kind: ObstacleKind::Moving, centre: Vec3::new(750.0, 750.0, 20.0), velocity: Vec3::new(0.3, -0.2, 0.0), radius_m: 60.0, sigma_m: 5.0, sigma_growth_mps: 0.01, sigma_diffusion: 0.5, sensed_at_s: 0.0 };
+        let obstacle = ObstacleEstimate { id: 0, kind: ObstacleKind::Moving, centre: Vec3::new(750.0, 750.0, 20.0), velocity: Vec3::new(0.3, -0.2, 0.0), radius_m: 60.0, sigma_m: 5.0, sigma_growth_mps: 0.01, sigma_diffusion: 0.5, sensed_at_s: 0.0, velocity_until_s: None };
         let obs = [obstacle];
         let cur = UniformCurrent(Vec3::new(0.5, -0.1, 0.0));
         let leg = LegProblem::new(view_at_start(&map, &mask, &cur, &obs), &cfg, Vec3::new(a.0, a.1, 10.0), Vec3::new(b.0, b.1, 30.0)).unwrap();
