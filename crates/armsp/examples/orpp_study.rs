@@ -48,45 +48,10 @@ struct Row {
 
 /// The reason class of a failed leg, for the study's failure column.
 fn failure_class(leg: &orpp::ExecutedLeg) -> String {
-    if !leg.feasible {
-        let why = leg.reason.as_deref().unwrap_or("");
-        let short = [
-            "coast", "current", "obstacle", "depth", "surge", "sway", "pitch", "yaw",
-        ]
-        .iter()
-        .filter(|k| why.contains(*k))
-        .copied()
-        .collect::<Vec<_>>()
-        .join("+");
-        return format!("no feasible plan ({short})");
-    }
-    if leg.collisions > 0 {
-        return "collision".into();
-    }
-    if !leg.reached {
-        return "target not reached".into();
-    }
-    let v = &leg.true_violations;
-    let mut parts = Vec::new();
-    for (name, x) in [
-        ("depth", v.depth),
-        ("surge", v.surge),
-        ("sway", v.sway),
-        ("pitch", v.pitch),
-        ("yaw rate", v.yaw_rate),
-        ("coast", v.land),
-        ("obstacle", v.obstacle),
-        ("current", v.current),
-    ] {
-        if x > 1e-9 {
-            parts.push(name);
-        }
-    }
-    if parts.is_empty() {
-        String::new()
-    } else {
-        format!("{} violated in the true world", parts.join("+"))
-    }
+    leg.failures()
+        .first()
+        .map(orpp::LegFailure::class)
+        .unwrap_or_default()
 }
 
 /// "2 collision (seeds 4, 9); 1 …" from the rows' failure classes, most frequent first.

@@ -645,21 +645,5 @@ fn fastest_route(net: &Network, from: usize) -> Option<Vec<usize>> {
 }
 
 fn blocked_leg() -> ExecutedLeg {
-    ExecutedLeg {
-        feasible: false,
-        reason: Some("edge marked blocked (mission.blocked_edges)".into()),
-        reached: false,
-        samples: Vec::new(),
-        time_s: 0.0,
-        length_m: 0.0,
-        planned_time_s: 0.0,
-        replans: 0,
-        replan_attempts: 0,
-        plans: Vec::new(),
-        true_violations: orpp::Violations::default(),
-        collisions: 0,
-        cpu_s: 0.0,
-        obstacles_start: Vec::new(),
-        obstacles_end: Vec::new(),
-    }
+    ExecutedLeg::not_flown("edge marked blocked (mission.blocked_edges)")
 }

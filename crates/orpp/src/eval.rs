@@ -90,6 +90,25 @@ impl Violations {
             && self.current <= e
     }
 
+    /// Short names of the violated constraints, in a fixed order (coast first).
+    pub fn violated(&self) -> Vec<&'static str> {
+        let e = 1e-9;
+        [
+            ("coast", self.land),
+            ("current", self.current),
+            ("obstacle", self.obstacle),
+            ("depth", self.depth),
+            ("surge", self.surge),
+            ("sway", self.sway),
+            ("pitch", self.pitch),
+            ("yaw rate", self.yaw_rate),
+        ]
+        .into_iter()
+        .filter(|(_, v)| *v > e)
+        .map(|(n, _)| n)
+        .collect()
+    }
+
     /// The violated constraints, for messages.
     pub fn reason(&self) -> String {
         let mut v = Vec::new();

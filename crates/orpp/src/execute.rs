@@ -66,6 +66,10 @@ pub struct ExecutedLeg {
     pub reached: bool,
     /// Executed samples, `t` from the leg's start.
     pub samples: Vec<PathSample>,
+    /// When the vehicle did not set off: the first (infeasible) plan's sampled states, to show
+    /// where it breaks its limits; empty for a flown leg.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub planned_samples: Vec<PathSample>,
     /// Actual time of the leg, seconds.
     pub time_s: f64,
     /// Executed length, metres.
@@ -88,6 +92,118 @@ pub struct ExecutedLeg {
     pub obstacles_start: Vec<ObstacleState>,
     /// True obstacle states at the end.
     pub obstacles_end: Vec<ObstacleState>,
+}
+
+/// Why an executed leg failed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LegFailure {
+    /// The first plan was infeasible (or the leg was not planned), so the vehicle did not set
+    /// off: what that plan broke, and the leg's reason.
+    NoFeasiblePlan {
+        /// The first plan's violations.
+        violations: Violations,
+        /// The leg's reason ([`ExecutedLeg::reason`]).
+        reason: String,
+    },
+    /// The flown path entered an obstacle's true sphere on this many segments.
+    Collision(usize),
+    /// The vehicle did not reach the target.
+    NotReached,
+    /// The flown path broke these constraints in the true world.
+    Violated(Violations),
+}
+
+impl LegFailure {
+    /// A short class for grouping failures: `"no feasible plan (sway)"`, `"collision"`,
+    /// `"target not reached"`, `"sway+yaw rate violated in the true world"`.
+    pub fn class(&self) -> String {
+        match self {
+            LegFailure::NoFeasiblePlan { violations, .. } => {
+                let names = violations.violated();
+                if names.is_empty() {
+                    "no feasible plan".into()
+                } else {
+                    format!("no feasible plan ({})", names.join("+"))
+                }
+            }
+            LegFailure::Collision(_) => "collision".into(),
+            LegFailure::NotReached => "target not reached".into(),
+            LegFailure::Violated(v) => {
+                format!("{} violated in the true world", v.violated().join("+"))
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for LegFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LegFailure::NoFeasiblePlan { reason, .. } => write!(f, "no feasible plan: {reason}"),
+            LegFailure::Collision(n) => {
+                write!(f, "entered an obstacle's true sphere on {n} segment(s)")
+            }
+            LegFailure::NotReached => write!(f, "target not reached"),
+            LegFailure::Violated(v) => write!(f, "flown: {}", v.reason()),
+        }
+    }
+}
+
+impl ExecutedLeg {
+    /// A leg the vehicle did not fly, for `reason`: not feasible, nothing flown, no plan,
+    /// no violation recorded, no time spent (fill in what is known with struct update).
+    pub fn not_flown(reason: impl Into<String>) -> ExecutedLeg {
+        ExecutedLeg {
+            feasible: false,
+            reason: Some(reason.into()),
+            reached: false,
+            samples: Vec::new(),
+            planned_samples: Vec::new(),
+            time_s: 0.0,
+            length_m: 0.0,
+            planned_time_s: 0.0,
+            replans: 0,
+            replan_attempts: 0,
+            plans: Vec::new(),
+            true_violations: Violations::default(),
+            collisions: 0,
+            cpu_s: 0.0,
+            obstacles_start: Vec::new(),
+            obstacles_end: Vec::new(),
+        }
+    }
+
+    /// Everything that went wrong on the leg, most decisive first: an infeasible first plan
+    /// alone (nothing was flown), else collisions, not reaching the target, and constraints
+    /// broken on the flown path. Empty for a successful leg.
+    pub fn failures(&self) -> Vec<LegFailure> {
+        if !self.feasible {
+            return vec![LegFailure::NoFeasiblePlan {
+                violations: self.true_violations,
+                reason: self
+                    .reason
+                    .clone()
+                    .unwrap_or_else(|| self.true_violations.reason()),
+            }];
+        }
+        let mut out = Vec::new();
+        if self.collisions > 0 {
+            out.push(LegFailure::Collision(self.collisions));
+        }
+        if !self.reached {
+            out.push(LegFailure::NotReached);
+        }
+        if !self.true_violations.none() {
+            out.push(LegFailure::Violated(self.true_violations));
+        }
+        out
+    }
+
+    /// Whether the leg succeeded: planned feasibly, flown to the target without collision or
+    /// broken limit.
+    pub fn succeeded(&self) -> bool {
+        self.failures().is_empty()
+    }
 }
 
 /// The current as sensed at `t`: the snapshot in force, gridded over `region`.
@@ -214,21 +330,14 @@ pub fn execute_leg(
     let obstacles_start = world.obstacles.true_states(t_start);
     if !plan.eval.feasible {
         return Ok(ExecutedLeg {
-            feasible: false,
-            reason: Some(plan.eval.violations.reason()),
-            reached: false,
-            samples: Vec::new(),
-            time_s: 0.0,
-            length_m: 0.0,
+            planned_samples: plan.samples.clone(),
             planned_time_s: plan.eval.time_s,
-            replans: 0,
-            replan_attempts: 0,
             plans,
             true_violations: plan.eval.violations,
-            collisions: 0,
             cpu_s: cpu,
             obstacles_end: obstacles_start.clone(),
             obstacles_start,
+            ..ExecutedLeg::not_flown(plan.eval.violations.reason())
         });
     }
     let period = world.current.config().update_period_s;
@@ -490,6 +599,7 @@ pub fn execute_leg(
         reason: None,
         reached: (pos - target).norm() < 1e-6,
         samples,
+        planned_samples: Vec::new(),
         time_s: t - t_start,
         length_m: length,
         planned_time_s: plans[0].eval.time_s,
@@ -517,4 +627,67 @@ fn wrap(a: f64) -> f64 {
         a += std::f64::consts::TAU;
     }
     a
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn leg(feasible: bool, collisions: usize, reached: bool, v: Violations) -> ExecutedLeg {
+        ExecutedLeg {
+            feasible,
+            reason: (!feasible).then(|| v.reason()),
+            reached,
+            true_violations: v,
+            collisions,
+            ..ExecutedLeg::not_flown("")
+        }
+    }
+
+    #[test]
+    fn failures_name_what_went_wrong_most_decisive_first() {
+        let ok = leg(true, 0, true, Violations::default());
+        assert!(ok.succeeded() && ok.failures().is_empty());
+
+        let sway = Violations {
+            sway: 2.0,
+            yaw_rate: 0.1,
+            ..Default::default()
+        };
+        let unflown = leg(false, 0, false, sway);
+        assert_eq!(
+            unflown.failures(),
+            vec![LegFailure::NoFeasiblePlan {
+                violations: sway,
+                reason: sway.reason()
+            }]
+        );
+        assert_eq!(
+            unflown.failures()[0].to_string(),
+            "no feasible plan: sway above its limit; yaw rate above its limit"
+        );
+        assert_eq!(
+            unflown.failures()[0].class(),
+            "no feasible plan (sway+yaw rate)"
+        );
+        assert!(!unflown.succeeded());
+
+        let crash = leg(true, 3, false, sway);
+        let f = crash.failures();
+        assert_eq!(
+            f,
+            vec![
+                LegFailure::Collision(3),
+                LegFailure::NotReached,
+                LegFailure::Violated(sway)
+            ]
+        );
+        assert_eq!(f[0].class(), "collision");
+        assert_eq!(
+            f[0].to_string(),
+            "entered an obstacle's true sphere on 3 segment(s)"
+        );
+        assert_eq!(f[2].class(), "sway+yaw rate violated in the true world");
+        assert!(f[2].to_string().starts_with("flown: sway above its limit"));
+    }
 }

@@ -12,6 +12,6 @@ pub mod execute;
 pub mod planner;
 pub mod reference;
 
-pub use execute::{ExecutedLeg, World, execute_leg, plan_at};
+pub use execute::{ExecutedLeg, LegFailure, World, execute_leg, plan_at};
 pub use planner::{LegPlan, plan_builtin, plan_leg};
 pub mod scenario;

@@ -256,23 +256,13 @@ pub fn run(a: OrppArgs) -> anyhow::Result<()> {
 /// wrong when it was flown in the true world (collisions, violated limits); `None` for a
 /// successful leg.
 fn flown_reason(l: &orpp::ExecutedLeg) -> Option<String> {
-    if l.reason.is_some() {
-        return l.reason.clone();
-    }
-    let mut v = Vec::new();
-    if l.collisions > 0 {
-        v.push(format!(
-            "entered an obstacle's true sphere on {} segment(s)",
-            l.collisions
-        ));
-    }
-    if !l.true_violations.none() {
-        v.push(format!("flown: {}", l.true_violations.reason()));
-    }
-    if !l.reached {
-        v.push("target not reached".into());
-    }
-    (!v.is_empty()).then(|| v.join("; "))
+    let f = l.failures();
+    (!f.is_empty()).then(|| {
+        f.iter()
+            .map(ToString::to_string)
+            .collect::<Vec<_>>()
+            .join("; ")
+    })
 }
 
 fn reference_time(world: &ScenarioWorld) -> Option<f64> {
@@ -390,12 +380,16 @@ fn plot(
         fig.text(
             lx + 20.0,
             ly,
-            format!(
-                "{}: {:.0} s, {} re-plans",
-                alg.name(),
-                leg.time_s,
-                leg.replans
-            ),
+            if leg.feasible {
+                format!(
+                    "{}: {:.0} s, {} re-plans",
+                    alg.name(),
+                    leg.time_s,
+                    leg.replans
+                )
+            } else {
+                format!("{}: not flown (no feasible plan)", alg.name())
+            },
             9.0,
             render::INK,
             Anchor::Start,
@@ -476,9 +470,18 @@ fn plot(
             .iter()
             .enumerate()
             .map(|(i, (alg, leg))| {
+                // A leg that never set off shows its infeasible first plan's states.
+                let (name, states) = if leg.samples.is_empty() && !leg.planned_samples.is_empty() {
+                    (
+                        format!("{} (plan, not flown)", alg.name()),
+                        &leg.planned_samples,
+                    )
+                } else {
+                    (alg.name().to_string(), &leg.samples)
+                };
                 Series::new(
-                    alg.name(),
-                    leg.samples.iter().map(|s| (s.t, f(s))).collect(),
+                    name,
+                    states.iter().map(|s| (s.t, f(s))).collect(),
                     PALETTE[i % PALETTE.len()],
                 )
             })
