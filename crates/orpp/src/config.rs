@@ -203,7 +203,7 @@ impl Default for OrppConfig {
             margin_frac: 0.3,
             margin_min_m: 300.0,
             clearance_m: 20.0,
-            limit_margin: 0.02,
+            limit_margin: 0.04,
             iterations: 100,
             parallel: false,
             replan: ReplanPolicy::OnChange,

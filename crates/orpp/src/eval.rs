@@ -19,7 +19,7 @@
 //!   predicted collision boundary (radius + 2σ).
 //! - Violations are integrated (see [`Violations`]), so the penalty grows with how badly and
 //!   for how long a constraint is broken; any violation makes the path infeasible.
-//! - The planner holds the kinematic limits tightened by `limit_margin` (2 %), because the
+//! - The planner holds the kinematic limits tightened by `limit_margin` (4 %), because the
 //!   field it plans in (a grid, sensed before the leg) differs slightly from the one the
 //!   vehicle meets.
 
