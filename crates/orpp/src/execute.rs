@@ -330,7 +330,7 @@ pub fn execute_leg(
     let obstacles_start = world.obstacles.true_states(t_start);
     if !plan.eval.feasible {
         return Ok(ExecutedLeg {
-            planned_samples: plan.samples.clone(),
+            planned_samples: plan.samples,
             planned_time_s: plan.eval.time_s,
             plans,
             true_violations: plan.eval.violations,
