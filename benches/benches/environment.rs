@@ -5,10 +5,10 @@
 use std::hint::black_box;
 use std::sync::Arc;
 
+use armsp_environment::current::{CurrentConfig, CurrentGrid, CurrentModel, CurrentSampler};
+use armsp_environment::map::chart::{ClassifyConfig, classify};
+use armsp_environment::{Vec3, builtin};
 use criterion::{Criterion, criterion_group, criterion_main};
-use environment::current::{CurrentConfig, CurrentGrid, CurrentModel, CurrentSampler};
-use environment::map::chart::{ClassifyConfig, classify};
-use environment::{Vec3, builtin};
 
 fn points(n: usize) -> Vec<Vec3> {
     // A deterministic scatter over the map and the depth band.

@@ -6,8 +6,8 @@
 
 use std::hint::black_box;
 
+use armsp_metaheur::*;
 use criterion::{Criterion, criterion_group, criterion_main};
-use metaheur::*;
 
 fn overhead(c: &mut Criterion) {
     // A linear objective costs ~1 ns (so the time measured is the solver's own work) yet ranks

@@ -4,13 +4,13 @@
 
 use std::hint::black_box;
 
+use armsp_environment::builtin;
+use armsp_environment::map::chart::{ClassifyConfig, classify};
+use armsp_environment::network::{self, NetworkConfig};
+use armsp_tar::context::TarContext;
+use armsp_tar::decode::{Decoder, Scratch};
+use armsp_tar::{Algorithm, Objective, Planner, TarConfig};
 use criterion::{Criterion, criterion_group, criterion_main};
-use environment::builtin;
-use environment::map::chart::{ClassifyConfig, classify};
-use environment::network::{self, NetworkConfig};
-use tar::context::TarContext;
-use tar::decode::{Decoder, Scratch};
-use tar::{Algorithm, Objective, Planner, TarConfig};
 
 fn bench(c: &mut Criterion) {
     let map = classify(

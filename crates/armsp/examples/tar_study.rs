@@ -8,11 +8,11 @@
 
 use std::fmt::Write as _;
 
-use environment::builtin;
-use environment::map::chart::{ClassifyConfig, classify};
-use environment::network::{self, NetworkConfig};
-use tar::{Algorithm, ObjectiveKind, Planner, TarConfig};
-use viz::plot::{LineChart, PALETTE, Series};
+use armsp_environment::builtin;
+use armsp_environment::map::chart::{ClassifyConfig, classify};
+use armsp_environment::network::{self, NetworkConfig};
+use armsp_tar::{Algorithm, ObjectiveKind, Planner, TarConfig};
+use armsp_viz::plot::{LineChart, PALETTE, Series};
 
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -39,29 +39,24 @@ fn main() {
         Defaults throughout: population 70, 100 iterations, budget-aware decoder, route improvement on, serial evaluation; CPU is the thread's CPU time.\n").unwrap();
 
     // 0. Orienteering benchmarks with proven optima.
-    writeln!(md, "## Orienteering benchmarks\n\nInstances of `crates/tar/tests/data/orienteering/` (proven optima in its README), objective max-weight, seed 1; value (gap to the optimum) and CPU seconds.\n").unwrap();
+    writeln!(md, "## Orienteering benchmarks\n\nInstances of `crates/tar/tests/data/orienteering/` (proven optima in each file's `proven_optimum`), objective max-weight, seed 1; value (gap to the optimum) and CPU seconds.\n").unwrap();
     writeln!(
         md,
         "| instance | optimum | aco | ga | bbo | pso | exact |\n|---|---|---|---|---|---|---|"
     )
     .unwrap();
-    let instances = [
-        ("tsiligirides_problem_1_budget_20", 65.0),
-        ("tsiligirides_problem_1_budget_46", 175.0),
-        ("tsiligirides_problem_2_budget_30", 265.0),
-        ("tsiligirides_problem_3_budget_050", 520.0),
-        ("chao_set_64_1_50", 900.0),
-        ("chao_set_66_1_060", 915.0),
-        ("eil51-gen2-50", 1674.0),
-        ("eil51-gen3-50", 1399.0),
-    ];
-    for (name, optimum) in instances {
-        let net = environment::network::Network::read(
-            &root
-                .join("crates/tar/tests/data/orienteering")
-                .join(format!("{name}.json")),
-        )
-        .unwrap();
+    let mut paths: Vec<_> = std::fs::read_dir(root.join("crates/tar/tests/data/orienteering"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    paths.sort();
+    for path in paths {
+        let net = armsp_environment::network::Network::read(&path).unwrap();
+        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let Some(optimum) = net.proven_optimum else {
+            continue;
+        };
         let mut tc = TarConfig::default();
         tc.objective.kind = ObjectiveKind::MaxWeight;
         let planner = Planner::new(&net, tc).unwrap();

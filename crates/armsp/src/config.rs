@@ -5,10 +5,10 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use environment::current::CurrentConfig;
-use environment::network::NetworkConfig;
-use environment::obstacles::ObstacleConfig;
-use environment::{EnvironmentConfig, MapConfig};
+use armsp_environment::current::CurrentConfig;
+use armsp_environment::network::NetworkConfig;
+use armsp_environment::obstacles::ObstacleConfig;
+use armsp_environment::{EnvironmentConfig, MapConfig};
 
 use crate::error::ArmspError;
 
@@ -27,9 +27,9 @@ pub struct ArmspConfig {
     /// `[network]`: waypoints and tasks.
     pub network: NetworkConfig,
     /// `[tar]`: task-assign/routing.
-    pub tar: tar::TarConfig,
+    pub tar: armsp_tar::TarConfig,
     /// `[orpp]`: online path planning.
-    pub orpp: orpp::OrppConfig,
+    pub orpp: armsp_orpp::OrppConfig,
     /// `[mission]`: algorithms and the Synchron.
     pub mission: crate::mission::MissionConfig,
 }
@@ -77,7 +77,14 @@ impl ArmspConfig {
     pub fn validate(&self) -> Result<(), ArmspError> {
         self.environment()
             .validate()
-            .map_err(|e| ArmspError::Config(e.to_string()))
+            .map_err(|e| ArmspError::Config(e.to_string()))?;
+        self.tar
+            .validate()
+            .map_err(|e| ArmspError::Config(e.to_string()))?;
+        self.orpp
+            .validate()
+            .map_err(|e| ArmspError::Config(e.to_string()))?;
+        self.mission.validate()
     }
 
     /// The environment tables.

@@ -9,10 +9,10 @@ pub enum ArmspError {
     Config(String),
     /// The environment could not be built.
     #[error(transparent)]
-    Environment(#[from] environment::EnvError),
+    Environment(#[from] armsp_environment::EnvError),
     /// A figure could not be written.
     #[error(transparent)]
-    Figure(#[from] viz::FigureError),
+    Figure(#[from] armsp_viz::FigureError),
     /// The mission could not be simulated.
     #[error("mission: {0}")]
     Mission(String),

@@ -3,8 +3,8 @@
 
 use std::fmt::Write as _;
 
-use environment::geo::GeoReference;
-use environment::network::Network;
+use armsp_environment::geo::GeoReference;
+use armsp_environment::network::Network;
 use serde_json::{Value, json};
 
 use crate::mission::MissionLog;
@@ -141,8 +141,14 @@ pub fn qgc_plan(log: &MissionLog, net: &Network, geo: &GeoReference, speed_mps: 
 /// A MOOS-IvP behaviour file: one `BHV_Waypoint` per leg (the executed path in local x, y,
 /// decimated to about `spacing_m`) chained by the `ARMSP_LEG` variable, with a
 /// `BHV_ConstantDepth` holding the leg's target depth.
+///
+/// Behaviour names carry the leg index zero-padded to the width of the mission's leg count
+/// ([`moos_leg_tag`]): the helm (`pHelmIvP`) refuses a behaviour set in which one name begins
+/// with another (`depth_1` and `depth_10` put it in MALCONFIG), and names of one width
+/// cannot be prefixes of one another.
 pub fn moos_bhv(log: &MissionLog, speed_mps: f64, spacing_m: f64) -> String {
     let mut s = String::new();
+    let legs = log.legs.len();
     let _ = writeln!(
         s,
         "// ARMSP-rs mission: TAR {} / ORPP {}, seed {}. Local frame: x east, y north (m) from the chart's south-west corner.",
@@ -167,9 +173,10 @@ pub fn moos_bhv(log: &MissionLog, speed_mps: f64, spacing_m: f64) -> String {
         }
         let depth = l.execution.samples.last().map_or(0.0, |p| p.z);
         let points: Vec<String> = pts.iter().map(|(x, y)| format!("{x:.1},{y:.1}")).collect();
+        let tag = moos_leg_tag(k, legs);
         let _ = writeln!(
             s,
-            "Behavior = BHV_Waypoint\n{{\n  name      = leg_{k}_{}_{}\n  pwt       = 100\n  condition = DEPLOY = true\n  condition = ARMSP_LEG = {k}\n  endflag   = ARMSP_LEG = {}\n  speed     = {speed_mps}\n  capture_radius = 5\n  slip_radius    = 15\n  points    = {}\n}}\n",
+            "Behavior = BHV_Waypoint\n{{\n  name      = leg_{tag}_{}_{}\n  pwt       = 100\n  condition = DEPLOY = true\n  condition = ARMSP_LEG = {k}\n  endflag   = ARMSP_LEG = {}\n  speed     = {speed_mps}\n  capture_radius = 5\n  slip_radius    = 15\n  points    = {}\n}}\n",
             l.from,
             l.to,
             k + 1,
@@ -177,10 +184,18 @@ pub fn moos_bhv(log: &MissionLog, speed_mps: f64, spacing_m: f64) -> String {
         );
         let _ = writeln!(
             s,
-            "Behavior = BHV_ConstantDepth\n{{\n  name      = depth_{k}\n  pwt       = 100\n  condition = DEPLOY = true\n  condition = ARMSP_LEG = {k}\n  depth     = {depth:.1}\n}}\n"
+            "Behavior = BHV_ConstantDepth\n{{\n  name      = depth_{tag}\n  pwt       = 100\n  condition = DEPLOY = true\n  condition = ARMSP_LEG = {k}\n  depth     = {depth:.1}\n}}\n"
         );
     }
     s
+}
+
+/// Leg `k` of a mission of `legs` legs as it appears in behaviour names: zero-padded to the
+/// number of digits of the last index, so that `leg_01_…` and `leg_11_…` (or `depth_01` and
+/// `depth_11`) never begin with one another.
+pub fn moos_leg_tag(k: usize, legs: usize) -> String {
+    let width = legs.saturating_sub(1).max(1).to_string().len();
+    format!("{k:0width$}")
 }
 
 /// CSV of every executed sample: mission time, leg, local position, lat/lon, body velocities,
@@ -215,4 +230,95 @@ pub fn samples_csv(log: &MissionLog, geo: Option<&GeoReference>) -> String {
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mission::{LegRecord, MissionSummary};
+    use armsp_orpp::{ExecutedLeg, PathSample};
+
+    fn sample(x: f64, y: f64) -> PathSample {
+        PathSample {
+            t: 0.0,
+            x,
+            y,
+            z: 10.0,
+            u: 2.5,
+            v: 0.0,
+            w: 0.0,
+            psi: 0.0,
+            theta: 0.0,
+            psi_rate: 0.0,
+        }
+    }
+
+    /// A mission of `n` legs along a line, each leg 100 m east of the last.
+    fn mission(n: usize) -> MissionLog {
+        let legs = (0..n)
+            .map(|k| {
+                let x0 = 100.0 * k as f64;
+                LegRecord {
+                    from: k as i64,
+                    to: k as i64 + 1,
+                    t_start_s: 40.0 * k as f64,
+                    path_time_s: 40.0,
+                    task_time_s: 0.0,
+                    actual_time_s: 40.0,
+                    expected_time_s: 40.0,
+                    preplanned: false,
+                    execution: ExecutedLeg {
+                        feasible: true,
+                        reached: true,
+                        samples: vec![sample(x0, 0.0), sample(x0 + 100.0, 0.0)],
+                        ..ExecutedLeg::not_flown("")
+                    },
+                }
+            })
+            .collect();
+        MissionLog {
+            summary: MissionSummary::default(),
+            tar: "pso".into(),
+            orpp: "de".into(),
+            seed: 1,
+            routes: Vec::new(),
+            legs,
+        }
+    }
+
+    fn behaviour_names(bhv: &str) -> Vec<String> {
+        bhv.lines()
+            .filter_map(|l| l.trim_start().strip_prefix("name"))
+            .map(|rest| rest.trim_start().trim_start_matches('=').trim().to_string())
+            .collect()
+    }
+
+    #[test]
+    fn no_behaviour_name_begins_with_another() {
+        for n in [1, 9, 10, 11, 120] {
+            let names = behaviour_names(&moos_bhv(&mission(n), 2.5, 50.0));
+            assert_eq!(
+                names.len(),
+                2 * n,
+                "a waypoint and a depth behaviour per leg"
+            );
+            for (i, a) in names.iter().enumerate() {
+                for (j, b) in names.iter().enumerate() {
+                    assert!(
+                        i == j || !b.starts_with(a.as_str()),
+                        "{n} legs: `{b}` begins with `{a}` (pHelmIvP refuses the set)"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn leg_tags_are_padded_to_the_last_index() {
+        assert_eq!(moos_leg_tag(0, 1), "0");
+        assert_eq!(moos_leg_tag(3, 10), "3");
+        assert_eq!(moos_leg_tag(3, 11), "03");
+        assert_eq!(moos_leg_tag(10, 11), "10");
+        assert_eq!(moos_leg_tag(7, 120), "007");
+    }
 }

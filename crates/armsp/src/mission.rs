@@ -11,13 +11,13 @@
 
 use std::time::Instant;
 
-use environment::Environment;
-use environment::map::CellMask;
-use environment::network::Network;
-use environment::seeding::derive_seed;
-use orpp::{ExecutedLeg, OrppAlgorithm, OrppConfig, World};
+use armsp_environment::Environment;
+use armsp_environment::map::CellMask;
+use armsp_environment::network::Network;
+use armsp_environment::seeding::derive_seed;
+use armsp_orpp::{ExecutedLeg, OrppAlgorithm, OrppConfig, World};
+use armsp_tar::{Algorithm, Planner, TarConfig, reroute_network};
 use serde::{Deserialize, Serialize};
-use tar::{Algorithm, Planner, TarConfig, reroute_network};
 
 use crate::error::ArmspError;
 
@@ -137,13 +137,147 @@ pub struct LegRecord {
     pub execution: ExecutedLeg,
 }
 
-/// The mission summary (SPEC §5 metrics).
+/// The broad cause of a mission's failure, for grouping failures over many missions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FailureCause {
+    /// The destination was cut off by legs no path could make feasible, or no route to it
+    /// remained.
+    DestinationCutOff,
+    /// The destination was reached after the budget ran out.
+    Late,
+    /// The vehicle entered obstacles' true spheres.
+    Collision,
+    /// A limit was broken on the executed path.
+    LimitBroken,
+    /// The mission ended elsewhere than at the destination, or the Synchron broke down.
+    NotReached,
+}
+
+impl std::fmt::Display for FailureCause {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            FailureCause::DestinationCutOff => {
+                "destination cut off by a leg no path could make feasible"
+            }
+            FailureCause::Late => "reached the destination late",
+            FailureCause::Collision => "collisions with obstacles",
+            FailureCause::LimitBroken => "a limit broken on the executed path",
+            FailureCause::NotReached => "did not reach the destination",
+        })
+    }
+}
+
+/// Why a mission failed. `Display` writes the message; [`cause`](Self::cause) its class.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+#[non_exhaustive]
+pub enum MissionFailure {
+    /// The Synchron made more steps than the network allows (a guard, not an outcome).
+    Looped,
+    /// A route used an edge the network does not have.
+    MissingEdge {
+        /// From node id.
+        from: i64,
+        /// To node id.
+        to: i64,
+    },
+    /// A leg no path could make feasible left no way to the destination.
+    DestinationCutOff {
+        /// The blocked leg's node ids.
+        edge: [i64; 2],
+        /// Why no task route around it fitted, when one was looked for.
+        no_route: Option<String>,
+    },
+    /// After a slower-than-expected leg no route to the destination remained.
+    NoRouteLeft,
+    /// The executed legs did not end at the destination.
+    NotReached,
+    /// The destination was reached this long after the budget ran out, seconds.
+    Late {
+        /// Seconds past the budget.
+        by_s: f64,
+    },
+    /// Segments that entered obstacles' true spheres.
+    Collisions {
+        /// How many.
+        count: usize,
+    },
+    /// Constraints broken on the executed path (sum of the integrated violations).
+    LimitsBroken {
+        /// The sum.
+        total: f64,
+    },
+}
+
+impl MissionFailure {
+    /// Its broad cause.
+    pub fn cause(&self) -> FailureCause {
+        match self {
+            MissionFailure::DestinationCutOff { .. } | MissionFailure::NoRouteLeft => {
+                FailureCause::DestinationCutOff
+            }
+            MissionFailure::Late { .. } => FailureCause::Late,
+            MissionFailure::Collisions { .. } => FailureCause::Collision,
+            MissionFailure::LimitsBroken { .. } => FailureCause::LimitBroken,
+            MissionFailure::Looped
+            | MissionFailure::MissingEdge { .. }
+            | MissionFailure::NotReached => FailureCause::NotReached,
+        }
+    }
+}
+
+impl std::fmt::Display for MissionFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MissionFailure::Looped => {
+                write!(f, "the Synchron looped without reaching the destination")
+            }
+            MissionFailure::MissingEdge { from, to } => {
+                write!(f, "route uses a missing edge {from} – {to}")
+            }
+            MissionFailure::DestinationCutOff {
+                edge: [a, b],
+                no_route: None,
+            } => write!(
+                f,
+                "edge {a} – {b} is blocked and the destination cannot be reached otherwise"
+            ),
+            MissionFailure::DestinationCutOff {
+                edge: [a, b],
+                no_route: Some(e),
+            } => write!(
+                f,
+                "edge {a} – {b} is blocked and no route around it fits: {e}"
+            ),
+            MissionFailure::NoRouteLeft => {
+                write!(f, "the destination cannot be reached any more")
+            }
+            MissionFailure::NotReached => write!(f, "did not reach the destination"),
+            MissionFailure::Late { by_s } => write!(
+                f,
+                "reached the destination {by_s:.0} s after the budget ran out"
+            ),
+            MissionFailure::Collisions { count } => {
+                write!(f, "{count} collisions with obstacles")
+            }
+            MissionFailure::LimitsBroken { total } => {
+                write!(f, "constraints violated on the executed path ({total:.3})")
+            }
+        }
+    }
+}
+
+/// The mission summary (SPEC §5 metrics). The default is an empty mission that did not
+/// succeed.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct MissionSummary {
     /// Reached the destination within the budget, with no collision or violation.
     pub success: bool,
-    /// Why not, when it failed.
-    pub failure: Option<String>,
+    /// Why not, when it failed (`kind` and its fields).
+    pub failure: Option<MissionFailure>,
+    /// The failure's message.
+    pub failure_message: Option<String>,
     /// Budget `T_budget`, seconds.
     pub budget_s: f64,
     /// Residual time `T_budget − elapsed`, seconds.
@@ -216,10 +350,6 @@ fn ids(net: &Network, route: &[usize]) -> Vec<i64> {
     route.iter().map(|&v| net.node(v).id).collect()
 }
 
-fn viol_sum(v: &orpp::Violations) -> f64 {
-    v.depth + v.surge + v.sway + v.pitch + v.yaw_rate + v.land + v.obstacle + v.current
-}
-
 /// Runs one mission.
 pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, ArmspError> {
     let started = Instant::now();
@@ -237,7 +367,7 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
         current: &env.current,
         obstacles: &env.obstacles,
     };
-    let make = || orpp::planner::solver(orpp_alg, setup.orpp);
+    let make = armsp_orpp::planner::factory(orpp_alg, setup.orpp);
     let blocked: Vec<usize> = setup
         .mission
         .blocked_edges
@@ -249,7 +379,7 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
     // The TAR plans within the budget less the reserve; when even the shortest route does
     // not fit that, it may use the reserve.
     let reserve = setup.mission.reserve_fraction;
-    let plan_route = |net: &Network, k: u64| -> Result<tar::TarResult, ArmspError> {
+    let plan_route = |net: &Network, k: u64| -> Result<armsp_tar::TarResult, ArmspError> {
         let shortest = net.shortest_route_time();
         let b = (net.budget_s * (1.0 - reserve)).max(shortest.min(net.budget_s));
         let planning = net.with_start_budget_removed(net.start, b, &[]);
@@ -273,7 +403,7 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
     let mut removed: Vec<usize> = Vec::new();
     let mut visited: Vec<usize> = vec![net0.start];
     let mut legs: Vec<LegRecord> = Vec::new();
-    let mut failure: Option<String> = None;
+    let mut failure: Option<MissionFailure> = None;
     // Heading for the destination by the fastest route: no task route fits any more.
     let mut heading_home = false;
     let mut weight = net0.node_weight(net0.start);
@@ -287,16 +417,15 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
     {
         guard += 1;
         if guard > 4 * net0.node_count() + 8 {
-            failure = Some("the Synchron looped without reaching the destination".into());
+            failure = Some(MissionFailure::Looped);
             break;
         }
         let (i, j) = (route[pos_in_route], route[pos_in_route + 1]);
         let Some(k) = net0.edge_between(i, j) else {
-            failure = Some(format!(
-                "route uses a missing edge {} – {}",
-                net0.node(i).id,
-                net0.node(j).id
-            ));
+            failure = Some(MissionFailure::MissingEdge {
+                from: net0.node(i).id,
+                to: net0.node(j).id,
+            });
             break;
         };
         let leg_index = legs.len();
@@ -314,15 +443,20 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
             if blocked.contains(&k) {
                 return Ok(blocked_leg());
             }
-            orpp::execute_leg(&world, setup.orpp, a, b, elapsed, leg_seed, &make, reuse).map_err(
-                |e| {
-                    ArmspError::Mission(format!(
-                        "leg {} – {}: {e}",
-                        net0.node(i).id,
-                        net0.node(j).id
-                    ))
-                },
-            )
+            let request = armsp_orpp::LegRequest {
+                start: a,
+                target: b,
+                t_start: elapsed,
+                seed: leg_seed,
+                initial: reuse,
+            };
+            armsp_orpp::execute_leg(&world, setup.orpp, request, &make).map_err(|e| {
+                ArmspError::Mission(format!(
+                    "leg {} – {}: {e}",
+                    net0.node(i).id,
+                    net0.node(j).id
+                ))
+            })
         };
         // The next leg, planned for the expected arrival time while this one is flown.
         let t_next = elapsed + expected;
@@ -334,7 +468,14 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
             }
             let (na, nb) = (net0.node(ni).position, net0.node(nj).position);
             let s = derive_seed(seed, "preplan", (leg_index + 1) as u64);
-            orpp::plan_at(&world, setup.orpp, na, nb, t_next, s, &make)
+            let request = armsp_orpp::LegRequest {
+                start: na,
+                target: nb,
+                t_start: t_next,
+                seed: s,
+                initial: None,
+            };
+            armsp_orpp::plan_at(&world, setup.orpp, &request, &make)
                 .ok()
                 .filter(|p| p.eval.feasible)
                 .map(|p| (ni, nj, p.x))
@@ -373,11 +514,9 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
             // the traversed edges are gone), or the vehicle is already heading home late: head
             // for the destination by the fastest way round, over traversed edges if it must.
             let Some(r) = route_home(net0, i, &traversed, &removed, &visited) else {
-                failure = Some(match &no_task_route {
-                    None => format!(
-                        "edge {edge} is blocked and the destination cannot be reached otherwise"
-                    ),
-                    Some(e) => format!("edge {edge} is blocked and no route around it fits: {e}"),
+                failure = Some(MissionFailure::DestinationCutOff {
+                    edge: [net0.node(i).id, net0.node(j).id],
+                    no_route: no_task_route.clone(),
                 });
                 break;
             };
@@ -483,7 +622,7 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
                             pos_in_route = 0;
                         }
                         None => {
-                            failure = Some("the destination cannot be reached any more".into());
+                            failure = Some(MissionFailure::NoRouteLeft);
                             break;
                         }
                     }
@@ -495,7 +634,7 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
     let collisions: usize = legs.iter().map(|l| l.execution.collisions).sum();
     let violation: f64 = legs
         .iter()
-        .map(|l| viol_sum(&l.execution.true_violations))
+        .map(|l| l.execution.true_violations.total())
         .sum();
     let path_replans: usize = legs.iter().map(|l| l.execution.replans).sum();
     let cpu_orpp: f64 = legs.iter().map(|l| l.execution.cpu_s).sum();
@@ -506,18 +645,13 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
         || (net0.is_closed_tour() && legs.is_empty() && failure.is_none());
     if failure.is_none() {
         if !reached {
-            failure = Some("did not reach the destination".into());
+            failure = Some(MissionFailure::NotReached);
         } else if residual <= 0.0 {
-            failure = Some(format!(
-                "reached the destination {:.0} s after the budget ran out",
-                -residual
-            ));
+            failure = Some(MissionFailure::Late { by_s: -residual });
         } else if collisions > 0 {
-            failure = Some(format!("{collisions} collisions with obstacles"));
+            failure = Some(MissionFailure::Collisions { count: collisions });
         } else if violation > 1e-9 {
-            failure = Some(format!(
-                "constraints violated on the executed path ({violation:.3})"
-            ));
+            failure = Some(MissionFailure::LimitsBroken { total: violation });
         }
     }
     let path_cost_ratio = if legs.is_empty() {
@@ -530,6 +664,7 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
     };
     let summary = MissionSummary {
         success: failure.is_none(),
+        failure_message: failure.as_ref().map(ToString::to_string),
         failure,
         budget_s: budget,
         residual_time_s: residual,
@@ -586,7 +721,7 @@ fn task_record(
     net0: &Network,
     t_s: f64,
     reason: String,
-    plan: &tar::TarResult,
+    plan: &armsp_tar::TarResult,
     budget_s: f64,
 ) -> RouteRecord {
     RouteRecord {

@@ -7,11 +7,11 @@
 
 use std::fmt::Write as _;
 
-use environment::seeding::derive_seed;
+use armsp_environment::seeding::derive_seed;
+use armsp_viz::plot::BoxPlot;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use viz::plot::BoxPlot;
 
 use crate::config::ArmspConfig;
 use crate::error::ArmspError;
@@ -38,6 +38,9 @@ pub struct RunRow {
     pub success: bool,
     /// Why it failed (empty on success).
     pub failure: String,
+    /// The failure's broad cause (`None` on success, or when the mission could not be flown).
+    #[serde(default)]
+    pub cause: Option<crate::mission::FailureCause>,
     /// Residual time, seconds.
     pub residual_time_s: f64,
     /// Executed route time, seconds.
@@ -91,7 +94,7 @@ pub struct McResult {
 }
 
 /// The CSV columns (timing columns last).
-pub const CSV_HEADER: &str = "item,run,tar,orpp,seed,waypoints,budget_s,success,failure,residual_time_s,route_time_s,weight,tasks_completed,mission_replans,path_replans,collisions,violation,tar_cost,cost_total,cpu_tar_s,cpu_orpp_s,wall_s";
+pub const CSV_HEADER: &str = "item,run,tar,orpp,seed,waypoints,budget_s,success,failure,cause,residual_time_s,route_time_s,weight,tasks_completed,mission_replans,path_replans,collisions,violation,tar_cost,cost_total,cpu_tar_s,cpu_orpp_s,wall_s";
 
 impl McResult {
     /// Rows as CSV.
@@ -101,7 +104,7 @@ impl McResult {
         for r in &self.rows {
             let _ = writeln!(
                 s,
-                "{},{},{},{},{},{},{},{},\"{}\",{:.3},{:.3},{:.4},{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
+                "{},{},{},{},{},{},{},{},\"{}\",{},{:.3},{:.3},{:.4},{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
                 r.item,
                 r.run,
                 r.tar,
@@ -111,6 +114,12 @@ impl McResult {
                 r.budget_s,
                 r.success,
                 r.failure.replace('"', "'"),
+                r.cause.map_or(String::new(), |c| {
+                    serde_json::to_value(c)
+                        .ok()
+                        .and_then(|v| v.as_str().map(str::to_string))
+                        .unwrap_or_default()
+                }),
                 r.residual_time_s,
                 r.route_time_s,
                 r.weight,
@@ -167,7 +176,7 @@ impl McResult {
             let med = |f: &dyn Fn(&RunRow) -> f64| {
                 let mut v: Vec<f64> = rows.iter().map(|r| f(r)).collect();
                 v.sort_by(f64::total_cmp);
-                viz::plot::quantile(&v, 0.5)
+                armsp_viz::plot::quantile(&v, 0.5)
             };
             let ok = rows.iter().filter(|r| r.success).count();
             let _ = writeln!(
@@ -189,16 +198,17 @@ impl McResult {
             );
         }
         let mut reasons: std::collections::BTreeMap<&str, usize> = Default::default();
+        let mut causes: std::collections::BTreeMap<String, usize> = Default::default();
         for r in self.rows.iter().filter(|r| !r.success) {
             *reasons.entry(r.failure.as_str()).or_default() += 1;
+            let cause = r
+                .cause
+                .map_or_else(|| "not flown".to_string(), |c| c.to_string());
+            *causes.entry(cause).or_default() += 1;
         }
         if !reasons.is_empty() {
-            let mut causes: std::collections::BTreeMap<&str, usize> = Default::default();
-            for (reason, n) in &reasons {
-                *causes.entry(failure_cause(reason)).or_default() += n;
-            }
-            let mut causes: Vec<(&str, usize)> = causes.into_iter().collect();
-            causes.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(b.0)));
+            let mut causes: Vec<(String, usize)> = causes.into_iter().collect();
+            causes.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
             let _ = writeln!(s, "\nFailures by cause:\n");
             for (cause, n) in causes {
                 let _ = writeln!(s, "- {n} × {cause}");
@@ -212,7 +222,7 @@ impl McResult {
     }
 
     /// Box plots per pair (thesis Figures 5.14–5.17): `(file name, figure)`.
-    pub fn box_plots(&self) -> Vec<(String, viz::Figure)> {
+    pub fn box_plots(&self) -> Vec<(String, armsp_viz::Figure)> {
         type Metric = (&'static str, &'static str, fn(&RunRow) -> f64);
         let metrics: [Metric; 7] = [
             ("residual", "residual time s", |r| r.residual_time_s),
@@ -264,10 +274,10 @@ pub fn run_config(base: &ArmspConfig, seed: u64, run: usize) -> ArmspConfig {
 /// Flies every item of the shard (`None`: all items).
 pub fn run(base: &ArmspConfig, meta: &McMeta, progress: bool) -> Result<McResult, ArmspError> {
     for t in &meta.tar {
-        tar::Algorithm::parse(t).map_err(|e| ArmspError::Config(e.to_string()))?;
+        armsp_tar::Algorithm::parse(t).map_err(|e| ArmspError::Config(e.to_string()))?;
     }
     for o in &meta.orpp {
-        orpp::OrppAlgorithm::parse(o).map_err(|e| ArmspError::Config(e.to_string()))?;
+        armsp_orpp::OrppAlgorithm::parse(o).map_err(|e| ArmspError::Config(e.to_string()))?;
     }
     let pairs: Vec<(String, String)> = meta
         .tar
@@ -291,12 +301,13 @@ pub fn run(base: &ArmspConfig, meta: &McMeta, progress: bool) -> Result<McResult
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
+    let maps = runner::MapCache::default();
     let results: Vec<Result<Vec<RunRow>, ArmspError>> = runs
         .par_iter()
         .map(|&r| {
             let cfg = run_config(base, meta.seed, r);
             let mut rows = Vec::new();
-            let prepared = runner::prepare(cfg.clone(), None)?;
+            let prepared = runner::prepare_cached(cfg.clone(), None, &maps)?;
             for (j, (t, o)) in pairs.iter().enumerate() {
                 let k = r * p + j;
                 if !wanted(k) {
@@ -322,7 +333,11 @@ pub fn run(base: &ArmspConfig, meta: &McMeta, progress: bool) -> Result<McResult
                             waypoints: pr.env.network.node_count(),
                             budget_s: s.budget_s,
                             success: s.success,
-                            failure: s.failure.unwrap_or_default(),
+                            failure: s.failure_message.unwrap_or_default(),
+                            cause: s
+                                .failure
+                                .as_ref()
+                                .map(crate::mission::MissionFailure::cause),
                             residual_time_s: s.residual_time_s,
                             route_time_s: s.route_time_s,
                             weight: s.weight,
@@ -348,6 +363,7 @@ pub fn run(base: &ArmspConfig, meta: &McMeta, progress: bool) -> Result<McResult
                         budget_s: pr.env.network.budget_s,
                         success: false,
                         failure: e.to_string(),
+                        cause: None,
                         residual_time_s: f64::NAN,
                         route_time_s: f64::NAN,
                         weight: 0.0,
@@ -420,47 +436,91 @@ pub fn merge(parts: Vec<McResult>) -> Result<McResult, ArmspError> {
     Ok(McResult { meta, rows })
 }
 
-/// The class of a mission's failure reason, for the summary: late, a collision, a limit broken
-/// on the executed path, the destination cut off by a blocked edge, or the reason itself.
-pub fn failure_cause(reason: &str) -> &str {
-    if reason.contains("is blocked") || reason.contains("cannot be reached") {
-        "destination cut off by a leg no path could make feasible"
-    } else if reason.contains("after the budget") {
-        "reached the destination late"
-    } else if reason.contains("collision") {
-        "collisions with obstacles"
-    } else if reason.contains("constraints violated") {
-        "a limit broken on the executed path"
-    } else {
-        reason
-    }
-}
-
 #[cfg(test)]
 mod tests {
-    use super::failure_cause;
+    use super::*;
+    use crate::mission::{FailureCause, MissionFailure};
+
+    fn row(item: usize, failure: Option<MissionFailure>) -> RunRow {
+        RunRow {
+            item,
+            run: item,
+            tar: "pso".into(),
+            orpp: "de".into(),
+            seed: 1,
+            waypoints: 30,
+            budget_s: 10_800.0,
+            success: failure.is_none(),
+            failure: failure
+                .as_ref()
+                .map(ToString::to_string)
+                .unwrap_or_default(),
+            cause: failure.as_ref().map(MissionFailure::cause),
+            residual_time_s: 100.0,
+            route_time_s: 10_700.0,
+            weight: 50.0,
+            tasks_completed: 5,
+            mission_replans: 1,
+            path_replans: 2,
+            collisions: 0,
+            violation: 0.0,
+            tar_cost: 0.6,
+            cost_total: 0.7,
+            cpu_tar_s: 0.1,
+            cpu_orpp_s: 0.2,
+            wall_s: 0.3,
+        }
+    }
 
     #[test]
-    fn failure_reasons_fall_into_causes() {
-        assert_eq!(
-            failure_cause("edge 23 – 1 is blocked and the destination cannot be reached otherwise"),
-            "destination cut off by a leg no path could make feasible"
+    fn failures_are_grouped_by_their_typed_cause() {
+        let rows = vec![
+            row(0, None),
+            row(1, Some(MissionFailure::Late { by_s: 39.0 })),
+            row(2, Some(MissionFailure::Late { by_s: 1246.0 })),
+            row(3, Some(MissionFailure::Collisions { count: 3 })),
+            row(
+                4,
+                Some(MissionFailure::DestinationCutOff {
+                    edge: [23, 1],
+                    no_route: None,
+                }),
+            ),
+            row(5, Some(MissionFailure::NoRouteLeft)),
+        ];
+        let r = McResult {
+            meta: McMeta {
+                runs: 6,
+                seed: 1,
+                tar: vec!["pso".into()],
+                orpp: vec!["de".into()],
+                shard: None,
+            },
+            rows,
+        };
+        let md = r.summary_md();
+        let causes = md.split("Failures by cause:").nth(1).unwrap();
+        let causes = causes.split("Failures by reason:").next().unwrap();
+        assert!(
+            causes.contains(&format!("- 2 × {}", FailureCause::Late)),
+            "{causes}"
         );
-        assert_eq!(
-            failure_cause("reached the destination 536 s after the budget ran out"),
-            "reached the destination late"
+        assert!(
+            causes.contains(&format!("- 2 × {}", FailureCause::DestinationCutOff)),
+            "{causes}"
         );
-        assert_eq!(
-            failure_cause("13 collisions with obstacles"),
-            "collisions with obstacles"
+        assert!(
+            causes.contains(&format!("- 1 × {}", FailureCause::Collision)),
+            "{causes}"
         );
-        assert_eq!(
-            failure_cause("constraints violated on the executed path (0.039)"),
-            "a limit broken on the executed path"
-        );
-        assert_eq!(
-            failure_cause("did not reach the destination"),
-            "did not reach the destination"
-        );
+        // The CSV carries the cause by name; the JSON round trip keeps it.
+        let csv = r.csv();
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        let col = header.iter().position(|h| *h == "cause").unwrap();
+        let line = csv.lines().nth(2).unwrap();
+        let fields: Vec<&str> = line.split(',').collect();
+        assert_eq!(fields[col], "late", "{line}");
+        let back: McResult = serde_json::from_str(&serde_json::to_string(&r).unwrap()).unwrap();
+        assert_eq!(back, r);
     }
 }

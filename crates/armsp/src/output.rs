@@ -44,7 +44,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ArmspError> {
 }
 
 /// Writes a figure (PNG or SVG by extension) atomically.
-pub fn write_figure(path: &Path, fig: &viz::Figure) -> Result<(), ArmspError> {
+pub fn write_figure(path: &Path, fig: &armsp_viz::Figure) -> Result<(), ArmspError> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())

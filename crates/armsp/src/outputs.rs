@@ -66,7 +66,7 @@ impl OutDir {
     }
 
     /// Writes a figure.
-    pub fn figure(&self, name: &str, fig: &viz::Figure) -> Result<(), ArmspError> {
+    pub fn figure(&self, name: &str, fig: &armsp_viz::Figure) -> Result<(), ArmspError> {
         crate::output::write_figure(&self.path(name), fig)
     }
 

@@ -5,14 +5,14 @@
 
 use std::sync::Arc;
 
-use environment::Vec3;
-use environment::current::CurrentSampler;
-use environment::map::chart::Chart;
-use environment::map::{CellClass, TerrainMap};
-use environment::network::Network;
-use environment::obstacles::{ObstacleEstimate, ObstacleState};
-use viz::plot::colormap;
-use viz::{Anchor, Color, Figure, Raster, Stroke};
+use armsp_environment::Vec3;
+use armsp_environment::current::CurrentSampler;
+use armsp_environment::map::chart::Chart;
+use armsp_environment::map::{CellClass, TerrainMap};
+use armsp_environment::network::Network;
+use armsp_environment::obstacles::{ObstacleEstimate, ObstacleState};
+use armsp_viz::plot::colormap;
+use armsp_viz::{Anchor, Color, Figure, Raster, Stroke};
 
 /// Colours of the classified map.
 pub const COAST: Color = Color::rgb(196, 176, 134);
@@ -387,7 +387,7 @@ pub fn legend(fig: &mut Figure, view: &MapView, y: f64, items: &[(&str, Color, b
 /// The mission on the chart (thesis Figure 5.10): routes before and after re-planning, the
 /// executed paths, tasks, obstacles and the current at the start.
 pub fn mission_figure(
-    env: &environment::Environment,
+    env: &armsp_environment::Environment,
     chart: Option<&Chart>,
     log: &crate::mission::MissionLog,
 ) -> Figure {
@@ -418,7 +418,7 @@ pub fn mission_figure(
         let c = if k == 0 {
             Color::rgb(20, 20, 20)
         } else {
-            viz::plot::PALETTE[(k + 2) % viz::plot::PALETTE.len()]
+            armsp_viz::plot::PALETTE[(k + 2) % armsp_viz::plot::PALETTE.len()]
         };
         draw_path(&mut fig, &view, &pts, Stroke::dashed(c, 1.6, 6.0));
     }
@@ -452,7 +452,7 @@ pub fn mission_figure(
         if s.success {
             "success".to_string()
         } else {
-            format!("FAILED: {}", s.failure.clone().unwrap_or_default())
+            format!("FAILED: {}", s.failure_message.clone().unwrap_or_default())
         },
         s.residual_time_s,
         s.budget_s,
@@ -476,7 +476,7 @@ pub fn mission_figure(
         view.top + 270.0,
         &[
             ("first route", Color::rgb(20, 20, 20), true),
-            ("re-planned route", viz::plot::PALETTE[3], true),
+            ("re-planned route", armsp_viz::plot::PALETTE[3], true),
             ("executed path", Color::rgb(200, 20, 40), false),
             ("tasked edge", Color::rgb(235, 120, 20), false),
             ("obstacle (t = 0)", Color::rgb(150, 20, 150), false),

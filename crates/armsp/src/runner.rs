@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use environment::Environment;
+use armsp_environment::Environment;
 use serde_json::json;
 
 use crate::config::ArmspConfig;
@@ -19,17 +19,67 @@ pub struct Prepared {
     /// The world.
     pub env: Environment,
     /// The coast dilated by the ORPP's clearance.
-    pub mask: environment::map::CellMask,
+    pub mask: armsp_environment::map::CellMask,
+}
+
+/// Maps loaded from charts, kept for the next world on the same chart: a chart's classified
+/// map (and the distance transforms and masks it derives) does not depend on the seed.
+#[derive(Default)]
+pub struct MapCache {
+    charts: std::sync::Mutex<Vec<ChartEntry>>,
+}
+
+/// A chart's map config, the directory its relative paths resolve against, and its map.
+type ChartEntry = (
+    armsp_environment::MapConfig,
+    Option<std::path::PathBuf>,
+    armsp_environment::map::TerrainMap,
+);
+
+impl MapCache {
+    /// The map of `config` for `seed`: a chart's from the cache when it was loaded before.
+    fn map(
+        &self,
+        config: &armsp_environment::MapConfig,
+        seed: u64,
+        base_dir: Option<&Path>,
+    ) -> Result<armsp_environment::map::TerrainMap, ArmspError> {
+        if config.source != armsp_environment::MapSource::Chart {
+            return Ok(config.load(seed, base_dir)?);
+        }
+        let mut charts = self
+            .charts
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let dir = base_dir.map(Path::to_path_buf);
+        if let Some((_, _, m)) = charts.iter().find(|(c, d, _)| c == config && *d == dir) {
+            return Ok(m.clone());
+        }
+        let map = config.load(seed, base_dir)?;
+        charts.push((config.clone(), dir, map.clone()));
+        Ok(map)
+    }
 }
 
 /// Builds the world of `config` (obstacle trajectories long enough for the budget).
-pub fn prepare(mut config: ArmspConfig, base_dir: Option<&Path>) -> Result<Prepared, ArmspError> {
+pub fn prepare(config: ArmspConfig, base_dir: Option<&Path>) -> Result<Prepared, ArmspError> {
+    prepare_cached(config, base_dir, &MapCache::default())
+}
+
+/// [`prepare`] with the maps of `cache` (a chart is loaded and classified once).
+pub fn prepare_cached(
+    mut config: ArmspConfig,
+    base_dir: Option<&Path>,
+    cache: &MapCache,
+) -> Result<Prepared, ArmspError> {
     config.validate()?;
     config.obstacles.horizon_s = config
         .obstacles
         .horizon_s
         .max(1.5 * config.network.budget_s + 600.0);
-    let env = Environment::build(&config.environment(), config.seed, base_dir)?;
+    let env_config = config.environment();
+    let map = cache.map(&env_config.map, config.seed, base_dir)?;
+    let env = Environment::build_on(&env_config, config.seed, base_dir, map)?;
     let mask = env.map.coast_mask(config.orpp.clearance_m);
     env.network
         .check_on_map(&env.map, &env.map.coast_mask(0.0))?;
@@ -73,8 +123,8 @@ pub fn write_outputs(dir: &OutDir, p: &Prepared, log: &MissionLog) -> Result<(),
         })?;
     dir.write("mission.json", text.as_bytes())?;
     let chart = match p.config.map.source {
-        environment::MapSource::Chart => p.config.map.open_chart(None).ok(),
-        environment::MapSource::Synthetic => None,
+        armsp_environment::MapSource::Chart => p.config.map.open_chart(None).ok(),
+        armsp_environment::MapSource::Synthetic => None,
     };
     dir.figure(
         "mission.png",

@@ -5,7 +5,7 @@
 use std::process::Command;
 
 use armsp::config::ArmspConfig;
-use armsp::mission::SlowLeg;
+use armsp::mission::{FailureCause, MissionFailure, SlowLeg};
 use armsp::runner;
 use serde_json::Value;
 
@@ -69,10 +69,18 @@ fn a_small_mission_reaches_the_destination_in_time() {
             l.execution.samples.first().unwrap(),
             l.execution.samples.last().unwrap(),
         );
-        assert!(
-            (first.x - net.node(a).position.x).abs() < 1e-6
-                && (last.y - net.node(b).position.y).abs() < 1e-6
-        );
+        let (pa, pb) = (net.node(a).position, net.node(b).position);
+        for (s, p) in [(first, pa), (last, pb)] {
+            assert!(
+                (s.x - p.x).abs() < 1e-6 && (s.y - p.y).abs() < 1e-6 && (s.z - p.z).abs() < 1e-6,
+                "leg {} → {}: sample ({}, {}, {}) against waypoint {p:?}",
+                l.from,
+                l.to,
+                s.x,
+                s.y,
+                s.z
+            );
+        }
         assert!(l.execution.true_violations.none());
     }
     let elapsed: f64 = log.legs.iter().map(|l| l.actual_time_s).sum();
@@ -357,15 +365,28 @@ fn cli_outputs_are_identical_across_thread_settings_and_exports_parse() {
 fn bad_input_is_a_clear_error_and_leaves_nothing_behind() {
     let dir = tempfile::tempdir().unwrap();
     let cfg = dir.path().join("c.toml");
-    // A budget that cannot reach the destination.
-    std::fs::write(
-        &cfg,
-        SMALL.replace(
-            "budget_s = 3000.0",
-            "budget_s = 3000.0\ndestination_max_fraction = 0.5",
-        ),
-    )
-    .unwrap();
+    // A generated network whose budget no destination fits: the generator says why.
+    std::fs::write(&cfg, SMALL.replace("budget_s = 3000.0", "budget_s = 30.0")).unwrap();
+    let out = dir.path().join("out");
+    let r = cli(
+        &[
+            "run",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(!r.status.success());
+    let err = String::from_utf8_lossy(&r.stderr);
+    // Half the budget (destination_max_fraction 0.5) is 15 s.
+    assert!(
+        err.contains("no destination within 15 s of the start") && err.contains("network.budget_s"),
+        "{err}"
+    );
+    assert!(!out.exists(), "nothing written");
+    // A network file whose budget is below the shortest route to its destination.
     let net_file = dir.path().join("net.json");
     std::fs::write(
         &net_file,
@@ -464,4 +485,29 @@ fn bad_input_is_a_clear_error_and_leaves_nothing_behind() {
     let r = cli(&["run", "--config", cfg.to_str().unwrap()], &[]);
     assert!(!r.status.success());
     assert!(String::from_utf8_lossy(&r.stderr).contains("bogus"));
+}
+
+#[test]
+fn a_leg_slowed_past_the_budget_fails_with_a_typed_outcome() {
+    let mut c = small();
+    c.mission.slow_legs = vec![SlowLeg {
+        leg: 0,
+        factor: 40.0,
+    }];
+    let p = runner::prepare(c, None).unwrap();
+    let log = runner::fly(&p).unwrap();
+    let s = &log.summary;
+    assert!(!s.success);
+    let f = s.failure.clone().unwrap();
+    assert_eq!(f.cause(), FailureCause::Late, "{f:?}");
+    assert_eq!(s.failure_message.as_deref(), Some(f.to_string().as_str()));
+    match f {
+        MissionFailure::Late { by_s } => {
+            assert!(
+                (by_s + s.residual_time_s).abs() < 1e-6,
+                "late by the negative residual"
+            );
+        }
+        other => panic!("not late: {other:?}"),
+    }
 }

@@ -163,6 +163,18 @@ impl Environment {
     ) -> Result<Environment> {
         config.validate()?;
         let map = config.map.load(seed, base_dir)?;
+        Self::build_on(config, seed, base_dir, map)
+    }
+
+    /// [`build`](Self::build) on a map already loaded from `config.map` (a Monte Carlo over
+    /// one chart loads and classifies it once).
+    pub fn build_on(
+        config: &EnvironmentConfig,
+        seed: u64,
+        base_dir: Option<&Path>,
+        map: TerrainMap,
+    ) -> Result<Environment> {
+        config.validate()?;
         let current = CurrentModel::new(
             &config.current,
             map.width_m(),

@@ -16,13 +16,13 @@
 //! function of its configuration and seed.
 //!
 //! ```
-//! use environment::{builtin, map::chart::{classify, ClassifyConfig}};
+//! use armsp_environment::{builtin, map::chart::{classify, ClassifyConfig}};
 //! let chart = builtin::chart("hook-passage-10km")?;
 //! let map = classify(&chart, &ClassifyConfig::default(), None)?.map;
 //! assert_eq!((map.nx(), map.ny(), map.cell_m()), (1000, 1000, 10.0));
 //! let window = map.crop(300, 300, 350, 350)?; // the ORPP's 3.5 km window
 //! assert!(window.origin_m() == (3000.0, 3000.0));
-//! # Ok::<(), environment::EnvError>(())
+//! # Ok::<(), armsp_environment::EnvError>(())
 //! ```
 
 pub mod builtin;

@@ -1,9 +1,9 @@
 //! The shipped charts must classify right: cells labelled coast match the chart's true land.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use environment::builtin;
-use environment::map::CellClass;
-use environment::map::chart::{Chart, ClassifyConfig, classify};
+use armsp_environment::builtin;
+use armsp_environment::map::CellClass;
+use armsp_environment::map::chart::{Chart, ClassifyConfig, classify};
 
 /// Land colour of the shipped charts, from their sidecars ("land tan (165,135,90)", quantised
 /// to steps of 12 in the image).

@@ -374,18 +374,11 @@ impl Aco {
             });
             alpha *= c.exponent_decay;
             beta *= c.exponent_decay;
-            let best_cost = best.as_ref().map_or(f64::INFINITY, |b| b.1);
-            if termination.target_cost.is_some_and(|t| best_cost <= t) {
-                break StopReason::Target;
-            }
-            if termination.max_evals.is_some_and(|m| evals >= m) || ants == 0 {
-                break StopReason::Evaluations;
-            }
-            if termination.max_iterations.is_some_and(|m| iteration >= m) {
-                break StopReason::Iterations;
-            }
-            if termination.max_time.is_some_and(|d| started.elapsed() >= d) {
-                break StopReason::Time;
+            let bests: Vec<f64> = history.iter().map(|r| r.best).collect();
+            if let Some(stop) =
+                termination.check(iteration, evals, ants == 0, started.elapsed(), &bests)
+            {
+                break stop;
             }
             iteration += 1;
         };

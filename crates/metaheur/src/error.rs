@@ -31,6 +31,23 @@ pub enum MetaheurError {
 }
 
 impl MetaheurError {
+    /// The same error with its parameter name under `prefix` (`de.population` →
+    /// `orpp.de.population`), for a configuration that holds this solver's table.
+    pub fn within(self, prefix: &str) -> Self {
+        match self {
+            MetaheurError::Param {
+                name,
+                value,
+                allowed,
+            } => MetaheurError::Param {
+                name: format!("{prefix}.{name}"),
+                value,
+                allowed,
+            },
+            other => other,
+        }
+    }
+
     /// A parameter error.
     pub fn param(name: &str, value: impl std::fmt::Display, allowed: &str) -> Self {
         MetaheurError::Param {

@@ -13,6 +13,65 @@ use crate::error::MetaheurError;
 use crate::problem::{Bounds, Problem};
 use crate::rng::{self, Rng};
 
+/// Stop when the best cost has stopped improving: after at least `window` iterations, the run
+/// ends when the best cost improved by no more than `rel_tol` (relative to its magnitude, at
+/// least `abs_tol`) over the last `window` iterations.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stagnation {
+    /// Iterations over which an improvement is looked for.
+    pub window: usize,
+    /// Smallest relative improvement that counts.
+    pub rel_tol: f64,
+    /// Smallest absolute improvement that counts (for costs near zero).
+    pub abs_tol: f64,
+}
+
+impl Stagnation {
+    /// A stop after `window` iterations that improved the best cost by at most `rel_tol`.
+    pub fn new(window: usize, rel_tol: f64) -> Self {
+        Stagnation {
+            window,
+            rel_tol,
+            abs_tol: 0.0,
+        }
+    }
+
+    /// Whether the best costs recorded so far (`best[i]` after iteration `i`, `best[0]` the
+    /// initial population) show stagnation at the last one. An infinite best (nothing finite
+    /// evaluated yet) that stays infinite is stagnation too; becoming finite is an improvement.
+    pub fn reached(&self, best: &[f64]) -> bool {
+        let n = best.len();
+        if self.window == 0 || n <= self.window {
+            return false;
+        }
+        let (then, now) = (best[n - 1 - self.window], best[n - 1]);
+        if now.is_infinite() {
+            return then.is_infinite();
+        }
+        if then.is_infinite() {
+            return false;
+        }
+        let needed = (self.rel_tol * then.abs()).max(self.abs_tol);
+        then - now <= needed
+    }
+
+    fn validate(&self) -> Result<(), MetaheurError> {
+        if self.window == 0 {
+            return Err(MetaheurError::Termination(
+                "stagnation window must be at least 1 iteration".into(),
+            ));
+        }
+        for (name, v) in [("rel_tol", self.rel_tol), ("abs_tol", self.abs_tol)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(MetaheurError::Termination(format!(
+                    "stagnation {name} = {v} (allowed: finite, ≥ 0)"
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// When a run stops. Every limit that is set is enforced exactly: no more evaluations than
 /// `max_evals` are ever made, and no iteration starts after `max_iterations`.
 #[derive(Debug, Clone, PartialEq)]
@@ -25,6 +84,8 @@ pub struct Termination {
     pub target_cost: Option<f64>,
     /// Wall-time limit (makes a run depend on machine speed; off by default).
     pub max_time: Option<Duration>,
+    /// Stop when the best cost stagnates (off by default).
+    pub stagnation: Option<Stagnation>,
 }
 
 impl Default for Termination {
@@ -34,6 +95,7 @@ impl Default for Termination {
             max_evals: None,
             target_cost: None,
             max_time: None,
+            stagnation: None,
         }
     }
 }
@@ -60,6 +122,7 @@ impl Termination {
             max_evals: None,
             target_cost: None,
             max_time: None,
+            stagnation: None,
         }
     }
     /// Adds an evaluation limit.
@@ -77,6 +140,41 @@ impl Termination {
         self.max_time = Some(d);
         self
     }
+    /// Adds a stop on stagnation (see [`Stagnation`]).
+    pub fn with_stagnation(mut self, s: Stagnation) -> Self {
+        self.stagnation = Some(s);
+        self
+    }
+
+    /// Why a run with this termination stops now, if it does: checked before each iteration,
+    /// in the order target, evaluations, iterations, time, stagnation. `best` holds the best
+    /// cost after the initial population and after each iteration so far.
+    pub fn check(
+        &self,
+        iteration: usize,
+        evals: usize,
+        exhausted: bool,
+        elapsed: Duration,
+        best: &[f64],
+    ) -> Option<StopReason> {
+        let now = best.last().copied().unwrap_or(f64::INFINITY);
+        if self.target_cost.is_some_and(|t| now <= t) {
+            return Some(StopReason::Target);
+        }
+        if exhausted || self.max_evals.is_some_and(|m| evals >= m) {
+            return Some(StopReason::Evaluations);
+        }
+        if self.max_iterations.is_some_and(|m| iteration >= m) {
+            return Some(StopReason::Iterations);
+        }
+        if self.max_time.is_some_and(|d| elapsed >= d) {
+            return Some(StopReason::Time);
+        }
+        if self.stagnation.is_some_and(|s| s.reached(best)) {
+            return Some(StopReason::Stagnation);
+        }
+        None
+    }
 
     fn validate(&self) -> Result<(), MetaheurError> {
         if self.max_iterations.is_none() && self.max_evals.is_none() && self.max_time.is_none() {
@@ -92,7 +190,15 @@ impl Termination {
                 return Err(MetaheurError::Termination("target_cost is NaN".into()));
             }
         }
+        if let Some(s) = &self.stagnation {
+            s.validate()?;
+        }
         Ok(())
+    }
+
+    /// Checks the termination (a limit is set, values in range).
+    pub fn check_valid(&self) -> Result<(), MetaheurError> {
+        self.validate()
     }
 }
 
@@ -108,6 +214,8 @@ pub enum StopReason {
     Target,
     /// `max_time` elapsed.
     Time,
+    /// The best cost stagnated ([`Termination::stagnation`]).
+    Stagnation,
 }
 
 /// One entry of the convergence history.
@@ -156,6 +264,10 @@ pub struct RunResult {
     pub wall_s: f64,
     /// CPU time of the run's thread, seconds (evaluation threads not included).
     pub cpu_s: f64,
+    /// The best distinct points evaluated, cheapest first, with their costs — at most the
+    /// number asked for with [`Executor::keep_best`] (empty otherwise). Only exact costs are
+    /// ranked: a bounded evaluation that passed its bound is left out.
+    pub elite: Vec<(Vec<f64>, f64)>,
 }
 
 /// What a solver sees of the run.
@@ -171,6 +283,36 @@ pub struct Context<'a> {
     best_x: Vec<f64>,
     best_cost: f64,
     started: Instant,
+    elite: Elite,
+}
+
+/// The `k` cheapest distinct points evaluated so far, cheapest first.
+struct Elite {
+    k: usize,
+    items: Vec<(Vec<f64>, f64)>,
+}
+
+impl Elite {
+    fn offer(&mut self, x: &[f64], c: f64) {
+        if self.k == 0 || !c.is_finite() {
+            return;
+        }
+        if self.items.len() == self.k && c >= self.items[self.k - 1].1 {
+            return;
+        }
+        // Ties keep the earlier point first; an identical point is not entered twice.
+        let at = self.items.partition_point(|(_, e)| *e <= c);
+        if self.items[..at]
+            .iter()
+            .rev()
+            .take_while(|(_, e)| *e == c)
+            .any(|(y, _)| y == x)
+        {
+            return;
+        }
+        self.items.insert(at, (x.to_vec(), c));
+        self.items.truncate(self.k);
+    }
 }
 
 impl<'a> Context<'a> {
@@ -266,10 +408,13 @@ impl<'a> Context<'a> {
                 *c = f64::INFINITY;
             }
         }
-        for (x, c) in xs[..n].iter().zip(&costs[..n]) {
+        for (i, (x, c)) in xs[..n].iter().zip(&costs[..n]).enumerate() {
             if *c < self.best_cost || self.best_x.is_empty() {
                 self.best_cost = *c;
                 self.best_x.clone_from(x);
+            }
+            if bounds.is_none_or(|b| *c <= b[i]) {
+                self.elite.offer(x, *c);
             }
         }
         if self.evals_left() == Some(0) {
@@ -356,6 +501,7 @@ pub struct Executor<'a, S: Solver> {
     warm_start: Vec<Vec<f64>>,
     parallel: bool,
     observers: Vec<Box<dyn Observer + 'a>>,
+    keep_best: usize,
 }
 
 impl<'a, S: Solver> Executor<'a, S> {
@@ -370,7 +516,14 @@ impl<'a, S: Solver> Executor<'a, S> {
             warm_start: Vec::new(),
             parallel: cfg!(feature = "parallel"),
             observers: Vec::new(),
+            keep_best: 0,
         }
+    }
+    /// Keeps the `k` cheapest distinct points evaluated in [`RunResult::elite`] (for a caller
+    /// that re-checks the best candidates with another evaluation and falls back to the next).
+    pub fn keep_best(mut self, k: usize) -> Self {
+        self.keep_best = k;
+        self
     }
     /// Sets the termination.
     pub fn termination(mut self, t: Termination) -> Self {
@@ -431,6 +584,10 @@ impl<'a, S: Solver> Executor<'a, S> {
             best_x: Vec::new(),
             best_cost: f64::INFINITY,
             started: Instant::now(),
+            elite: Elite {
+                k: self.keep_best,
+                items: Vec::new(),
+            },
         };
         let mut history = Vec::new();
         self.solver.init(&mut ctx);
@@ -453,21 +610,16 @@ impl<'a, S: Solver> Executor<'a, S> {
             o.observe(&r);
         }
         history.push(r);
+        let mut bests = vec![ctx.best_cost];
         let stop = loop {
-            let t = &self.termination;
-            if let Some(target) = t.target_cost {
-                if ctx.best_cost <= target {
-                    break StopReason::Target;
-                }
-            }
-            if ctx.exhausted || t.max_evals.is_some_and(|m| ctx.evals >= m) {
-                break StopReason::Evaluations;
-            }
-            if t.max_iterations.is_some_and(|m| ctx.iteration >= m) {
-                break StopReason::Iterations;
-            }
-            if t.max_time.is_some_and(|d| ctx.started.elapsed() >= d) {
-                break StopReason::Time;
+            if let Some(stop) = self.termination.check(
+                ctx.iteration,
+                ctx.evals,
+                ctx.exhausted,
+                ctx.started.elapsed(),
+                &bests,
+            ) {
+                break stop;
             }
             ctx.iteration += 1;
             self.solver.step(&mut ctx);
@@ -475,6 +627,7 @@ impl<'a, S: Solver> Executor<'a, S> {
             for o in &mut self.observers {
                 o.observe(&r);
             }
+            bests.push(r.best);
             history.push(r);
         };
         let cpu_s = match (cpu0, cpu_time::ThreadTime::try_now().ok()) {
@@ -491,6 +644,7 @@ impl<'a, S: Solver> Executor<'a, S> {
             history,
             wall_s: ctx.started.elapsed().as_secs_f64(),
             cpu_s,
+            elite: ctx.elite.items,
         })
     }
 }

@@ -14,14 +14,14 @@
 //! randomness, so one thread or many give bit-identical results.
 //!
 //! ```
-//! use metaheur::{De, Executor, Termination, testfns::{TestFn, TestProblem}};
+//! use armsp_metaheur::{De, Executor, Termination, testfns::{TestFn, TestProblem}};
 //! let sphere = TestProblem::new(TestFn::Sphere, 5)?;
 //! let run = Executor::new(&sphere, De::default())
 //!     .termination(Termination::evaluations(10_000))
 //!     .seed(7)
 //!     .run()?;
 //! assert!(run.best_cost < 1e-3 && run.evals == 10_000);
-//! # Ok::<(), metaheur::MetaheurError>(())
+//! # Ok::<(), armsp_metaheur::MetaheurError>(())
 //! ```
 
 pub mod aco;
@@ -42,7 +42,7 @@ pub use bbo::{Bbo, BboConfig};
 pub use de::{De, DeConfig, DonorScheme};
 pub use error::MetaheurError;
 pub use executor::{
-    Context, Executor, IterRecord, Observer, RunResult, Solver, StopReason, Termination,
+    Context, Executor, IterRecord, Observer, RunResult, Solver, Stagnation, StopReason, Termination,
 };
 pub use fa::{Fa, FaConfig};
 pub use ga::{Ga, GaConfig, MutationOp};

@@ -2,11 +2,13 @@
 //! (the polygon) is known.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use metaheur::aco::*;
-use metaheur::{StopReason, Termination};
+use armsp_metaheur::aco::*;
+use armsp_metaheur::{StopReason, Termination};
 
 struct Circle {
     pts: Vec<(f64, f64)>,
+    /// Cost of every ant finished, in order.
+    finished: std::sync::Mutex<Vec<f64>>,
 }
 
 impl Circle {
@@ -19,7 +21,10 @@ impl Circle {
                 (a.cos(), a.sin())
             })
             .collect();
-        Circle { pts }
+        Circle {
+            pts,
+            finished: std::sync::Mutex::new(Vec::new()),
+        }
     }
     fn d(&self, a: usize, b: usize) -> f64 {
         ((self.pts[a].0 - self.pts[b].0).powi(2) + (self.pts[a].1 - self.pts[b].1).powi(2)).sqrt()
@@ -59,6 +64,7 @@ impl Construction for Circle {
     fn finish(&self, s: Vec<usize>, _trail: &[usize]) -> Finished<Vec<usize>> {
         let len: f64 = s.windows(2).map(|w| self.d(w[0], w[1])).sum::<f64>()
             + self.d(*s.last().unwrap(), s[0]);
+        self.finished.lock().unwrap().push(len);
         Finished {
             solution: s,
             cost: len,
@@ -83,7 +89,17 @@ fn finds_the_polygon() {
         p.optimum()
     );
     assert_eq!(r.history.len(), 61);
-    assert!(r.history.windows(2).all(|w| w[1].best <= w[0].best));
+    // Every entry's best is the least cost of the ants finished up to it (serial construction:
+    // in order), and the count is theirs.
+    let costs = p.finished.lock().unwrap().clone();
+    assert_eq!(costs.len(), r.evals);
+    for h in &r.history {
+        let best = costs[..h.evals]
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(h.best, best, "iteration {}", h.iteration);
+    }
 }
 
 #[test]

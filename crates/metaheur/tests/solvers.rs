@@ -4,8 +4,8 @@
 
 use std::sync::Mutex;
 
-use metaheur::testfns::{TestFn, TestProblem};
-use metaheur::*;
+use armsp_metaheur::testfns::{TestFn, TestProblem};
+use armsp_metaheur::*;
 use proptest::prelude::*;
 
 fn solvers() -> Vec<(&'static str, Box<dyn Solver + Send>)> {
@@ -219,15 +219,34 @@ fn target_cost_and_time_limits_stop_the_run() {
         .unwrap();
     assert_eq!(r.stop, StopReason::Target);
     assert!(r.best_cost <= 1e-2 && r.iterations < 1000);
+    // The target is checked after every iteration: the iteration before the last had not
+    // reached it.
+    assert!(r.history[r.history.len() - 2].best > 1e-2);
+    // A zero time limit stops the run before its first iteration, whatever else is allowed.
     let r = Executor::new(&p, De::default())
         .termination(
             Termination::none()
-                .with_time(std::time::Duration::from_millis(1))
+                .with_time(std::time::Duration::ZERO)
                 .with_max_evals(10_000_000),
         )
         .run()
         .unwrap();
-    assert!(matches!(r.stop, StopReason::Time | StopReason::Evaluations));
+    assert_eq!(r.stop, StopReason::Time);
+    assert_eq!((r.iterations, r.evals), (0, DeConfig::default().population));
+    // The time limit as such, on the clock the executor reads.
+    let t = Termination::none().with_time(std::time::Duration::from_millis(5));
+    let ms = std::time::Duration::from_millis;
+    assert_eq!(t.check(3, 100, false, ms(4), &[1.0]), None);
+    assert_eq!(
+        t.check(3, 100, false, ms(5), &[1.0]),
+        Some(StopReason::Time)
+    );
+    // An evaluation limit is hit exactly, even part-way through a population.
+    let r = Executor::new(&p, De::default())
+        .termination(Termination::evaluations(1234))
+        .run()
+        .unwrap();
+    assert_eq!((r.stop, r.evals), (StopReason::Evaluations, 1234));
 }
 
 #[test]
@@ -241,10 +260,41 @@ fn observers_see_every_iteration() {
         .unwrap();
     assert_eq!(seen, (0..=7).collect::<Vec<_>>());
     assert_eq!(r.history.len(), 8);
-    assert!(
-        r.history.windows(2).all(|w| w[1].best <= w[0].best),
-        "best never worsens"
-    );
+}
+
+#[test]
+fn the_history_records_the_best_of_the_points_evaluated() {
+    // Every entry's best is the least cost of the points evaluated up to it, recomputed from
+    // the points themselves (in evaluation order), and its evaluation count is theirs.
+    for (name, _) in solvers() {
+        let p = recorder(TestFn::Rastrigin, 3, false);
+        let r = Executor::new(&p, solver_by_name(name).unwrap())
+            .termination(Termination::iterations(12))
+            .seed(5)
+            .parallel(false)
+            .run()
+            .unwrap();
+        let costs: Vec<f64> = p
+            .seen
+            .lock()
+            .unwrap()
+            .iter()
+            .map(|x| p.inner.cost(x))
+            .collect();
+        assert_eq!(costs.len(), r.evals, "{name}");
+        for h in &r.history {
+            let best = costs[..h.evals]
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min);
+            assert_eq!(h.best, best, "{name}, iteration {}", h.iteration);
+        }
+        assert_eq!(
+            r.best_cost,
+            p.inner.cost(&r.best_x),
+            "{name}: the best point's own cost"
+        );
+    }
 }
 
 proptest! {
@@ -352,5 +402,129 @@ fn stopping_evaluations_at_their_bound_changes_nothing_but_the_work() {
         assert_eq!(a.best_cost.to_bits(), b.best_cost.to_bits(), "{name}");
         assert_eq!(a.history, b.history, "{name}");
         assert_eq!(a.evals, b.evals, "{name}");
+    }
+}
+
+#[test]
+fn stagnation_stops_a_run_that_no_longer_improves() {
+    // A flat cost never improves: every solver stops after exactly the window.
+    let flat = FnProblem::new(Bounds::uniform(4, -1.0, 1.0).unwrap(), |_| 3.0);
+    for (name, _) in solvers() {
+        let r = Executor::new(&flat, solver_by_name(name).unwrap())
+            .termination(Termination::iterations(100).with_stagnation(Stagnation::new(7, 1e-6)))
+            .seed(3)
+            .run()
+            .unwrap();
+        assert_eq!(r.stop, StopReason::Stagnation, "{name}");
+        assert_eq!(r.iterations, 7, "{name}");
+        assert_eq!(r.history.len(), 8, "{name}");
+    }
+    // A run that keeps improving by more than the tolerance runs to its iteration limit: DE on
+    // the sphere halves its best cost every few generations.
+    let sphere = TestProblem::new(TestFn::Sphere, 5).unwrap();
+    let r = Executor::new(&sphere, De::default())
+        .termination(Termination::iterations(60).with_stagnation(Stagnation::new(10, 1e-3)))
+        .seed(3)
+        .run()
+        .unwrap();
+    assert_eq!(r.stop, StopReason::Iterations);
+    // And the stop comes at the first iteration whose window shows too little improvement.
+    let r = Executor::new(&sphere, De::default())
+        .termination(Termination::iterations(400).with_stagnation(Stagnation::new(5, 0.5)))
+        .seed(3)
+        .run()
+        .unwrap();
+    assert_eq!(r.stop, StopReason::Stagnation);
+    let best: Vec<f64> = r.history.iter().map(|h| h.best).collect();
+    let stalled = |i: usize| i >= 5 && best[i - 5] - best[i] <= 0.5 * best[i - 5].abs();
+    let first = (0..best.len()).find(|&i| stalled(i)).unwrap();
+    assert_eq!(r.iterations, first);
+}
+
+#[test]
+fn stagnation_rule_on_infinite_and_near_zero_costs() {
+    let s = Stagnation::new(2, 0.1);
+    assert!(!s.reached(&[5.0, 4.0]), "not a full window yet");
+    assert!(s.reached(&[5.0, 4.8, 4.6]), "4 % in two iterations");
+    assert!(!s.reached(&[5.0, 4.0, 3.0]), "40 %");
+    assert!(
+        s.reached(&[f64::INFINITY; 3]),
+        "nothing finite for a whole window"
+    );
+    assert!(
+        !s.reached(&[f64::INFINITY, f64::INFINITY, 7.0]),
+        "became finite"
+    );
+    let abs = Stagnation {
+        abs_tol: 1e-3,
+        ..Stagnation::new(1, 0.0)
+    };
+    assert!(abs.reached(&[1e-9, 0.0]));
+    assert!(!abs.reached(&[1.0, 0.0]));
+    let e = Executor::new(&TestProblem::new(TestFn::Sphere, 2).unwrap(), De::default())
+        .termination(Termination::iterations(5).with_stagnation(Stagnation::new(0, 0.1)))
+        .run()
+        .unwrap_err();
+    assert!(e.to_string().contains("window"), "{e}");
+    let e = Executor::new(&TestProblem::new(TestFn::Sphere, 2).unwrap(), De::default())
+        .termination(Termination::iterations(5).with_stagnation(Stagnation::new(3, f64::NAN)))
+        .run()
+        .unwrap_err();
+    assert!(e.to_string().contains("rel_tol"), "{e}");
+}
+
+#[test]
+fn the_elite_is_the_cheapest_distinct_points_evaluated() {
+    // Record every evaluated point and its cost, then compare with the run's elite. BBO
+    // evaluates exactly (DE and PSO make bounded evaluations, whose costs above the bound are
+    // not ranked; tested below).
+    let p = recorder(TestFn::Rastrigin, 4, false);
+    let k = 6;
+    let r = Executor::new(&p, Bbo::default())
+        .termination(Termination::iterations(20))
+        .seed(9)
+        .keep_best(k)
+        .run()
+        .unwrap();
+    let mut seen: Vec<(Vec<f64>, f64)> = p
+        .seen
+        .lock()
+        .unwrap()
+        .iter()
+        .map(|x| (x.clone(), p.inner.cost(x)))
+        .collect();
+    seen.sort_by(|a, b| a.1.total_cmp(&b.1));
+    seen.dedup_by(|a, b| a.0 == b.0);
+    assert_eq!(r.elite.len(), k);
+    for (i, (x, c)) in r.elite.iter().enumerate() {
+        assert_eq!(*c, seen[i].1, "rank {i}: the {i}-th cheapest cost");
+        assert_eq!(p.inner.cost(x), *c, "rank {i}: its own cost");
+    }
+    assert_eq!(r.elite[0].1, r.best_cost);
+    assert_eq!(r.elite[0].0, r.best_x);
+    for w in r.elite.windows(2) {
+        assert!(w[0].1 <= w[1].1 && w[0].0 != w[1].0);
+    }
+    // Off by default.
+    let r = Executor::new(&p, Pso::default())
+        .termination(Termination::iterations(2))
+        .run()
+        .unwrap();
+    assert!(r.elite.is_empty());
+    // With bounded evaluations (PSO against personal bests) the elite still holds distinct
+    // points at their own costs, cheapest first, the run's best first of all.
+    let r = Executor::new(&p, Pso::default())
+        .termination(Termination::iterations(20))
+        .seed(9)
+        .keep_best(k)
+        .run()
+        .unwrap();
+    assert_eq!(r.elite.len(), k);
+    assert_eq!((&r.elite[0].0, r.elite[0].1), (&r.best_x, r.best_cost));
+    for (x, c) in &r.elite {
+        assert_eq!(p.inner.cost(x), *c);
+    }
+    for w in r.elite.windows(2) {
+        assert!(w[0].1 <= w[1].1 && w[0].0 != w[1].0);
     }
 }

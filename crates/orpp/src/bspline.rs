@@ -1,7 +1,7 @@
 //! Clamped uniform B-splines (thesis eqs. (4-11), (4-12)): the curve passes through its first
 //! and last control points; basis functions at fixed parameters are precomputed once per leg.
 
-use environment::Vec3;
+use armsp_environment::Vec3;
 
 /// Basis of a clamped uniform B-spline of order `k` over `n` control points, sampled at `m`
 /// evenly spaced parameters in [0, 1].

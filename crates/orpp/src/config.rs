@@ -1,7 +1,7 @@
 //! Settings of the path planner: vehicle limits (4-17, 5-1), path shape, penalties and the
 //! metaheuristics (thesis §4.5 defaults).
 
-use metaheur::{BboConfig, DeConfig, FaConfig, PsoConfig};
+use armsp_metaheur::{BboConfig, DeConfig, FaConfig, PsoConfig};
 use serde::{Deserialize, Serialize};
 
 use crate::error::OrppError;
@@ -26,7 +26,7 @@ pub struct VehicleConfig {
     pub yaw_rate_max_deg_s: f64,
     /// Whether the vehicle slows through the water where a following current would push its
     /// surge above `surge_max_mps` (to the speed at which surge equals the limit), instead of
-    /// holding `speed_mps` and violating the limit. See [`throttled_speed`](crate::eval::throttled_speed).
+    /// holding `speed_mps` and violating the limit. See [`throttled_speed`](crate::kinematics::throttled_speed).
     pub throttle: bool,
 }
 
@@ -96,6 +96,61 @@ pub enum ReplanPolicy {
     OnChange,
     /// Never: follow the first plan.
     Never,
+}
+
+/// What the optimisers rank candidate paths with (SPEC §4, evaluation fidelity).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Fidelity {
+    /// A cheaper sampling for the search (`search_spacing_m`, `search_samples_min`); the best
+    /// candidates are re-verified at the reference fidelity before anything is adopted.
+    Multi,
+    /// The reference fidelity throughout (SPEC §4's sampling for every candidate).
+    Reference,
+}
+
+/// How searches are stopped (SPEC §4, termination).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Preset {
+    /// Missions: a first plan (`plan_population`) stops on stagnation (`stagnation_window`,
+    /// `stagnation_tol`) within `iterations`; a warm re-plan has its own smaller budget
+    /// (`replan_population`, `replan_iterations`, the same stagnation rule).
+    Mission,
+    /// The thesis as written (§4.5): every search runs the solvers' own populations (100) for
+    /// `iterations` (100) with no stagnation stop, re-plans included (`replan_iterations` for
+    /// a warm re-plan). Any comparison with the thesis uses it.
+    Thesis,
+}
+
+/// The budget of one search: iterations and stagnation stop (the population is the solver's,
+/// see [`crate::planner::SolverFactory`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SearchBudget {
+    /// Most iterations after the initial population.
+    pub iterations: usize,
+    /// Stop after this many iterations without a relative improvement above `stagnation_tol`
+    /// (`None`: never).
+    pub stagnation: Option<(usize, f64)>,
+}
+
+impl SearchBudget {
+    /// Exactly `iterations` iterations, the solver's own population, no stagnation stop.
+    pub fn fixed(iterations: usize) -> Self {
+        SearchBudget {
+            iterations,
+            stagnation: None,
+        }
+    }
+
+    /// The `metaheur` termination of this budget.
+    pub fn termination(&self) -> armsp_metaheur::Termination {
+        let t = armsp_metaheur::Termination::iterations(self.iterations);
+        match self.stagnation {
+            Some((w, tol)) => t.with_stagnation(armsp_metaheur::Stagnation::new(w, tol)),
+            None => t,
+        }
+    }
 }
 
 /// The solvers of the ORPP.
@@ -181,6 +236,28 @@ pub struct OrppConfig {
     pub replan_iterations: usize,
     /// Grid spacing of the reference planner, metres.
     pub reference_cell_m: f64,
+    /// What the optimisers rank candidates with.
+    pub fidelity: Fidelity,
+    /// `fidelity = "multi"`: one search sample per this many metres of the leg's straight
+    /// length.
+    pub search_spacing_m: f64,
+    /// `fidelity = "multi"`: fewest search samples.
+    pub search_samples_min: usize,
+    /// How many of a search's best distinct candidates are evaluated at the reference
+    /// fidelity; the best of them that passes is adopted.
+    pub verify_candidates: usize,
+    /// How searches are stopped.
+    pub preset: Preset,
+    /// `preset = "mission"`: iterations without improvement after which a search stops.
+    pub stagnation_window: usize,
+    /// `preset = "mission"`: the relative improvement of the best cost over the window below
+    /// which a search counts as stagnating.
+    pub stagnation_tol: f64,
+    /// `preset = "mission"`: population of a first plan (and of a full re-plan of a path that
+    /// became infeasible); the thesis preset uses each solver's own (`[orpp.de] population`, …).
+    pub plan_population: usize,
+    /// `preset = "mission"`: population of a warm re-plan of a path that is still feasible.
+    pub replan_population: usize,
     /// PSO parameters.
     pub pso: PsoConfig,
     /// BBO parameters.
@@ -208,8 +285,17 @@ impl Default for OrppConfig {
             parallel: false,
             replan: ReplanPolicy::OnChange,
             replan_threshold: 0.02,
-            replan_iterations: 40,
+            replan_iterations: 20,
             reference_cell_m: 20.0,
+            fidelity: Fidelity::Multi,
+            search_spacing_m: 40.0,
+            search_samples_min: 30,
+            verify_candidates: 8,
+            preset: Preset::Mission,
+            stagnation_window: 10,
+            stagnation_tol: 1e-4,
+            plan_population: 50,
+            replan_population: 20,
             pso: PsoConfig::default(),
             bbo: BboConfig::default(),
             de: DeConfig::default(),
@@ -224,6 +310,16 @@ fn range(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), OrppError> {
     } else {
         Err(OrppError::Config(format!(
             "orpp.{key} = {v} (allowed: [{lo}, {hi}])"
+        )))
+    }
+}
+
+fn count(key: &str, v: usize, lo: usize, hi: usize) -> Result<(), OrppError> {
+    if (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(OrppError::Config(format!(
+            "orpp.{key} = {v} (allowed: {lo}..={hi})"
         )))
     }
 }
@@ -294,6 +390,69 @@ impl OrppConfig {
                 "orpp.iterations and orpp.replan_iterations must be at least 1".into(),
             ));
         }
+        range("search_spacing_m", self.search_spacing_m, 0.1, 1e4)?;
+        count("search_samples_min", self.search_samples_min, 2, 100_000)?;
+        count("verify_candidates", self.verify_candidates, 1, 1000)?;
+        count("stagnation_window", self.stagnation_window, 1, 100_000)?;
+        range("stagnation_tol", self.stagnation_tol, 0.0, 1.0)?;
+        count("plan_population", self.plan_population, 4, 100_000)?;
+        count("replan_population", self.replan_population, 4, 100_000)?;
+        // Every solver's table, with the full key in the message.
+        let dim = 3 * (self.control_points - 2);
+        for alg in OrppAlgorithm::ALL {
+            for pop in [None, self.plan_population(), self.replan_population()] {
+                crate::planner::solver_with_population(alg, self, pop)
+                    .validate(dim)
+                    .map_err(|e| OrppError::Config(e.within("orpp").to_string()))?;
+            }
+        }
         Ok(())
+    }
+
+    /// The budget of a first plan (and of a full re-plan of a path that became infeasible).
+    pub fn plan_budget(&self) -> SearchBudget {
+        SearchBudget {
+            iterations: self.iterations,
+            stagnation: self.stagnation(),
+        }
+    }
+
+    /// The population of a first plan: `plan_population` for missions, the solver's own under
+    /// the thesis preset.
+    pub fn plan_population(&self) -> Option<usize> {
+        (self.preset == Preset::Mission).then_some(self.plan_population)
+    }
+
+    /// The population of a warm re-plan: `replan_population` for missions, the solver's own
+    /// under the thesis preset.
+    pub fn replan_population(&self) -> Option<usize> {
+        (self.preset == Preset::Mission).then_some(self.replan_population)
+    }
+
+    /// The budget of a warm re-plan of a path that is still feasible.
+    pub fn replan_budget(&self) -> SearchBudget {
+        SearchBudget {
+            iterations: self.replan_iterations,
+            stagnation: self.stagnation(),
+        }
+    }
+
+    fn stagnation(&self) -> Option<(usize, f64)> {
+        match self.preset {
+            Preset::Mission => Some((self.stagnation_window, self.stagnation_tol)),
+            Preset::Thesis => None,
+        }
+    }
+
+    /// This configuration as the thesis runs it (§4.5) and as it was before the evaluation
+    /// fidelity and termination decisions of SPEC §4: fixed 100 × 100 searches with the
+    /// solvers' populations, every candidate at the reference fidelity, warm re-plans of 40
+    /// iterations.
+    pub fn thesis(mut self) -> Self {
+        self.preset = Preset::Thesis;
+        self.fidelity = Fidelity::Reference;
+        self.iterations = 100;
+        self.replan_iterations = 40;
+        self
     }
 }

@@ -6,10 +6,10 @@
 pub enum OrppError {
     /// The environment could not be built or queried.
     #[error(transparent)]
-    Environment(#[from] environment::EnvError),
+    Environment(#[from] armsp_environment::EnvError),
     /// An optimiser parameter is invalid.
     #[error(transparent)]
-    Solver(#[from] metaheur::MetaheurError),
+    Solver(#[from] armsp_metaheur::MetaheurError),
     /// A setting is invalid.
     #[error("invalid ORPP setting: {0}")]
     Config(String),

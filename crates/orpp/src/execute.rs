@@ -13,20 +13,21 @@
 
 use std::sync::Arc;
 
-use environment::Vec3;
-use environment::current::{CurrentGrid, CurrentModel, CurrentSampler};
-use environment::map::{CellMask, TerrainMap};
-use environment::obstacles::{ObstacleField, ObstacleState};
-use metaheur::Solver;
+use armsp_environment::Vec3;
+use armsp_environment::current::{CurrentGrid, CurrentModel, CurrentSnapshot};
+use armsp_environment::map::{CellMask, TerrainMap};
+use armsp_environment::obstacles::{ObstacleEstimate, ObstacleField, ObstacleState};
 use serde::Serialize;
 
 use crate::config::{OrppConfig, ReplanPolicy};
 use crate::error::OrppError;
-use crate::eval::{
-    LegProblem, LegView, PathEval, PathSample, REF_LEN_M, Violations, depth_excess,
-    seg_point_distance, turn_allowance,
+use crate::eval::{PathEval, PathSample};
+use crate::kinematics::{
+    REF_LEN_M, SegmentMotion, depth_excess, pitch_excess, seg_point_distance, turn,
 };
-use crate::planner::plan_leg_with_fallback;
+use crate::leg::{LegProblem, LegView};
+use crate::planner::{LegPlan, SolverFactory, plan_leg_with_fallback};
+use crate::violations::Violations;
 
 /// The true world a leg is executed in.
 pub struct World<'a> {
@@ -53,6 +54,14 @@ pub struct PlanRecord {
     pub eval: PathEval,
     /// CPU seconds of the planning.
     pub cpu_s: f64,
+    /// Its search and reference costs (SPEC §4 (b)); `None` for a plan that was reused.
+    pub fidelity: Option<crate::planner::FidelityCheck>,
+    /// Evaluations its searches made.
+    pub evals: usize,
+    /// Iterations of its first search.
+    pub iterations: usize,
+    /// Why its first search stopped; `None` for a plan that was reused.
+    pub stop: Option<armsp_metaheur::StopReason>,
 }
 
 /// What happened on a leg.
@@ -222,354 +231,455 @@ fn leg_region(cfg: &OrppConfig, map: &TerrainMap, a: Vec3, b: Vec3) -> [f64; 4] 
     ]
 }
 
+/// One leg to fly: its ends, when it starts, the seed of its plans, and optionally the
+/// interior control points of a plan made earlier (e.g. by [`plan_at`] for the expected
+/// arrival time).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegRequest {
+    /// Where the leg starts.
+    pub start: Vec3,
+    /// Its target.
+    pub target: Vec3,
+    /// Mission time at the start, seconds.
+    pub t_start: f64,
+    /// Seed of the leg's plans (each re-plan derives its own from it).
+    pub seed: u64,
+    /// A plan made earlier, followed if still feasible under what the vehicle senses at the
+    /// start; otherwise it seeds the first plan.
+    pub initial: Option<Vec<f64>>,
+}
+
 /// Plans the leg `start → target` as the vehicle would at mission time `t`, from what it
 /// senses at `start` then (used to plan the next leg while the current one is flown).
 pub fn plan_at(
     world: &World<'_>,
     cfg: &OrppConfig,
-    start: Vec3,
-    target: Vec3,
-    t: f64,
-    seed: u64,
-    make_solver: &dyn Fn() -> Box<dyn Solver + Send>,
-) -> Result<crate::planner::LegPlan, OrppError> {
-    let region = leg_region(cfg, world.map, start, target);
-    let grid = sensed_grid(world, t, region);
+    request: &LegRequest,
+    make_solver: &SolverFactory<'_>,
+) -> Result<LegPlan, OrppError> {
+    let (start, target, t) = (request.start, request.target, request.t_start);
+    let grid = sensed_grid(world, t, leg_region(cfg, world.map, start, target));
     let estimates = world.obstacles.sense(&start, t);
-    let view = LegView {
-        map: world.map,
-        mask: world.mask,
-        current: &grid,
-        obstacles: &estimates,
-        t0: t,
-        incoming: None,
-    };
-    let leg = LegProblem::new(view, cfg, start, target)?;
+    let leg = LegProblem::new(world.view(&grid, &estimates, t, None), cfg, start, target)?;
+    let pop = cfg.plan_population();
     plan_leg_with_fallback(
         &leg,
-        make_solver(),
-        Some(make_solver()),
-        cfg.iterations,
-        seed,
+        make_solver(pop),
+        Some(make_solver(pop)),
+        &cfg.plan_budget(),
+        request.seed,
         Vec::new(),
     )
 }
 
-/// Executes the leg `start → target` from mission time `t_start`; `make_solver` gives a
-/// fresh solver for each (re-)plan. An `initial` plan (interior control points made earlier,
-/// e.g. by [`plan_at`] for the expected arrival time) is followed if it is still feasible
-/// under what the vehicle senses at `t_start`; otherwise it seeds a new plan.
-#[allow(clippy::too_many_arguments)]
+impl World<'_> {
+    fn view<'v>(
+        &'v self,
+        current: &'v CurrentGrid,
+        obstacles: &'v [ObstacleEstimate],
+        t0: f64,
+        incoming: Option<(f64, f64)>,
+    ) -> LegView<'v, CurrentGrid> {
+        LegView {
+            map: self.map,
+            mask: self.mask,
+            current,
+            obstacles,
+            t0,
+            incoming,
+        }
+    }
+}
+
+/// Executes a leg in the true world with on-line re-planning (Algorithm 4.1); `make_solver`
+/// gives a fresh solver for each (re-)plan.
 pub fn execute_leg(
     world: &World<'_>,
     cfg: &OrppConfig,
-    start: Vec3,
-    target: Vec3,
-    t_start: f64,
-    seed: u64,
-    make_solver: &dyn Fn() -> Box<dyn Solver + Send>,
-    initial: Option<Vec<f64>>,
+    request: LegRequest,
+    make_solver: &SolverFactory<'_>,
 ) -> Result<ExecutedLeg, OrppError> {
-    let region = leg_region(cfg, world.map, start, target);
-    let grid = sensed_grid(world, t_start, region);
+    let LegRequest {
+        start,
+        target,
+        t_start,
+        seed,
+        initial,
+    } = request;
+    let grid = sensed_grid(world, t_start, leg_region(cfg, world.map, start, target));
     let estimates = world.obstacles.sense(&start, t_start);
-    let view = LegView {
-        map: world.map,
-        mask: world.mask,
-        current: &grid,
-        obstacles: &estimates,
-        t0: t_start,
-        incoming: None,
-    };
-    let leg = LegProblem::new(view, cfg, start, target)?;
+    let leg = LegProblem::new(
+        world.view(&grid, &estimates, t_start, None),
+        cfg,
+        start,
+        target,
+    )?;
     let reuse = initial
         .filter(|x| x.len() == 3 * (cfg.control_points - 2))
         .map(|x| {
             let e = leg.evaluate(&x);
             (x, e)
         });
-    let plan = match reuse {
-        Some((x, e)) if e.feasible => {
-            let mut samples = Vec::new();
-            let eval = leg.evaluate_with(&x, Some(&mut samples));
-            crate::planner::LegPlan {
-                control_points: leg
-                    .control_points(&x)
-                    .iter()
-                    .map(|p| [p.x, p.y, p.z])
-                    .collect(),
-                x,
-                eval,
-                samples,
-                cpu_s: 0.0,
-                evals: 1,
-                iterations: 0,
-                history: Vec::new(),
-                from_reference: false,
-            }
-        }
+    let (plan, fidelity) = match reuse {
+        Some((x, e)) if e.feasible => (reused_plan(&leg, x), None),
         // An infeasible initial plan seeds the new one.
-        stale => plan_leg_with_fallback(
-            &leg,
-            make_solver(),
-            Some(make_solver()),
-            cfg.iterations,
-            seed,
-            stale.map(|(x, _)| x).into_iter().collect(),
-        )?,
+        stale => {
+            let pop = cfg.plan_population();
+            let p = plan_leg_with_fallback(
+                &leg,
+                make_solver(pop),
+                Some(make_solver(pop)),
+                &cfg.plan_budget(),
+                seed,
+                stale.map(|(x, _)| x).into_iter().collect(),
+            )?;
+            let f = Some(p.fidelity);
+            (p, f)
+        }
     };
-    let mut cpu = plan.cpu_s;
-    let mut path = leg.points(&plan.x);
-    let mut plans = vec![PlanRecord {
+    let path = leg.points(&plan.x);
+    let first = PlanRecord {
         t_s: 0.0,
         adopted: plan.eval.feasible,
         points: pts(&path),
         eval: plan.eval,
         cpu_s: plan.cpu_s,
-    }];
+        evals: plan.evals,
+        iterations: plan.iterations,
+        stop: fidelity.map(|_| plan.stop),
+        fidelity,
+    };
     let obstacles_start = world.obstacles.true_states(t_start);
     if !plan.eval.feasible {
         return Ok(ExecutedLeg {
             planned_samples: plan.samples,
             planned_time_s: plan.eval.time_s,
-            plans,
+            plans: vec![first],
             true_violations: plan.eval.violations,
-            cpu_s: cpu,
+            cpu_s: plan.cpu_s,
             obstacles_end: obstacles_start.clone(),
             obstacles_start,
             ..ExecutedLeg::not_flown(plan.eval.violations.reason())
         });
     }
-    let period = world.current.config().update_period_s;
-    let veh = &cfg.vehicle;
-    let surge_hold = veh.surge_max_mps * (1.0 - cfg.limit_margin);
-    let mut t = t_start;
-    let mut samples: Vec<PathSample> = Vec::new();
-    let mut length = 0.0;
-    let mut k = 0usize; // index of the path point the vehicle last passed
-    let mut pos = start;
-    let mut replans = 0;
-    let mut attempts = 0;
-    let mut true_viol = Violations::default();
-    let mut collisions = 0;
-    // Heading and duration so far of the segment last flown, and whether the next piece
-    // continues it (it was split at an update and the path was kept).
-    let mut prev_psi: Option<(f64, f64)> = None;
-    let mut continuing = false;
-    let mut step = 0u64;
-    loop {
-        // Follow the path until the next update of the field, or to the end.
-        let next_update = ((t / period).floor() + 1.0) * period;
-        let snap = world.current.snapshot(t);
-        let mut reached_update = false;
-        while k + 1 < path.len() {
-            let (a, b) = (pos, path[k + 1]);
-            let d = b - a;
-            let len = d.norm();
-            if len < 1e-9 {
-                k += 1;
-                pos = b;
+    let mut flight = Flight {
+        world,
+        cfg,
+        make_solver,
+        target,
+        t_start,
+        seed,
+        cpu: plan.cpu_s,
+        plans: vec![first],
+        path,
+        k: 0,
+        pos: start,
+        t: t_start,
+        samples: Vec::new(),
+        length: 0.0,
+        true_viol: Violations::default(),
+        collisions: 0,
+        prev_dir: None,
+        continuing: false,
+        replans: 0,
+        attempts: 0,
+        updates: 0,
+    };
+    while flight.follow() {
+        flight.updates += 1;
+        if let Some(sensed) = flight.sense() {
+            flight.replan(sensed)?;
+        }
+    }
+    Ok(flight.finish(obstacles_start))
+}
+
+/// A plan made earlier and still feasible, as a plan of this leg.
+fn reused_plan<C: armsp_environment::current::CurrentSampler>(
+    leg: &LegProblem<'_, C>,
+    x: Vec<f64>,
+) -> LegPlan {
+    let mut samples = Vec::new();
+    let eval = leg.evaluate_with(&x, Some(&mut samples));
+    LegPlan {
+        control_points: leg
+            .control_points(&x)
+            .iter()
+            .map(|p| [p.x, p.y, p.z])
+            .collect(),
+        x,
+        eval,
+        samples,
+        cpu_s: 0.0,
+        evals: 1,
+        iterations: 0,
+        stop: armsp_metaheur::StopReason::Iterations,
+        history: Vec::new(),
+        from_reference: false,
+        fidelity: crate::planner::FidelityCheck {
+            search_samples: leg.search_samples(),
+            reference_samples: leg.samples(),
+            verified: 1,
+            verified_feasible: 1,
+            search_cost: eval.cost,
+            reference_cost: eval.cost,
+            rank: 0,
+        },
+    }
+}
+
+/// What the vehicle sensed at an update that made it plan again.
+struct Sensed {
+    /// The rest of the current path, from the vehicle's position.
+    rest: Vec<Vec3>,
+    /// The obstacle estimates within sonar range.
+    estimates: Vec<ObstacleEstimate>,
+    /// The horizontal direction it moves in.
+    incoming: Option<(f64, f64)>,
+}
+
+/// The state of a leg in flight: where the vehicle is on which path, what it has flown, and
+/// every plan so far. Its steps are [`follow`](Self::follow) (fly to the next field update),
+/// [`sense`](Self::sense) (decide whether to plan again) and [`replan`](Self::replan).
+struct Flight<'w, 'f> {
+    world: &'w World<'w>,
+    cfg: &'w OrppConfig,
+    make_solver: &'w SolverFactory<'f>,
+    target: Vec3,
+    t_start: f64,
+    seed: u64,
+    cpu: f64,
+    plans: Vec<PlanRecord>,
+    /// The path being followed.
+    path: Vec<Vec3>,
+    /// Index of the path point the vehicle last passed.
+    k: usize,
+    pos: Vec3,
+    t: f64,
+    samples: Vec<PathSample>,
+    length: f64,
+    true_viol: Violations,
+    collisions: usize,
+    /// Horizontal direction and duration so far of the segment last flown.
+    prev_dir: Option<((f64, f64), f64)>,
+    /// Whether the next piece continues that segment (split at an update, path kept).
+    continuing: bool,
+    replans: usize,
+    attempts: usize,
+    /// Field updates met so far.
+    updates: u64,
+}
+
+impl Flight<'_, '_> {
+    /// Follows the path in the true world until the next update of the field (returns `true`)
+    /// or to the end of the path (returns `false`).
+    fn follow(&mut self) -> bool {
+        let period = self.world.current.config().update_period_s;
+        let next_update = ((self.t / period).floor() + 1.0) * period;
+        let snap = self.world.current.snapshot(self.t);
+        while self.k + 1 < self.path.len() {
+            let b = self.path[self.k + 1];
+            if (b - self.pos).norm() < 1e-9 {
+                self.k += 1;
+                self.pos = b;
                 continue;
             }
-            let e = d / len;
-            let c = snap.velocity(&((a + b) * 0.5));
-            let ce = c.dot(&e);
-            let disc = veh.speed_mps * veh.speed_mps - (c.norm_squared() - ce * ce).max(0.0);
-            let mut s = if disc >= 0.0 { ce + disc.sqrt() } else { -1.0 };
-            if s <= 0.0 {
-                true_viol.current += len;
-                s = 0.05 * veh.speed_mps;
-            } else if veh.throttle {
-                // The controller holds the surge the plan was made for: the tightened limit.
-                s = crate::eval::throttled_speed(&e, &c, s, surge_hold);
+            if !self.fly_piece(&snap, b, next_update) {
+                self.continuing = true;
+                return true;
             }
-            let seg_t = len / s;
-            let (end, dt, done) = if t + seg_t > next_update {
-                let f = (next_update - t) / seg_t;
-                (a + d * f, next_update - t, false)
-            } else {
-                (b, seg_t, true)
-            };
-            // Sample kinematics on the executed piece.
-            let g = e * s;
-            let vr = g - c;
-            let n = (vr.x * vr.x + vr.y * vr.y).sqrt().max(1e-12);
-            let (hx, hy) = (vr.x / n, vr.y / n);
-            let surge = g.x * hx + g.y * hy;
-            let sway = -g.x * hy + g.y * hx;
-            let horiz = (d.x * d.x + d.y * d.y).sqrt();
-            let psi = d.y.atan2(d.x);
-            let theta = if horiz > 1e-12 {
-                (-d.z / horiz).atan()
-            } else {
-                0.0
-            };
-            // Yaw rate at the junction with the previous segment, over the mean of the two
-            // segments' times, as the planner measures it. A piece that continues a segment
-            // split at an update has no junction; it adds to the segment's time.
-            let piece_len = (end - a).norm();
-            let mut psi_rate = 0.0;
-            match prev_psi {
-                Some((p, p_dt)) if continuing => prev_psi = Some((p, p_dt + dt)),
-                Some((p, p_dt)) => {
-                    let dpsi = wrap(psi - p);
-                    let dtm = 0.5 * (seg_t + p_dt);
-                    if dtm > 1e-9 {
-                        psi_rate = dpsi / dtm;
-                    }
-                    let allowed = turn_allowance(veh.yaw_rate_max_deg_s.to_radians(), dtm);
-                    true_viol.yaw_rate += (dpsi.abs() - allowed).max(0.0);
-                    prev_psi = Some((psi, dt));
-                }
-                None => prev_psi = Some((psi, dt)),
+            self.k += 1;
+        }
+        false
+    }
+
+    /// Flies from the vehicle's position towards path point `b` in the field `snap`, up to
+    /// `next_update`: records the piece's kinematics and its violations under the vehicle's
+    /// own limits, and returns whether `b` was reached.
+    fn fly_piece(&mut self, snap: &CurrentSnapshot, b: Vec3, next_update: f64) -> bool {
+        let (cfg, veh) = (self.cfg, &self.cfg.vehicle);
+        let a = self.pos;
+        let d = b - a;
+        let len = d.norm();
+        let e = d / len;
+        let c = armsp_environment::current::CurrentSampler::velocity(snap, &((a + b) * 0.5));
+        // The controller holds the surge the plan was made for: the tightened limit.
+        let surge_hold = veh.surge_max_mps * (1.0 - cfg.limit_margin);
+        let m = SegmentMotion::new(&e, &c, veh.speed_mps, veh.throttle.then_some(surge_hold));
+        if m.current_exceeded {
+            self.true_viol.current += len;
+        }
+        let seg_t = len / m.speed;
+        let (end, dt, done) = if self.t + seg_t > next_update {
+            let f = (next_update - self.t) / seg_t;
+            (a + d * f, next_update - self.t, false)
+        } else {
+            (b, seg_t, true)
+        };
+        let (surge, sway) = (m.surge(), m.sway());
+        let horiz = (d.x * d.x + d.y * d.y).sqrt();
+        let dir = if horiz > 1e-12 {
+            (d.x / horiz, d.y / horiz)
+        } else {
+            self.prev_dir.map_or((1.0, 0.0), |(p, _)| p)
+        };
+        let psi = dir.1.atan2(dir.0);
+        let theta = if horiz > 1e-12 {
+            (-d.z / horiz).atan()
+        } else {
+            0.0
+        };
+        // Yaw rate at the junction with the previous segment, over the mean of the two
+        // segments' times, as the planner measures it. A piece that continues a segment split
+        // at an update has no junction; it adds to the segment's time.
+        let piece_len = (end - a).norm();
+        let mut psi_rate = 0.0;
+        match self.prev_dir {
+            Some((p, p_dt)) if self.continuing => self.prev_dir = Some((p, p_dt + dt)),
+            Some((p, p_dt)) => {
+                let yaw_max = veh.yaw_rate_max_deg_s.to_radians();
+                let (rate, excess) = turn(p, dir, 0.5 * (seg_t + p_dt), yaw_max, true);
+                psi_rate = rate;
+                self.true_viol.yaw_rate += excess;
+                self.prev_dir = Some((dir, dt));
             }
-            continuing = false;
-            true_viol.surge += (surge - veh.surge_max_mps).max(0.0) * dt;
-            true_viol.sway += (sway.abs() - veh.sway_max_mps).max(0.0) * dt;
-            true_viol.pitch +=
-                (theta.abs() - veh.pitch_max_deg.to_radians()).max(0.0) * (piece_len / REF_LEN_M);
-            true_viol.depth += depth_excess(end.z, veh.depth_min_m, veh.depth_max_m)
-                * (piece_len / REF_LEN_M).max(0.1);
-            if !world.mask.segment_clear((a.x, a.y), (end.x, end.y)) {
-                true_viol.land += world.mask.blocked_length((a.x, a.y), (end.x, end.y));
-            }
-            let mid_t = t + 0.5 * dt;
-            for s_ in world.obstacles.true_states(mid_t) {
-                if seg_point_distance(a, end, s_.centre) < s_.radius_m {
-                    collisions += 1;
-                }
-            }
-            if samples.is_empty() {
-                samples.push(PathSample {
-                    t: 0.0,
-                    x: a.x,
-                    y: a.y,
-                    z: a.z,
-                    u: surge,
-                    v: sway,
-                    w: g.z,
-                    psi,
-                    theta,
-                    psi_rate: 0.0,
-                });
-            }
-            t += dt;
-            length += (end - a).norm();
-            samples.push(PathSample {
-                t: t - t_start,
-                x: end.x,
-                y: end.y,
-                z: end.z,
-                u: surge,
-                v: sway,
-                w: g.z,
-                psi,
-                theta,
-                psi_rate,
-            });
-            pos = end;
-            if done {
-                k += 1;
-            } else {
-                reached_update = true;
-                continuing = true;
-                break;
+            None => self.prev_dir = Some((dir, dt)),
+        }
+        self.continuing = false;
+        let v = &mut self.true_viol;
+        let (surge_x, sway_x) = m.body_excess(veh.surge_max_mps, veh.sway_max_mps);
+        v.surge += surge_x * dt;
+        v.sway += sway_x * dt;
+        v.pitch += pitch_excess(&d, veh.pitch_max_deg.to_radians().tan()) * (piece_len / REF_LEN_M);
+        v.depth += depth_excess(end.z, veh.depth_min_m, veh.depth_max_m)
+            * (piece_len / REF_LEN_M).max(0.1);
+        let mask = self.world.mask;
+        if !mask.segment_clear((a.x, a.y), (end.x, end.y)) {
+            v.land += mask.blocked_length((a.x, a.y), (end.x, end.y));
+        }
+        let mid_t = self.t + 0.5 * dt;
+        for o in self.world.obstacles.true_states(mid_t) {
+            if seg_point_distance(a, end, o.centre) < o.radius_m {
+                self.collisions += 1;
             }
         }
-        if !reached_update {
-            break; // at the target
+        let sample = |t: f64, p: Vec3, psi_rate: f64| PathSample {
+            t,
+            x: p.x,
+            y: p.y,
+            z: p.z,
+            u: surge,
+            v: sway,
+            w: m.heave(),
+            psi,
+            theta,
+            psi_rate,
+        };
+        if self.samples.is_empty() {
+            self.samples.push(sample(0.0, a, 0.0));
         }
-        step += 1;
+        self.t += dt;
+        self.length += piece_len;
+        self.samples
+            .push(sample(self.t - self.t_start, end, psi_rate));
+        self.pos = end;
+        done
+    }
+
+    /// At a field update: senses the obstacles and the current and decides, by the re-plan
+    /// policy, whether to plan again; `None` when not.
+    fn sense(&self) -> Option<Sensed> {
+        let (cfg, world) = (self.cfg, self.world);
         if cfg.replan == ReplanPolicy::Never {
-            continue;
+            return None;
         }
-        // An update: sense, and decide whether to plan again.
-        let mut rest = vec![pos];
-        rest.extend_from_slice(&path[k + 1..]);
-        if rest.len() < 2 || (target - pos).norm() < 1.0 {
-            continue;
+        let mut rest = vec![self.pos];
+        rest.extend_from_slice(&self.path[self.k + 1..]);
+        if rest.len() < 2 || (self.target - self.pos).norm() < 1.0 {
+            return None;
         }
-        let region = leg_region(cfg, world.map, pos, target);
-        let estimates = world.obstacles.sense(&pos, t);
-        let heading = path[k + 1] - pos;
+        let estimates = world.obstacles.sense(&self.pos, self.t);
+        let heading = self.path[self.k + 1] - self.pos;
         let hn = (heading.x * heading.x + heading.y * heading.y).sqrt();
         let incoming = (hn > 1e-9).then(|| (heading.x / hn, heading.y / hn));
-        let new_snap = world.current.snapshot(t);
         let replan = match cfg.replan {
             ReplanPolicy::EveryUpdate => true,
+            // Cheap: the analytic fields before and after the update, on the rest of the path at
+            // the search fidelity (the trigger only; a re-plan verifies what it adopts).
             ReplanPolicy::OnChange => {
-                // Cheap: the analytic field on the rest of the path only.
-                let view_new = LegView {
-                    map: world.map,
-                    mask: world.mask,
-                    current: &new_snap,
-                    obstacles: &estimates,
-                    t0: t,
-                    incoming,
+                let period = world.current.config().update_period_s;
+                let old = world.current.snapshot(self.t - 0.5 * period);
+                let new = world.current.snapshot(self.t);
+                let cost = |snap: &CurrentSnapshot| {
+                    let view = LegView {
+                        map: world.map,
+                        mask: world.mask,
+                        current: snap,
+                        obstacles: &estimates,
+                        t0: self.t,
+                        incoming,
+                    };
+                    LegProblem::new(view, cfg, self.pos, self.target)
+                        .ok()
+                        .map(|l| l.evaluate_points_search(&rest))
                 };
-                let view_old = LegView {
-                    map: world.map,
-                    mask: world.mask,
-                    current: &snap,
-                    obstacles: &estimates,
-                    t0: t,
-                    incoming,
-                };
-                match (
-                    LegProblem::new(view_new, cfg, pos, target),
-                    LegProblem::new(view_old, cfg, pos, target),
-                ) {
-                    (Ok(new), Ok(old)) => {
-                        let e_new = new.evaluate_points(&rest, None);
-                        let e_old = old.evaluate_points(&rest, None);
-                        !e_new.feasible || e_new.cost > e_old.cost * (1.0 + cfg.replan_threshold)
+                match (cost(&new), cost(&old)) {
+                    (Some(n), Some(o)) => {
+                        !n.feasible || n.cost > o.cost * (1.0 + cfg.replan_threshold)
                     }
                     _ => false,
                 }
             }
             ReplanPolicy::Never => false,
         };
-        if !replan {
-            continue;
-        }
-        let grid = sensed_grid(world, t, region);
-        let view = LegView {
-            map: world.map,
-            mask: world.mask,
-            current: &grid,
-            obstacles: &estimates,
-            t0: t,
+        replan.then_some(Sensed {
+            rest,
+            estimates,
             incoming,
+        })
+    }
+
+    /// Plans again from where the vehicle is to the target, warm-started from the rest of the
+    /// path, and switches to the new path when Algorithm 4.1 says so.
+    fn replan(&mut self, sensed: Sensed) -> Result<(), OrppError> {
+        let (cfg, world) = (self.cfg, self.world);
+        let (pos, t) = (self.pos, self.t);
+        let grid = sensed_grid(world, t, leg_region(cfg, world.map, pos, self.target));
+        let view = world.view(&grid, &sensed.estimates, t, sensed.incoming);
+        let Ok(leg) = LegProblem::new(view, cfg, pos, self.target) else {
+            return Ok(());
         };
-        let Ok(leg) = LegProblem::new(view, cfg, pos, target) else {
-            continue;
-        };
-        let e_rest = leg.evaluate_points(&rest, None);
-        let warm = vec![leg.follow_polyline(&rest)];
-        // A path that is still feasible is only improved on (a short warm run); one that the
-        // new information made infeasible gets a full plan with the reference fallback, as a
-        // first plan does, because following it means violating a constraint.
+        let e_rest = leg.evaluate_points(&sensed.rest, None);
+        let warm = vec![leg.follow_polyline(&sensed.rest)];
+        // A path that is still feasible is only improved on (a warm re-plan with its own
+        // budget); one that the new information made infeasible gets a full plan with the
+        // reference fallback, as a first plan does, because following it means violating a
+        // constraint.
         let urgent = !e_rest.feasible;
+        let (budget, population) = if urgent {
+            (cfg.plan_budget(), cfg.plan_population())
+        } else {
+            (cfg.replan_budget(), cfg.replan_population())
+        };
+        let seed = self
+            .seed
+            .wrapping_add(self.updates.wrapping_mul(0x9E37_79B9));
         let p = plan_leg_with_fallback(
             &leg,
-            make_solver(),
-            urgent.then(make_solver),
-            if urgent {
-                cfg.iterations
-            } else {
-                cfg.replan_iterations
-            },
-            seed.wrapping_add(step.wrapping_mul(0x9E37_79B9)),
+            (self.make_solver)(population),
+            urgent.then(|| (self.make_solver)(population)),
+            &budget,
+            seed,
             warm,
         )?;
-        cpu += p.cpu_s;
-        attempts += 1;
+        self.cpu += p.cpu_s;
+        self.attempts += 1;
         // Switch to a feasible path that is better, or to any feasible one when the old path
         // became infeasible (Algorithm 4.1). When the vehicle is already within an obstacle's
         // predicted boundary no path from where it is can be feasible; then it takes a path
         // that enters the boundaries less (a lower cost) and breaks nothing else — an escape.
         // Other infeasible paths are never taken: their lower cost may trade an obstacle entry
-        // for a kink no vehicle can fly.
+        // for a kink no vehicle can fly. Every cost compared here is at the reference fidelity.
         let escape = !e_rest.feasible
             && p.eval.cost < e_rest.cost
             && Violations {
@@ -579,54 +689,51 @@ pub fn execute_leg(
             .none();
         let adopt = (p.eval.feasible && (p.eval.cost < e_rest.cost || !e_rest.feasible)) || escape;
         let new_path = leg.points(&p.x);
-        plans.push(PlanRecord {
-            t_s: t - t_start,
+        self.plans.push(PlanRecord {
+            t_s: t - self.t_start,
             adopted: adopt,
             points: pts(&new_path),
             eval: p.eval,
             cpu_s: p.cpu_s,
+            fidelity: Some(p.fidelity),
+            evals: p.evals,
+            iterations: p.iterations,
+            stop: Some(p.stop),
         });
         if adopt {
-            continuing = false;
-            path = new_path;
-            k = 0;
-            pos = path[0];
-            replans += 1;
+            self.continuing = false;
+            self.path = new_path;
+            self.k = 0;
+            self.pos = self.path[0];
+            self.replans += 1;
+        }
+        Ok(())
+    }
+
+    fn finish(self, obstacles_start: Vec<ObstacleState>) -> ExecutedLeg {
+        ExecutedLeg {
+            feasible: true,
+            reason: None,
+            reached: (self.pos - self.target).norm() < 1e-6,
+            samples: self.samples,
+            planned_samples: Vec::new(),
+            time_s: self.t - self.t_start,
+            length_m: self.length,
+            planned_time_s: self.plans[0].eval.time_s,
+            replans: self.replans,
+            replan_attempts: self.attempts,
+            plans: self.plans,
+            true_violations: self.true_viol,
+            collisions: self.collisions,
+            cpu_s: self.cpu,
+            obstacles_start,
+            obstacles_end: self.world.obstacles.true_states(self.t),
         }
     }
-    Ok(ExecutedLeg {
-        feasible: true,
-        reason: None,
-        reached: (pos - target).norm() < 1e-6,
-        samples,
-        planned_samples: Vec::new(),
-        time_s: t - t_start,
-        length_m: length,
-        planned_time_s: plans[0].eval.time_s,
-        replans,
-        replan_attempts: attempts,
-        plans,
-        true_violations: true_viol,
-        collisions,
-        cpu_s: cpu,
-        obstacles_start,
-        obstacles_end: world.obstacles.true_states(t),
-    })
 }
 
 fn pts(p: &[Vec3]) -> Vec<[f64; 3]> {
     p.iter().map(|v| [v.x, v.y, v.z]).collect()
-}
-
-fn wrap(a: f64) -> f64 {
-    let mut a = a;
-    while a > std::f64::consts::PI {
-        a -= std::f64::consts::TAU;
-    }
-    while a < -std::f64::consts::PI {
-        a += std::f64::consts::TAU;
-    }
-    a
 }
 
 #[cfg(test)]

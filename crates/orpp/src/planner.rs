@@ -1,14 +1,47 @@
-//! Planning one leg with any `metaheur` solver, with the reference planner as a fallback.
+//! Planning one leg with any `metaheur` solver: a search at the search fidelity, the best
+//! candidates verified at the reference fidelity, and the reference planner as a fallback.
 
-use environment::Vec3;
-use environment::current::CurrentSampler;
-use metaheur::{Bbo, De, Executor, Fa, IterRecord, Pso, Solver, Termination};
+use armsp_environment::Vec3;
+use armsp_environment::current::CurrentSampler;
+use armsp_metaheur::{Bbo, De, Executor, Fa, IterRecord, Pso, RunResult, Solver, StopReason};
 use serde::Serialize;
 
-use crate::config::{OrppAlgorithm, OrppConfig};
+use crate::config::{Fidelity, OrppAlgorithm, OrppConfig, SearchBudget};
 use crate::error::OrppError;
-use crate::eval::{LegProblem, PathEval, PathSample};
+use crate::eval::{PathEval, PathSample};
+use crate::leg::LegProblem;
 use crate::reference;
+
+/// Makes a fresh solver for one search, with the population asked for (`None`: the solver's
+/// own). Executing a leg makes one per (re-)plan; a warm re-plan asks for its own smaller
+/// population (`orpp.replan_population`).
+pub type SolverFactory<'f> = dyn Fn(Option<usize>) -> Box<dyn Solver + Send> + Sync + 'f;
+
+/// How the adopted path of a plan compares at the two fidelities (SPEC §4 (b)).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FidelityCheck {
+    /// Samples per path of the search.
+    pub search_samples: usize,
+    /// Samples per path of the reference.
+    pub reference_samples: usize,
+    /// Candidates evaluated at the reference fidelity.
+    pub verified: usize,
+    /// Of them, feasible there.
+    pub verified_feasible: usize,
+    /// The adopted path's cost at the search fidelity.
+    pub search_cost: f64,
+    /// Its cost at the reference fidelity.
+    pub reference_cost: f64,
+    /// The adopted candidate's rank in the search (0 = the search's best).
+    pub rank: usize,
+}
+
+impl FidelityCheck {
+    /// `search_cost / reference_cost − 1`.
+    pub fn relative_error(&self) -> f64 {
+        self.search_cost / self.reference_cost - 1.0
+    }
+}
 
 /// A planned path.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -17,67 +50,168 @@ pub struct LegPlan {
     pub x: Vec<f64>,
     /// All control points.
     pub control_points: Vec<[f64; 3]>,
-    /// Its evaluation.
+    /// Its evaluation at the reference fidelity.
     pub eval: PathEval,
     /// The sampled path with kinematics (t from the plan's start).
     pub samples: Vec<PathSample>,
-    /// CPU time of the planning thread, seconds.
+    /// CPU time of the planning thread (search, verification, reference planner), seconds.
     pub cpu_s: f64,
-    /// Evaluations made.
+    /// Evaluations made by the searches.
     pub evals: usize,
-    /// Iterations made.
+    /// Iterations made by the first search.
     pub iterations: usize,
-    /// Best and mean cost per iteration.
+    /// Why the first search stopped.
+    pub stop: StopReason,
+    /// Best and mean cost per iteration of the first search.
     pub history: Vec<IterRecord>,
     /// Whether the plan came from the reference planner's seed (the solver found nothing
     /// feasible on its own).
     pub from_reference: bool,
+    /// The adopted path at the two fidelities.
+    pub fidelity: FidelityCheck,
 }
 
 /// The built-in solver for `alg` with the configuration's parameters.
 pub fn solver(alg: OrppAlgorithm, cfg: &OrppConfig) -> Box<dyn Solver + Send> {
+    solver_with_population(alg, cfg, None)
+}
+
+/// The built-in solver for `alg` with the configuration's parameters and, if given, another
+/// population.
+pub fn solver_with_population(
+    alg: OrppAlgorithm,
+    cfg: &OrppConfig,
+    population: Option<usize>,
+) -> Box<dyn Solver + Send> {
     match alg {
-        OrppAlgorithm::Pso => Box::new(Pso::new(cfg.pso.clone())),
-        OrppAlgorithm::Bbo => Box::new(Bbo::new(cfg.bbo.clone())),
-        OrppAlgorithm::De => Box::new(De::new(cfg.de.clone())),
-        OrppAlgorithm::Fa => Box::new(Fa::new(cfg.fa.clone())),
+        OrppAlgorithm::Pso => {
+            let mut c = cfg.pso.clone();
+            c.population = population.unwrap_or(c.population);
+            Box::new(Pso::new(c))
+        }
+        OrppAlgorithm::Bbo => {
+            let mut c = cfg.bbo.clone();
+            c.population = population.unwrap_or(c.population);
+            Box::new(Bbo::new(c))
+        }
+        OrppAlgorithm::De => {
+            let mut c = cfg.de.clone();
+            c.population = population.unwrap_or(c.population);
+            Box::new(De::new(c))
+        }
+        OrppAlgorithm::Fa => {
+            let mut c = cfg.fa.clone();
+            c.population = population.unwrap_or(c.population);
+            Box::new(Fa::new(c))
+        }
     }
 }
 
-/// Optimises `leg` with `solver` for `iterations`, the population seeded with `warm` (and the
-/// straight line). When the best path is infeasible, the reference planner's path (fitted two
-/// ways, see [`LegProblem::follow_polyline`] and [`LegProblem::place_on_polyline`]) seeds a
-/// second run of the same length; its result is taken if it is better.
+/// The factory of built-in solvers for `alg`.
+pub fn factory(
+    alg: OrppAlgorithm,
+    cfg: &OrppConfig,
+) -> impl Fn(Option<usize>) -> Box<dyn Solver + Send> + Sync + '_ {
+    move |population| solver_with_population(alg, cfg, population)
+}
+
+/// One search: `solver` on `leg` within `budget`, the population seeded with `seeds`, the
+/// best distinct candidates kept for verification.
+fn search<C: CurrentSampler, S: Solver>(
+    leg: &LegProblem<'_, C>,
+    solver: S,
+    budget: &SearchBudget,
+    seed: u64,
+    seeds: Vec<Vec<f64>>,
+) -> Result<RunResult, OrppError> {
+    let cfg = leg.config();
+    Ok(Executor::new(leg, solver)
+        .termination(budget.termination())
+        .seed(seed)
+        .parallel(cfg.parallel)
+        .warm_start(seeds)
+        .keep_best(cfg.verify_candidates)
+        .run()?)
+}
+
+/// A candidate after verification: its point, reference evaluation and fidelity record.
+type Verified = (Vec<f64>, PathEval, FidelityCheck);
+
+/// The search's candidates verified at the reference fidelity: its best distinct candidates
+/// (cheapest first at the search fidelity) are evaluated at the reference fidelity, and the
+/// cheapest that is feasible there is taken — or, when none is, the cheapest there. A path
+/// that fails the reference check is thus never taken over one that passes it.
+///
+/// At the reference fidelity (`fidelity = "reference"`) the search's best is the answer and
+/// is evaluated once.
+fn verify<C: CurrentSampler>(leg: &LegProblem<'_, C>, run: &RunResult) -> Verified {
+    let multi = leg.config().fidelity == Fidelity::Multi && leg.search_samples() < leg.samples();
+    let mut candidates: Vec<(&[f64], f64)> = if multi {
+        run.elite.iter().map(|(x, c)| (x.as_slice(), *c)).collect()
+    } else {
+        Vec::new()
+    };
+    if candidates.is_empty() {
+        candidates.push((&run.best_x, run.best_cost));
+    }
+    let mut best: Option<(usize, PathEval)> = None;
+    let mut feasible = 0;
+    for (i, (x, _)) in candidates.iter().enumerate() {
+        let e = leg.evaluate(x);
+        feasible += usize::from(e.feasible);
+        let better = match &best {
+            None => true,
+            Some((_, b)) => {
+                (e.feasible && !b.feasible) || (e.feasible == b.feasible && e.cost < b.cost)
+            }
+        };
+        if better {
+            best = Some((i, e));
+        }
+    }
+    let (rank, eval) = best.unwrap_or_else(|| (0, leg.evaluate(&run.best_x)));
+    let x = candidates[rank].0.to_vec();
+    let check = FidelityCheck {
+        search_samples: leg.search_samples(),
+        reference_samples: leg.samples(),
+        verified: candidates.len(),
+        verified_feasible: feasible,
+        search_cost: if multi { candidates[rank].1 } else { eval.cost },
+        reference_cost: eval.cost,
+        rank,
+    };
+    (x, eval, check)
+}
+
+/// Optimises `leg` with `solver` within `budget`, the population seeded with `warm` (and the
+/// straight line), and verifies the best candidates at the reference fidelity (no fallback).
 pub fn plan_leg<C: CurrentSampler, S: Solver>(
     leg: &LegProblem<'_, C>,
     solver: S,
-    iterations: usize,
+    budget: &SearchBudget,
     seed: u64,
     warm: Vec<Vec<f64>>,
 ) -> Result<LegPlan, OrppError> {
-    plan_leg_with_fallback(leg, solver, None::<S>, iterations, seed, warm)
+    plan_leg_with_fallback(leg, solver, None::<S>, budget, seed, warm)
 }
 
-/// [`plan_leg`] with an explicit second solver for the fallback run (the first is consumed).
+/// [`plan_leg`] with a second solver for a fallback: when no verified candidate is feasible,
+/// the reference planner's path (fitted two ways, see [`LegProblem::follow_polyline`] and
+/// [`LegProblem::place_on_polyline`]) competes with the best, and seeds a second search of
+/// the same budget whose verified result is taken if it is better.
 pub fn plan_leg_with_fallback<C: CurrentSampler, S: Solver>(
     leg: &LegProblem<'_, C>,
     solver: S,
     fallback: Option<S>,
-    iterations: usize,
+    budget: &SearchBudget,
     seed: u64,
     warm: Vec<Vec<f64>>,
 ) -> Result<LegPlan, OrppError> {
-    let cfg = leg.config();
+    let cpu0 = cpu_time::ThreadTime::try_now().ok();
     let mut seeds = warm;
     seeds.push(leg.straight_line());
-    let run = Executor::new(leg, solver)
-        .termination(Termination::iterations(iterations))
-        .seed(seed)
-        .parallel(cfg.parallel)
-        .warm_start(seeds)
-        .run()?;
-    let mut best = (run.best_x.clone(), leg.evaluate(&run.best_x));
-    let mut cpu = run.cpu_s;
+    let run = search(leg, solver, budget, seed, seeds)?;
+    let mut best = verify(leg, &run);
     let mut evals = run.evals;
     let mut from_reference = false;
     if !best.1.feasible {
@@ -91,60 +225,68 @@ pub fn plan_leg_with_fallback<C: CurrentSampler, S: Solver>(
             for x_ref in &fits {
                 let e_ref = leg.evaluate(x_ref);
                 if e_ref.cost < best.1.cost {
-                    best = (x_ref.clone(), e_ref);
+                    let check = FidelityCheck {
+                        search_cost: leg.search_cost(x_ref, f64::INFINITY),
+                        reference_cost: e_ref.cost,
+                        ..best.2
+                    };
+                    best = (x_ref.clone(), e_ref, check);
                     from_reference = true;
                 }
             }
             if let Some(fb) = fallback {
-                let rerun = Executor::new(leg, fb)
-                    .termination(Termination::iterations(iterations))
-                    .seed(seed ^ 0x5EED)
-                    .parallel(cfg.parallel)
-                    .warm_start(fits.to_vec())
-                    .run()?;
-                cpu += rerun.cpu_s;
+                let rerun = search(leg, fb, budget, seed ^ 0x5EED, fits.to_vec())?;
                 evals += rerun.evals;
-                let e = leg.evaluate(&rerun.best_x);
-                if e.cost < best.1.cost {
-                    best = (rerun.best_x, e);
+                let v = verify(leg, &rerun);
+                if v.1.cost < best.1.cost {
+                    best = v;
                     from_reference = true;
                 }
             }
         }
     }
+    let (x, _, fidelity) = best;
     let mut samples = Vec::new();
-    let eval = leg.evaluate_with(&best.0, Some(&mut samples));
+    let eval = leg.evaluate_with(&x, Some(&mut samples));
+    let cpu_s = match (cpu0, cpu_time::ThreadTime::try_now().ok()) {
+        (Some(a), Some(b)) => b.duration_since(a).as_secs_f64(),
+        _ => run.cpu_s,
+    };
     Ok(LegPlan {
         control_points: leg
-            .control_points(&best.0)
+            .control_points(&x)
             .iter()
             .map(|p| [p.x, p.y, p.z])
             .collect(),
-        x: best.0,
+        x,
         eval,
         samples,
-        cpu_s: cpu,
+        cpu_s,
         evals,
         iterations: run.iterations,
+        stop: run.stop,
         history: run.history,
         from_reference,
+        fidelity,
     })
 }
 
-/// Plans `leg` with built-in algorithm `alg` (fallback run included).
+/// Plans `leg` with built-in algorithm `alg` (fallback run included) within `budget`, with the
+/// configuration's first-plan population ([`OrppConfig::plan_population`]).
 pub fn plan_builtin<C: CurrentSampler>(
     leg: &LegProblem<'_, C>,
     alg: OrppAlgorithm,
-    iterations: usize,
+    budget: &SearchBudget,
     seed: u64,
     warm: Vec<Vec<f64>>,
 ) -> Result<LegPlan, OrppError> {
     let cfg = leg.config();
+    let pop = cfg.plan_population();
     plan_leg_with_fallback(
         leg,
-        solver(alg, cfg),
-        Some(solver(alg, cfg)),
-        iterations,
+        solver_with_population(alg, cfg, pop),
+        Some(solver_with_population(alg, cfg, pop)),
+        budget,
         seed,
         warm,
     )

@@ -7,10 +7,12 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
-use environment::Vec3;
-use environment::current::CurrentSampler;
+use armsp_environment::Vec3;
+use armsp_environment::current::CurrentSampler;
 
-use crate::eval::{LegProblem, PathEval};
+use crate::eval::PathEval;
+use crate::kinematics::SegmentMotion;
+use crate::leg::LegProblem;
 
 /// The reference path of a leg.
 #[derive(Debug, Clone, PartialEq)]
@@ -60,7 +62,7 @@ pub fn plan<C: CurrentSampler>(leg: &LegProblem<'_, C>) -> Option<ReferencePath>
     let view = leg.view();
     let (start, target) = (leg.start(), leg.target());
     let h = cfg.reference_cell_m;
-    let b = metaheur::Problem::bounds(leg);
+    let b = armsp_metaheur::Problem::bounds(leg);
     let (x0, y0, x1, y1) = (b.lower()[0], b.lower()[1], b.upper()[0], b.upper()[1]);
     let nx = ((x1 - x0) / h).ceil().max(1.0) as usize + 1;
     let ny = ((y1 - y0) / h).ceil().max(1.0) as usize + 1;
@@ -129,27 +131,12 @@ pub fn plan<C: CurrentSampler>(leg: &LegProblem<'_, C>) -> Option<ReferencePath>
             0.5 * (a.1 + bpt.1),
             0.5 * (za + zb),
         ));
-        let ce = c.dot(&e);
-        let disc = veh.speed_mps * veh.speed_mps - (c.norm_squared() - ce * ce).max(0.0);
-        if disc < 0.0 {
+        let m = SegmentMotion::new(&e, &c, veh.speed_mps, veh.throttle.then_some(surge_max));
+        // The same surge and sway limits as the planner's; no edge against the current.
+        if m.current_exceeded || m.surge_above(surge_max) || m.sway_above(sway_max) {
             return None;
         }
-        let mut s = ce + disc.sqrt();
-        if s <= 0.0 {
-            return None;
-        }
-        if veh.throttle {
-            s = crate::eval::throttled_speed(&e, &c, s, surge_max);
-        }
-        // The same surge and sway limits as the planner's.
-        let g = e * s;
-        let vr = g - c;
-        let n = (vr.x * vr.x + vr.y * vr.y).sqrt().max(1e-12);
-        let (hx, hy) = (vr.x / n, vr.y / n);
-        if g.x * hx + g.y * hy > surge_max || (-g.x * hy + g.y * hx).abs() > sway_max {
-            return None;
-        }
-        Some(len / s)
+        Some(len / m.speed)
     };
     let n = nx * ny;
     let mut dist = vec![f64::INFINITY; n];

@@ -2,12 +2,12 @@
 //! current only, (2) plus static obstacles, (3) plus uncertain static and moving obstacles,
 //! (4) plus the real coast. Each is a TOML file (`configs/orpp/scenario*.toml`).
 
-use environment::current::{CurrentConfig, CurrentModel};
-use environment::map::chart::{ClassifyConfig, classify};
-use environment::map::{CellMask, TerrainMap};
-use environment::obstacles::{ObstacleConfig, ObstacleField, Placement};
-use environment::seeding::derive_seed;
-use environment::{Vec3, builtin};
+use armsp_environment::current::{CurrentConfig, CurrentModel};
+use armsp_environment::map::chart::{ClassifyConfig, classify};
+use armsp_environment::map::{CellMask, TerrainMap};
+use armsp_environment::obstacles::{ObstacleConfig, ObstacleField, Placement};
+use armsp_environment::seeding::derive_seed;
+use armsp_environment::{Vec3, builtin};
 use serde::{Deserialize, Serialize};
 
 use crate::config::OrppConfig;

@@ -1,13 +1,13 @@
 //! Analytic cases, invariants of feasible paths, and bad input.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use environment::Vec3;
-use environment::current::{CurrentSampler, UniformCurrent};
-use environment::map::synthetic::{self, SyntheticConfig};
-use environment::map::{CellMask, TerrainMap};
-use environment::obstacles::{ObstacleEstimate, ObstacleKind};
-use metaheur::{De, DeConfig, Problem};
-use orpp::{LegProblem, LegView, OrppConfig, Violations, plan_leg};
+use armsp_environment::Vec3;
+use armsp_environment::current::{CurrentSampler, UniformCurrent};
+use armsp_environment::map::synthetic::{self, SyntheticConfig};
+use armsp_environment::map::{CellMask, TerrainMap};
+use armsp_environment::obstacles::{ObstacleEstimate, ObstacleKind};
+use armsp_metaheur::{De, DeConfig, Problem};
+use armsp_orpp::{LegProblem, LegView, OrppConfig, SearchBudget, Violations, plan_leg};
 use proptest::prelude::*;
 
 /// The view of a leg planned from a waypoint at mission time 0.
@@ -129,7 +129,7 @@ proptest! {
         let disc = speed * speed - (c.norm_squared() - ce * ce);
         prop_assume!(disc >= 0.0 && ce + disc.sqrt() > 0.0);
         let s_full = ce + disc.sqrt();
-        let s = orpp::eval::throttled_speed(&e, &c, s_full, umax);
+        let s = armsp_orpp::kinematics::throttled_speed(&e, &c, s_full, umax);
         prop_assert!(s > 0.0 && s <= s_full);
         let g = e * s;
         let vr = g - c;
@@ -162,7 +162,7 @@ fn yaw_and_pitch_of_known_lines() {
         Vec3::new(1500.0, 1500.0, 10.0 + 100.0 * std::f64::consts::SQRT_2),
     );
     let cfg_deep = OrppConfig {
-        vehicle: orpp::VehicleConfig {
+        vehicle: armsp_orpp::VehicleConfig {
             depth_max_m: 200.0,
             ..Default::default()
         },
@@ -235,14 +235,14 @@ fn bad_legs_are_errors_or_explained_infeasibility() {
         Vec3::new(1500.0, 1500.0, 10.0),
     )
     .unwrap();
-    assert!(orpp::reference::plan(&leg).is_none());
+    assert!(armsp_orpp::reference::plan(&leg).is_none());
     let plan = plan_leg(
         &leg,
         De::new(DeConfig {
             population: 30,
             ..Default::default()
         }),
-        20,
+        &SearchBudget::fixed(20),
         1,
         vec![],
     )
@@ -268,7 +268,7 @@ fn bad_legs_are_errors_or_explained_infeasibility() {
             population: 30,
             ..Default::default()
         }),
-        20,
+        &SearchBudget::fixed(20),
         1,
         vec![],
     )
@@ -298,82 +298,108 @@ fn islands(seed: u64) -> TerrainMap {
     .unwrap()
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig::with_cases(24))]
-
-    #[test]
-    fn feasible_paths_keep_clear_of_coast_obstacles_and_depth_limits(map_seed in 0u64..40, seed in 0u64..1000, ox in 0.3f64..0.7, oy in 0.3f64..0.7) {
-        let map = islands(map_seed);
-        let cfg = OrppConfig::default();
-        let mask = map.coast_mask(cfg.clearance_m);
-        let free: Vec<(f64, f64)> = (0..150 * 150)
-            .filter(|i| !mask.is_blocked_cell(i % 150, i / 150))
-            .map(|i| ((i % 150) as f64 * 10.0 + 5.0, (i / 150) as f64 * 10.0 + 5.0))
-            .collect();
-        prop_assume!(free.len() > 100);
-        let a = free[(seed as usize * 7919) % free.len()];
-        let b = free[(seed as usize * 104_729 + 13) % free.len()];
-        prop_assume!(((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() > 200.0);
-        let (a, b) = (Vec3::new(a.0, a.1, 10.0), Vec3::new(b.0, b.1, 30.0));
-        let obstacle = ObstacleEstimate { id: 0, kind: ObstacleKind::Moving, centre: Vec3::new(ox * 1500.0, oy * 1500.0, 20.0), velocity: Vec3::new(0.3, -0.2, 0.0), radius_m: 40.0, sigma_m: 5.0, sigma_growth_mps: 0.01, sigma_diffusion: 0.5, sensed_at_s: 0.0, velocity_until_s: None };
-        let obs = [obstacle];
-        let cur = UniformCurrent(Vec3::new(0.2, -0.1, 0.0));
-        let leg = LegProblem::new(view_at_start(&map, &mask, &cur, &obs), &cfg, a, b).unwrap();
-        let plan = orpp::plan_builtin(&leg, orpp::OrppAlgorithm::De, 30, seed, vec![]).unwrap();
-        if plan.eval.feasible {
-            let s = &plan.samples;
-            prop_assert!((s[0].x - a.x).abs() < 1e-6 && (s[0].y - a.y).abs() < 1e-6 && (s[0].z - a.z).abs() < 1e-6);
-            let l = s.last().unwrap();
-            prop_assert!((l.x - b.x).abs() < 1e-6 && (l.y - b.y).abs() < 1e-6 && (l.z - b.z).abs() < 1e-6);
-            for w in s.windows(2) {
-                let (p, q) = (Vec3::new(w[0].x, w[0].y, w[0].z), Vec3::new(w[1].x, w[1].y, w[1].z));
-                prop_assert!((0.0..=100.0).contains(&q.z));
-                // Dense check between samples against the dilated coast.
-                for k in 0..=20 {
-                    let r = p + (q - p) * (k as f64 / 20.0);
-                    prop_assert!(!mask.is_blocked(r.x, r.y), "sample segment touches the coast at {r:?}");
-                }
-                // The obstacle's predicted boundary at the time the vehicle is there.
-                let (c, rad) = obs[0].predict(0.5 * (w[0].t + w[1].t));
-                prop_assert!(orpp::eval::seg_point_distance(p, q, c) >= rad - 1e-6);
-            }
-        } else {
-            prop_assert!(plan.eval.violations.reason() != "feasible");
-        }
-        prop_assert!(leg.cost(&plan.x).is_finite());
-    }
-}
-
-/// The property above is not vacuous: most such legs do get a feasible plan.
+/// Random legs between free cells of random island maps, with a moving obstacle near the leg
+/// and a current: every plan reported feasible keeps clear of the dilated coast (checked
+/// densely between samples), of the obstacle's predicted boundary at the time it is passed and
+/// of the depth band, and ends where the leg does; every plan reported infeasible is so under
+/// an independent re-evaluation and costs more than any feasible path of the leg could. Both
+/// branches are counted: most legs must get a feasible plan (the property is not vacuous).
 #[test]
-fn most_random_island_legs_get_feasible_plans() {
-    let mut feasible = 0;
-    let cfg = OrppConfig::default();
-    for seed in 0..10u64 {
-        let map = islands(seed);
-        let mask = map.coast_mask(cfg.clearance_m);
-        let free: Vec<(f64, f64)> = (0..150 * 150)
-            .filter(|i| !mask.is_blocked_cell(i % 150, i / 150))
-            .map(|i| ((i % 150) as f64 * 10.0 + 5.0, (i / 150) as f64 * 10.0 + 5.0))
-            .collect();
-        let a = free[(seed as usize * 7919) % free.len()];
-        let b = free[(seed as usize * 104_729 + 13) % free.len()];
-        let cur = UniformCurrent(Vec3::new(0.2, -0.1, 0.0));
-        let leg = LegProblem::new(
-            view_at_start(&map, &mask, &cur, &[]),
-            &cfg,
-            Vec3::new(a.0, a.1, 10.0),
-            Vec3::new(b.0, b.1, 30.0),
-        )
+fn feasible_paths_keep_clear_of_coast_obstacles_and_depth_limits() {
+    use proptest::test_runner::{Config, TestRunner};
+    let (feasible, infeasible) = (std::cell::Cell::new(0usize), std::cell::Cell::new(0usize));
+    let strategy = (0u64..40, 0u64..1000, 0.3f64..0.7, 0.3f64..0.7);
+    let mut runner = TestRunner::new(Config::with_cases(24));
+    runner
+        .run(&strategy, |(map_seed, seed, ox, oy)| {
+            let map = islands(map_seed);
+            let cfg = OrppConfig::default();
+            let mask = map.coast_mask(cfg.clearance_m);
+            let free: Vec<(f64, f64)> = (0..150 * 150)
+                .filter(|i| !mask.is_blocked_cell(i % 150, i / 150))
+                .map(|i| ((i % 150) as f64 * 10.0 + 5.0, (i / 150) as f64 * 10.0 + 5.0))
+                .collect();
+            prop_assume!(free.len() > 100);
+            let a = free[(seed as usize * 7919) % free.len()];
+            let b = free[(seed as usize * 104_729 + 13) % free.len()];
+            prop_assume!(((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() > 200.0);
+            let (a, b) = (Vec3::new(a.0, a.1, 10.0), Vec3::new(b.0, b.1, 30.0));
+            let obstacle = ObstacleEstimate {
+                id: 0,
+                kind: ObstacleKind::Moving,
+                centre: Vec3::new(ox * 1500.0, oy * 1500.0, 20.0),
+                velocity: Vec3::new(0.3, -0.2, 0.0),
+                radius_m: 40.0,
+                sigma_m: 5.0,
+                sigma_growth_mps: 0.01,
+                sigma_diffusion: 0.5,
+                sensed_at_s: 0.0,
+                velocity_until_s: None,
+            };
+            let obs = [obstacle];
+            let cur = UniformCurrent(Vec3::new(0.2, -0.1, 0.0));
+            let leg = LegProblem::new(view_at_start(&map, &mask, &cur, &obs), &cfg, a, b).unwrap();
+            let plan = armsp_orpp::plan_builtin(
+                &leg,
+                armsp_orpp::OrppAlgorithm::De,
+                &SearchBudget::fixed(30),
+                seed,
+                vec![],
+            )
+            .unwrap();
+            if plan.eval.feasible {
+                feasible.set(feasible.get() + 1);
+                let s = &plan.samples;
+                prop_assert!(
+                    (s[0].x - a.x).abs() < 1e-6
+                        && (s[0].y - a.y).abs() < 1e-6
+                        && (s[0].z - a.z).abs() < 1e-6
+                );
+                let l = s.last().unwrap();
+                prop_assert!(
+                    (l.x - b.x).abs() < 1e-6
+                        && (l.y - b.y).abs() < 1e-6
+                        && (l.z - b.z).abs() < 1e-6
+                );
+                for w in s.windows(2) {
+                    let (p, q) = (
+                        Vec3::new(w[0].x, w[0].y, w[0].z),
+                        Vec3::new(w[1].x, w[1].y, w[1].z),
+                    );
+                    prop_assert!((0.0..=100.0).contains(&q.z));
+                    // Dense check between samples against the dilated coast.
+                    for k in 0..=20 {
+                        let r = p + (q - p) * (k as f64 / 20.0);
+                        prop_assert!(
+                            !mask.is_blocked(r.x, r.y),
+                            "sample segment touches the coast at {r:?}"
+                        );
+                    }
+                    // The obstacle's predicted boundary at the time the vehicle is there.
+                    let (c, rad) = obs[0].predict(0.5 * (w[0].t + w[1].t));
+                    prop_assert!(armsp_orpp::kinematics::seg_point_distance(p, q, c) >= rad - 1e-6);
+                }
+            } else {
+                infeasible.set(infeasible.get() + 1);
+                // Infeasible under a fresh evaluation too, with the same constraints named, and
+                // dearer than the leg's infeasibility offset (twice the straight still-water
+                // time), which every feasible path of the leg stays below.
+                let again = leg.evaluate(&plan.x);
+                prop_assert!(!again.feasible && !again.violations.violated().is_empty());
+                prop_assert_eq!(again.violations.violated(), plan.eval.violations.violated());
+                let offset = 2.0 * (b - a).norm() / cfg.vehicle.speed_mps;
+                prop_assert!(plan.eval.cost > offset, "{} ≤ {offset}", plan.eval.cost);
+            }
+            prop_assert!(leg.cost(&plan.x).is_finite());
+            Ok(())
+        })
         .unwrap();
-        feasible += usize::from(
-            orpp::plan_builtin(&leg, orpp::OrppAlgorithm::De, 30, seed, vec![])
-                .unwrap()
-                .eval
-                .feasible,
-        );
-    }
-    assert!(feasible >= 7, "{feasible} of 10");
+    let (f, i) = (feasible.get(), infeasible.get());
+    assert!(
+        f >= 16,
+        "only {f} of {} random legs got a feasible plan",
+        f + i
+    );
 }
 
 proptest! {
@@ -411,31 +437,56 @@ proptest! {
     }
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
-
-    /// Without obstacles, the grid reference's path keeps every constraint the planner holds
-    /// except the yaw rate at its corners (the grid search has no turn limit; its path only
-    /// seeds the spline and gives the reference time): same coast clearance, same tightened
-    /// and throttled surge and sway limits, in a current strong enough for them to bind.
-    #[test]
-    fn reference_paths_keep_the_planners_limits_but_the_turn_rate(map_seed in 0u64..20, pick in 0usize..10_000, cx in -0.7f64..0.7, cy in -0.7f64..0.7) {
-        let map = islands(map_seed);
-        let cfg = OrppConfig::default();
-        let mask = map.coast_mask(cfg.clearance_m);
-        let free: Vec<(f64, f64)> = (0..150 * 150)
-            .filter(|i| !mask.is_blocked_cell(i % 150, i / 150))
-            .map(|i| ((i % 150) as f64 * 10.0 + 5.0, (i / 150) as f64 * 10.0 + 5.0))
-            .collect();
-        prop_assume!(free.len() > 100);
-        let a = free[(pick * 7919) % free.len()];
-        let b = free[(pick * 104_729 + 13) % free.len()];
-        prop_assume!(((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() > 200.0);
-        let cur = UniformCurrent(Vec3::new(cx, cy, 0.0));
-        let leg = LegProblem::new(view_at_start(&map, &mask, &cur, &[]), &cfg, Vec3::new(a.0, a.1, 10.0), Vec3::new(b.0, b.1, 30.0)).unwrap();
-        if let Some(r) = orpp::reference::plan(&leg) {
-            let v = Violations { yaw_rate: 0.0, ..r.eval.violations };
-            prop_assert!(v.none(), "reference path breaks {}", v.reason());
-        }
-    }
+/// Without obstacles, the grid reference's path keeps every constraint the planner holds
+/// except the yaw rate at its corners (the grid search has no turn limit; its path only seeds
+/// the spline and gives the reference time): same coast clearance, same tightened and
+/// throttled surge and sway limits, in a current strong enough for them to bind. The cases
+/// where the reference finds a path are counted: most must.
+#[test]
+fn reference_paths_keep_the_planners_limits_but_the_turn_rate() {
+    use proptest::test_runner::{Config, TestRunner};
+    let (found, none) = (std::cell::Cell::new(0usize), std::cell::Cell::new(0usize));
+    let strategy = (0u64..20, 0usize..10_000, -0.7f64..0.7, -0.7f64..0.7);
+    let mut runner = TestRunner::new(Config::with_cases(64));
+    runner
+        .run(&strategy, |(map_seed, pick, cx, cy)| {
+            let map = islands(map_seed);
+            let cfg = OrppConfig::default();
+            let mask = map.coast_mask(cfg.clearance_m);
+            let free: Vec<(f64, f64)> = (0..150 * 150)
+                .filter(|i| !mask.is_blocked_cell(i % 150, i / 150))
+                .map(|i| ((i % 150) as f64 * 10.0 + 5.0, (i / 150) as f64 * 10.0 + 5.0))
+                .collect();
+            prop_assume!(free.len() > 100);
+            let a = free[(pick * 7919) % free.len()];
+            let b = free[(pick * 104_729 + 13) % free.len()];
+            prop_assume!(((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() > 200.0);
+            let cur = UniformCurrent(Vec3::new(cx, cy, 0.0));
+            let leg = LegProblem::new(
+                view_at_start(&map, &mask, &cur, &[]),
+                &cfg,
+                Vec3::new(a.0, a.1, 10.0),
+                Vec3::new(b.0, b.1, 30.0),
+            )
+            .unwrap();
+            match armsp_orpp::reference::plan(&leg) {
+                Some(r) => {
+                    found.set(found.get() + 1);
+                    let v = Violations {
+                        yaw_rate: 0.0,
+                        ..r.eval.violations
+                    };
+                    prop_assert!(v.none(), "reference path breaks {}", v.reason());
+                }
+                None => none.set(none.get() + 1),
+            }
+            Ok(())
+        })
+        .unwrap();
+    let (f, n) = (found.get(), none.get());
+    assert!(
+        f >= 40,
+        "the reference found a path on only {f} of {} legs",
+        f + n
+    );
 }

@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 use std::sync::Mutex;
 
-use environment::network::Network;
+use armsp_environment::network::Network;
 
 use crate::decode::{Decoded, Decoder};
 use crate::objective::{Objective, WeightScale};

@@ -6,10 +6,10 @@
 pub enum TarError {
     /// The network cannot support a mission (unreachable destination, budget too small…).
     #[error(transparent)]
-    Network(#[from] environment::EnvError),
+    Network(#[from] armsp_environment::EnvError),
     /// An optimiser parameter is invalid.
     #[error(transparent)]
-    Solver(#[from] metaheur::MetaheurError),
+    Solver(#[from] armsp_metaheur::MetaheurError),
     /// A setting of the planner is invalid.
     #[error("invalid TAR setting: {0}")]
     Config(String),

@@ -6,13 +6,13 @@
 //! - [`decode`]: priority vectors to routes, as the thesis does or budget-aware;
 //! - [`objective`]: the thesis's cost (3-5) and max-weight orienteering;
 //! - [`Planner`]: ACO, GA, BBO and PSO (and DE) through `metaheur` — or any solver implementing
-//!   [`metaheur::Solver`] — with an optional route-improvement step, and (feature `exact`) a
+//!   [`armsp_metaheur::Solver`] — with an optional route-improvement step, and (feature `exact`) a
 //!   MILP reference that proves the max-weight optimum;
 //! - [`reroute_network`]: the sub-problem the Synchron re-plans.
 //!
 //! ```
-//! use environment::network::{Network, NetworkFile};
-//! use tar::{Algorithm, Planner, TarConfig};
+//! use armsp_environment::network::{Network, NetworkFile};
+//! use armsp_tar::{Algorithm, Planner, TarConfig};
 //! let file: NetworkFile = serde_json::from_str(r#"{"speed_mps": 1, "budget_s": 30, "start": 0,
 //!   "destination": 2, "nodes": [{"id": 0, "x": 0, "y": 0}, {"id": 1, "x": 5, "y": 5},
 //!   {"id": 2, "x": 10, "y": 0}], "edges": [{"from": 0, "to": 1, "task": {"value": 9}},
@@ -20,13 +20,12 @@
 //! let net = Network::from_file(&file)?;
 //! let r = Planner::new(&net, TarConfig::default())?.plan(Algorithm::Ga, 1)?;
 //! assert_eq!(r.route, vec![0, 1, 2]); // the detour collects the task within 30 s
-//! # Ok::<(), tar::TarError>(())
+//! # Ok::<(), armsp_tar::TarError>(())
 //! ```
 
 pub mod context;
 pub mod decode;
 pub mod error;
-#[cfg(feature = "exact")]
 pub mod exact;
 mod local;
 #[cfg(feature = "exact")]
@@ -35,6 +34,10 @@ pub mod objective;
 mod planner;
 pub mod problem;
 pub mod route;
+
+/// Whether this build has the exact reference (the `exact` feature): without it,
+/// [`Planner::plan_exact`] answers with an error saying how to enable it.
+pub const EXACT_AVAILABLE: bool = cfg!(feature = "exact");
 
 pub use decode::Decoder;
 pub use error::TarError;

@@ -1,12 +1,12 @@
 //! The TAR planner: configuration, the built-in algorithms, any user solver, re-routing.
 
-use metaheur::{
+use armsp_metaheur::{
     Aco, AcoConfig, Bbo, BboConfig, De, DeConfig, Executor, Ga, GaConfig, IterRecord, Pso,
     PsoConfig, Solver, Termination,
 };
 use serde::{Deserialize, Serialize};
 
-use environment::network::Network;
+use armsp_environment::network::Network;
 
 use crate::context::{Evaluated, TarContext};
 use crate::decode::Decoder;
@@ -97,8 +97,7 @@ pub struct TarConfig {
     pub aco: AcoConfig,
     /// DE parameters (default: the ORPP's DE with the TAR's population of 70).
     pub de: DeConfig,
-    /// The exact reference.
-    #[cfg(feature = "exact")]
+    /// The exact reference (read in every build; used with the `exact` feature).
     pub exact: crate::exact::ExactConfig,
 }
 
@@ -118,7 +117,6 @@ impl Default for TarConfig {
                 population: 70,
                 ..DeConfig::default()
             },
-            #[cfg(feature = "exact")]
             exact: crate::exact::ExactConfig::default(),
         }
     }
@@ -134,6 +132,15 @@ impl TarConfig {
                 self.iterations
             )));
         }
+        // Every solver's table, with the full key in the message (the dimension, the number
+        // of waypoints, is not known yet; no parameter's range depends on it).
+        use armsp_metaheur::{Bbo, De, Ga, Pso, Solver};
+        let lift = |e: armsp_metaheur::MetaheurError| TarError::Config(e.within("tar").to_string());
+        Pso::new(self.pso.clone()).validate(2).map_err(lift)?;
+        Ga::new(self.ga.clone()).validate(2).map_err(lift)?;
+        Bbo::new(self.bbo.clone()).validate(2).map_err(lift)?;
+        De::new(self.de.clone()).validate(2).map_err(lift)?;
+        self.aco.validate().map_err(lift)?;
         Ok(())
     }
 }
@@ -338,7 +345,7 @@ impl<'a> Planner<'a> {
         }
         #[cfg(not(feature = "exact"))]
         Err(TarError::Exact(
-            "this build has no exact reference (enable the `exact` feature of `tar`)".into(),
+            "this build has no exact reference: it needs the `exact` feature (`cargo build --release -p armsp --features exact`, which needs CMake, a C++ compiler and libclang)".into(),
         ))
     }
 

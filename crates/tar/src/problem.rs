@@ -1,8 +1,8 @@
 //! The TAR as `metaheur` problems: priority vectors for the continuous solvers (GA, BBO, PSO
 //! and any user solver) and a construction for the ACO.
 
-use metaheur::aco::{Candidate, Construction, Finished};
-use metaheur::{Bounds, MetaheurError, Problem};
+use armsp_metaheur::aco::{Candidate, Construction, Finished};
+use armsp_metaheur::{Bounds, MetaheurError, Problem};
 
 use crate::context::{Evaluated, TarContext};
 use crate::decode::{Decoded, Decoder, Scratch};

@@ -1,6 +1,6 @@
 //! Routes and their quantities under the network's own numbers (thesis §3.2.1, eq. (3-4)).
 
-use environment::network::Network;
+use armsp_environment::network::Network;
 use serde::Serialize;
 
 use crate::error::TarError;

@@ -1,8 +1,8 @@
 //! Bad input gets a clear error, never a panic.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use environment::network::{Network, NetworkFile};
-use tar::{Algorithm, Planner, TarConfig};
+use armsp_environment::network::{Network, NetworkFile};
+use armsp_tar::{Algorithm, Planner, TarConfig};
 
 fn file(json: &str) -> NetworkFile {
     serde_json::from_str(json).unwrap()
@@ -72,14 +72,18 @@ fn invalid_settings() {
             .to_string()
             .contains("phi5")
     );
+    // Solver tables are checked when the planner is made, before any run, with the full key.
     let mut c = TarConfig::default();
     c.aco.evaporation = 1.8;
-    let e = Planner::new(&net, c)
-        .unwrap()
-        .plan(Algorithm::Aco, 0)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("aco.evaporation"), "{e}");
+    let e = Planner::new(&net, c).err().unwrap().to_string();
+    assert!(
+        e.contains("tar.aco.evaporation") && e.contains("(0, 1]"),
+        "{e}"
+    );
+    let mut c = TarConfig::default();
+    c.de.population = 2;
+    let e = Planner::new(&net, c).err().unwrap().to_string();
+    assert!(e.contains("tar.de.population") && e.contains("= 2"), "{e}");
     assert!(
         Algorithm::parse("sa")
             .unwrap_err()

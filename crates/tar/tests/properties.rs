@@ -1,12 +1,12 @@
 //! Invariants of decoding, planning and re-routing on random networks.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use environment::map::synthetic::{self, SyntheticConfig};
-use environment::network::{self, Network, NetworkConfig};
+use armsp_environment::map::synthetic::{self, SyntheticConfig};
+use armsp_environment::network::{self, Network, NetworkConfig};
+use armsp_tar::context::TarContext;
+use armsp_tar::decode::{Decoder, Scratch};
+use armsp_tar::{Algorithm, Objective, Planner, TarConfig, reroute_network, route};
 use proptest::prelude::*;
-use tar::context::TarContext;
-use tar::decode::{Decoder, Scratch};
-use tar::{Algorithm, Objective, Planner, TarConfig, reroute_network, route};
 
 fn random_network(seed: u64, closed: bool, complete: bool, budget: f64) -> Network {
     let map = synthetic::generate(
@@ -64,28 +64,75 @@ proptest! {
         prop_assert!(route::check(&net, &improved, true).is_ok());
     }
 
-    #[test]
-    fn rerouting_never_uses_a_removed_edge(seed in 0u64..10_000, cut in 1usize..4) {
-        let net = random_network(seed, false, false, 2500.0);
-        prop_assume!(net.check_mission().is_ok());
-        let first = Planner::new(&net, TarConfig { iterations: 10, ..Default::default() }).unwrap().plan(Algorithm::Ga, seed).unwrap();
-        prop_assume!(first.route.len() > cut);
-        let at = first.route[cut];
-        let traversed: Vec<usize> = first.metrics.edges[..cut].to_vec();
-        let spent: f64 = route::metrics(&net, &first.route[..=cut]).unwrap().time_s;
-        let sub = reroute_network(&net, at, net.budget_s - spent, &traversed, &first.route[..cut]);
-        if sub.check_mission().is_err() {
-            return Ok(()); // nothing fits: the Synchron reports it
-        }
-        for alg in [Algorithm::Aco, Algorithm::Pso, Algorithm::De] {
-            let r = Planner::new(&sub, TarConfig { iterations: 10, ..Default::default() }).unwrap().plan(alg, seed).unwrap();
-            prop_assert_eq!(r.route[0], at);
-            let m = route::check(&sub, &r.route, true).unwrap();
-            for k in &m.edges {
-                prop_assert!(!traversed.contains(k), "{} used removed edge {}", alg.name(), k);
+}
+
+/// Re-routing never uses an edge already traversed — checked on every random case where a
+/// re-routed plan exists; the cases where the route is too short to cut or nothing fits after
+/// the cut are counted apart, and most cases must reach the check.
+#[test]
+fn rerouting_never_uses_a_removed_edge() {
+    use proptest::test_runner::{Config, TestRunner};
+    let checked = std::cell::Cell::new(0usize);
+    let mut runner = TestRunner::new(Config::with_cases(40));
+    runner
+        .run(&(0u64..10_000, 1usize..4), |(seed, cut)| {
+            let net = random_network(seed, false, false, 2500.0);
+            prop_assume!(net.check_mission().is_ok());
+            let first = Planner::new(
+                &net,
+                TarConfig {
+                    iterations: 10,
+                    ..Default::default()
+                },
+            )
+            .unwrap()
+            .plan(Algorithm::Ga, seed)
+            .unwrap();
+            prop_assume!(first.route.len() > cut);
+            let at = first.route[cut];
+            let traversed: Vec<usize> = first.metrics.edges[..cut].to_vec();
+            let spent: f64 = route::metrics(&net, &first.route[..=cut]).unwrap().time_s;
+            let sub = reroute_network(
+                &net,
+                at,
+                net.budget_s - spent,
+                &traversed,
+                &first.route[..cut],
+            );
+            if sub.check_mission().is_err() {
+                return Ok(()); // nothing fits: the Synchron reports it
             }
-        }
-    }
+            checked.set(checked.get() + 1);
+            for alg in [Algorithm::Aco, Algorithm::Pso, Algorithm::De] {
+                let r = Planner::new(
+                    &sub,
+                    TarConfig {
+                        iterations: 10,
+                        ..Default::default()
+                    },
+                )
+                .unwrap()
+                .plan(alg, seed)
+                .unwrap();
+                prop_assert_eq!(r.route[0], at);
+                let m = route::check(&sub, &r.route, true).unwrap();
+                for k in &m.edges {
+                    prop_assert!(
+                        !traversed.contains(k),
+                        "{} used removed edge {}",
+                        alg.name(),
+                        k
+                    );
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+    assert!(
+        checked.get() >= 25,
+        "only {} of 40 cases re-routed",
+        checked.get()
+    );
 }
 
 #[test]

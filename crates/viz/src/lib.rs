@@ -3,7 +3,7 @@
 //! bitmap font) to PNG, or written as SVG; [`plot`] adds line charts and box plots.
 //!
 //! ```
-//! use viz::{Color, Figure, Stroke, Anchor};
+//! use armsp_viz::{Color, Figure, Stroke, Anchor};
 //! let mut f = Figure::new(120, 60);
 //! f.line((10.0, 50.0), (110.0, 10.0), Stroke::solid(Color::rgb(200, 0, 0), 2.0));
 //! f.text(10.0, 20.0, "route", 10.0, Color::BLACK, Anchor::Start);

@@ -537,8 +537,39 @@ mod tests {
             limits: vec![(1.5, "limit".into())],
             ..Default::default()
         };
-        let png = c.figure(300, 200).to_png().unwrap();
-        assert!(png.len() > 100);
+        let fig = c.figure(300, 200);
+        let r = fig.rasterize();
+        // The series is drawn in its colour, rising from the lower left of the plot area to
+        // the upper right (the data go from (0, 1) to (1, 2)); the corners are background.
+        let px = |x: usize, y: usize| {
+            let i = 4 * (y * r.width + x);
+            (r.rgba[i], r.rgba[i + 1], r.rgba[i + 2])
+        };
+        let blue = (PALETTE[0].r, PALETTE[0].g, PALETTE[0].b);
+        let lit: Vec<(usize, usize)> = (0..r.height)
+            .flat_map(|y| (0..r.width).map(move |x| (x, y)))
+            .filter(|&(x, y)| px(x, y) == blue)
+            .collect();
+        assert!(lit.len() > 50, "{} pixels of the series colour", lit.len());
+        let (left, right) = (
+            lit.iter().min_by_key(|p| p.0).unwrap(),
+            lit.iter().max_by_key(|p| p.0).unwrap(),
+        );
+        assert!(right.0 > left.0 + 100, "the line spans the plot");
+        assert!(
+            right.1 < left.1,
+            "and rises to the right (image y grows downwards)"
+        );
+        assert_eq!(px(0, 0), (255, 255, 255));
+        assert_eq!(px(r.width - 1, r.height - 1), (255, 255, 255));
+        // The PNG is that raster.
+        let png = fig.to_png().unwrap();
+        let dec = png::Decoder::new(std::io::Cursor::new(png));
+        let mut reader = dec.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!((info.width as usize, info.height as usize), (300, 200));
+        assert_eq!(&buf[..info.buffer_size()], &r.rgba[..]);
         let b = BoxPlot {
             title: "b".into(),
             ylabel: "y".into(),

@@ -7,13 +7,13 @@ use anyhow::{Context, bail};
 use clap::Subcommand;
 use serde::Serialize;
 
-use environment::current::{CurrentModel, CurrentSampler, Vortex};
-use environment::map::CellClass;
-use environment::map::chart::{Chart, ClassifyConfig, classify};
-use environment::network::{self, Network};
-use environment::seeding::derive_seed;
-use environment::{Environment, MapSource, builtin};
-use viz::{Anchor, Color};
+use armsp_environment::current::{CurrentModel, CurrentSampler, Vortex};
+use armsp_environment::map::CellClass;
+use armsp_environment::map::chart::{Chart, ClassifyConfig, classify};
+use armsp_environment::network::{self, Network};
+use armsp_environment::seeding::derive_seed;
+use armsp_environment::{Environment, MapSource, builtin};
+use armsp_viz::{Anchor, Color};
 
 use super::ConfigArgs;
 use crate::output::{gray_png, write_atomic, write_figure, write_json};

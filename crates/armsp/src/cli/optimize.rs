@@ -4,8 +4,10 @@
 use clap::ValueEnum;
 use serde::Serialize;
 
-use metaheur::testfns::{TestFn, TestProblem};
-use metaheur::{Bbo, De, Executor, Fa, Ga, IterRecord, Pso, Solver, Termination, solver_by_name};
+use armsp_metaheur::testfns::{TestFn, TestProblem};
+use armsp_metaheur::{
+    Bbo, De, Executor, Fa, Ga, IterRecord, Pso, Solver, Termination, solver_by_name,
+};
 
 /// The continuous solvers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

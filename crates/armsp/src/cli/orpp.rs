@@ -6,11 +6,11 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use serde::Serialize;
 
-use environment::builtin;
-use orpp::scenario::{ScenarioFile, ScenarioWorld};
-use orpp::{ExecutedLeg, OrppAlgorithm, PathSample, Violations, execute_leg};
-use viz::plot::{LineChart, PALETTE, Region, Series};
-use viz::{Anchor, Color, Figure, Stroke};
+use armsp_environment::builtin;
+use armsp_orpp::scenario::{ScenarioFile, ScenarioWorld};
+use armsp_orpp::{ExecutedLeg, LegRequest, OrppAlgorithm, PathSample, Violations, execute_leg};
+use armsp_viz::plot::{LineChart, PALETTE, Region, Series};
+use armsp_viz::{Anchor, Color, Figure, Stroke};
 
 use crate::output::write_figure;
 use crate::render::{self, MapView};
@@ -37,6 +37,15 @@ pub enum AlgArg {
     All,
 }
 
+/// Search presets (SPEC §4, termination).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PresetArg {
+    /// The configuration's settings (by default: stagnation stops, multi-fidelity search).
+    Mission,
+    /// Fixed 100 × 100 searches at the reference fidelity (thesis §4.5).
+    Thesis,
+}
+
 /// Arguments of `armsp orpp`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct OrppArgs {
@@ -52,6 +61,11 @@ pub struct OrppArgs {
     /// Seed of the world (current, obstacles) and of the planners.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// How searches are run: `mission` (the configuration's: stagnation stops, cheap search
+    /// fidelity verified at the reference) or `thesis` (fixed 100 × 100 searches, every
+    /// candidate at the reference fidelity, as thesis §4.5).
+    #[arg(long, value_enum)]
+    preset: Option<PresetArg>,
     /// Print a JSON array of results.
     #[arg(long)]
     json: bool,
@@ -107,7 +121,24 @@ struct ResultOut {
     start: P3,
     target: P3,
     map: MapRef,
+    plans: Vec<PlanOut>,
     samples: Vec<SampleOut>,
+}
+
+/// One (re-)plan of the leg: when, whether adopted, its cost at both fidelities and its work.
+#[derive(Serialize)]
+struct PlanOut {
+    t_s: f64,
+    adopted: bool,
+    feasible: bool,
+    time_s: f64,
+    cost: f64,
+    search_cost: Option<f64>,
+    candidates_verified: Option<usize>,
+    evals: usize,
+    iterations: usize,
+    stop: Option<armsp_metaheur::StopReason>,
+    cpu_s: f64,
 }
 
 fn load(a: &OrppArgs) -> anyhow::Result<ScenarioFile> {
@@ -126,7 +157,10 @@ fn load(a: &OrppArgs) -> anyhow::Result<ScenarioFile> {
 }
 
 pub fn run(a: OrppArgs) -> anyhow::Result<()> {
-    let file = load(&a)?;
+    let mut file = load(&a)?;
+    if a.preset == Some(PresetArg::Thesis) {
+        file.orpp = file.orpp.thesis();
+    }
     let world = ScenarioWorld::build(&file, a.seed)?;
     let algs: Vec<OrppAlgorithm> = match a.algorithm {
         AlgArg::Pso => vec![OrppAlgorithm::Pso],
@@ -140,16 +174,17 @@ pub fn run(a: OrppArgs) -> anyhow::Result<()> {
     let mut results = Vec::new();
     for alg in &algs {
         let cfg = &file.orpp;
-        let make = || orpp::planner::solver(*alg, cfg);
         let leg = execute_leg(
             &world.world(),
             cfg,
-            world.start,
-            world.target,
-            spec.t0_s,
-            a.seed,
-            &make,
-            None,
+            LegRequest {
+                start: world.start,
+                target: world.target,
+                t_start: spec.t0_s,
+                seed: a.seed,
+                initial: None,
+            },
+            &armsp_orpp::planner::factory(*alg, cfg),
         )
         .with_context(|| format!("{} on {}", alg.name(), spec.name))?;
         results.push((*alg, leg));
@@ -172,6 +207,23 @@ pub fn run(a: OrppArgs) -> anyhow::Result<()> {
             cpu_s: l.cpu_s,
             reference_time_s: reference,
             seed: a.seed,
+            plans: l
+                .plans
+                .iter()
+                .map(|p| PlanOut {
+                    t_s: p.t_s,
+                    adopted: p.adopted,
+                    feasible: p.eval.feasible,
+                    time_s: p.eval.time_s,
+                    cost: p.eval.cost,
+                    search_cost: p.fidelity.map(|f| f.search_cost),
+                    candidates_verified: p.fidelity.map(|f| f.verified),
+                    evals: p.evals,
+                    iterations: p.iterations,
+                    stop: p.stop,
+                    cpu_s: p.cpu_s,
+                })
+                .collect(),
             start: P3 {
                 x: world.start.x,
                 y: world.start.y,
@@ -255,7 +307,7 @@ pub fn run(a: OrppArgs) -> anyhow::Result<()> {
 /// Why a leg failed: the planner's reason when it found no feasible path, otherwise what went
 /// wrong when it was flown in the true world (collisions, violated limits); `None` for a
 /// successful leg.
-fn flown_reason(l: &orpp::ExecutedLeg) -> Option<String> {
+fn flown_reason(l: &armsp_orpp::ExecutedLeg) -> Option<String> {
     let f = l.failures();
     (!f.is_empty()).then(|| {
         f.iter()
@@ -270,7 +322,7 @@ fn reference_time(world: &ScenarioWorld) -> Option<f64> {
     let est = world
         .obstacles
         .sense(&world.start, world.file.scenario.t0_s);
-    let view = orpp::LegView {
+    let view = armsp_orpp::LegView {
         map: &world.map,
         mask: &world.mask,
         current: &snap,
@@ -278,8 +330,9 @@ fn reference_time(world: &ScenarioWorld) -> Option<f64> {
         t0: world.file.scenario.t0_s,
         incoming: None,
     };
-    let leg = orpp::LegProblem::new(view, &world.file.orpp, world.start, world.target).ok()?;
-    orpp::reference::plan(&leg).map(|r| r.eval.time_s)
+    let leg =
+        armsp_orpp::LegProblem::new(view, &world.file.orpp, world.start, world.target).ok()?;
+    armsp_orpp::reference::plan(&leg).map(|r| r.eval.time_s)
 }
 
 /// The leg picture (thesis Figures 4.9, 4.13 and 4.16).
@@ -330,10 +383,10 @@ fn plot(
     for (i, (_, leg)) in results.iter().enumerate() {
         let c = PALETTE[i % PALETTE.len()];
         for (j, plan) in leg.plans.iter().enumerate() {
-            let pts: Vec<environment::Vec3> = plan
+            let pts: Vec<armsp_environment::Vec3> = plan
                 .points
                 .iter()
-                .map(|p| environment::Vec3::new(p[0], p[1], p[2]))
+                .map(|p| armsp_environment::Vec3::new(p[0], p[1], p[2]))
                 .collect();
             let st = if j == 0 {
                 Stroke::dashed(c.with_alpha(200), 1.2, 5.0)
@@ -342,10 +395,10 @@ fn plot(
             };
             render::draw_path(&mut fig, &view, &pts, st);
         }
-        let exec: Vec<environment::Vec3> = leg
+        let exec: Vec<armsp_environment::Vec3> = leg
             .samples
             .iter()
-            .map(|s| environment::Vec3::new(s.x, s.y, s.z))
+            .map(|s| armsp_environment::Vec3::new(s.x, s.y, s.z))
             .collect();
         render::draw_path(&mut fig, &view, &exec, Stroke::solid(c, 2.4));
     }

@@ -121,7 +121,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         if s.success {
             "SUCCESS".to_string()
         } else {
-            format!("FAILED ({})", s.failure.clone().unwrap_or_default())
+            format!("FAILED ({})", s.failure_message.clone().unwrap_or_default())
         },
         s.residual_time_s,
         s.route_time_s,

@@ -5,9 +5,9 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use serde::Serialize;
 
-use environment::network::Network;
-use tar::{Algorithm, Decoder, ObjectiveKind, Planner, TarConfig, TarResult};
-use viz::{Anchor, Color, Stroke};
+use armsp_environment::network::Network;
+use armsp_tar::{Algorithm, Decoder, ObjectiveKind, Planner, TarConfig, TarResult};
+use armsp_viz::{Anchor, Color, Stroke};
 
 use crate::output::{write_figure, write_json};
 use crate::render::{self, MapView};
@@ -25,9 +25,10 @@ pub enum AlgorithmArg {
     Pso,
     /// Differential evolution (the TAR of thesis §5.5.2; not in `all`).
     De,
-    /// The exact MILP reference (max-weight).
+    /// The exact MILP reference (max-weight; needs a build with the `exact` feature; never
+    /// part of `all`, because a proof can take minutes).
     Exact,
-    /// The four metaheuristics, plus exact when the network is small enough.
+    /// The four metaheuristics of the thesis.
     All,
 }
 
@@ -141,7 +142,12 @@ pub fn run(a: TarArgs) -> anyhow::Result<()> {
     if a.no_improve {
         cfg.improve = false;
     }
-    let exact_limit = cfg.exact.max_nodes_for_all;
+    if a.algorithm == AlgorithmArg::Exact && !armsp_tar::EXACT_AVAILABLE {
+        anyhow::bail!(
+            "--algorithm exact: this build has no exact reference; rebuild with \
+             `cargo build --release -p armsp --features exact` (needs CMake, a C++ compiler and libclang)"
+        );
+    }
     let planner = Planner::new(&net, cfg).with_context(|| a.network.display().to_string())?;
     let algorithms: Vec<Algorithm> = match a.algorithm {
         AlgorithmArg::Aco => vec![Algorithm::Aco],
@@ -150,13 +156,7 @@ pub fn run(a: TarArgs) -> anyhow::Result<()> {
         AlgorithmArg::Pso => vec![Algorithm::Pso],
         AlgorithmArg::De => vec![Algorithm::De],
         AlgorithmArg::Exact => vec![Algorithm::Exact],
-        AlgorithmArg::All => {
-            let mut v = Algorithm::METAHEURISTICS.to_vec();
-            if net.node_count() <= exact_limit {
-                v.push(Algorithm::Exact);
-            }
-            v
-        }
+        AlgorithmArg::All => Algorithm::METAHEURISTICS.to_vec(),
     };
     let mut results = Vec::new();
     for alg in algorithms {
@@ -242,7 +242,7 @@ pub fn plot(net: &Network, results: &[TarResult], path: &Path) -> anyhow::Result
         width_m: wm,
         height_m: hm,
     };
-    let mut fig = viz::Figure::new((view.w + 220.0) as usize, (view.h + 60.0) as usize);
+    let mut fig = armsp_viz::Figure::new((view.w + 220.0) as usize, (view.h + 60.0) as usize);
     fig.rect(
         view.left,
         view.top,
@@ -256,7 +256,7 @@ pub fn plot(net: &Network, results: &[TarResult], path: &Path) -> anyhow::Result
     render::draw_network(&mut fig, &view, &shifted);
     let mut legend = Vec::new();
     for (i, r) in results.iter().enumerate() {
-        let c = viz::plot::PALETTE[i % viz::plot::PALETTE.len()];
+        let c = armsp_viz::plot::PALETTE[i % armsp_viz::plot::PALETTE.len()];
         let pts: Vec<_> = r.route.iter().map(|&v| shifted.node(v).position).collect();
         let offset = (i as f64 - results.len() as f64 / 2.0) * 1.5;
         let st = Stroke::solid(c.with_alpha(200), 2.5);

@@ -41,7 +41,8 @@ pub struct CurrentGrid {
     uniform: bool,
     tiles_x: usize,
     /// Tile `(ty * tiles_x + tx) * layers + (layer − layer_lo)`, indexed `ly · (TILE+1) + lx`.
-    tiles: Vec<OnceLock<Box<[[f32; 3]]>>>,
+    /// Values padded to four lanes so that a bilinear lookup is a few 4-wide operations.
+    tiles: Vec<OnceLock<Box<[[f32; 4]]>>>,
     snapshot: Arc<CurrentSnapshot>,
 }
 
@@ -137,21 +138,33 @@ impl CurrentGrid {
 
     /// The values of tile `t` (plane tile × built layer), computed on first use.
     #[inline]
-    fn tile(&self, t: usize) -> &[[f32; 3]] {
+    fn tile(&self, t: usize) -> &[[f32; 4]] {
         self.tiles[t].get_or_init(|| {
             let layers = self.layer_hi - self.layer_lo + 1;
             let (plane, l) = (t / layers, t % layers);
             let (tx, ty) = (plane % self.tiles_x, plane / self.tiles_x);
             let side = TILE + 1;
-            let mut v = vec![[0.0f32; 3]; side * side];
+            let mut v = vec![[0.0f32; 4]; side * side];
+            // The tile's columns inside the grid (the last tile repeats its edge node).
+            let cols = (self.nx - tx * TILE).min(side);
+            let (mut u, mut vv, mut w) =
+                (vec![0.0f32; cols], vec![0.0f32; cols], vec![0.0f32; cols]);
             for ly in 0..side {
                 let gy = (ty * TILE + ly).min(self.ny - 1);
                 let y = self.y0 + gy as f64 * self.spacing;
+                self.snapshot.layer_row3_f32(
+                    self.layer_lo + l,
+                    self.x0,
+                    tx * TILE,
+                    self.spacing,
+                    y,
+                    &mut u,
+                    &mut vv,
+                    &mut w,
+                );
                 for lx in 0..side {
-                    let gx = (tx * TILE + lx).min(self.nx - 1);
-                    let x = self.x0 + gx as f64 * self.spacing;
-                    let w = self.snapshot.layer_velocity3(self.layer_lo + l, x, y);
-                    v[ly * side + lx] = [w[0] as f32, w[1] as f32, w[2] as f32];
+                    let j = lx.min(cols - 1);
+                    v[ly * side + lx] = [u[j], vv[j], w[j], 0.0];
                 }
             }
             v.into_boxed_slice()
@@ -183,7 +196,7 @@ impl CurrentGrid {
         self.tiles
             .iter()
             .filter_map(|t| t.get())
-            .map(|t| t.len() * std::mem::size_of::<[f32; 3]>())
+            .map(|t| t.len() * std::mem::size_of::<[f32; 4]>())
             .sum()
     }
 
@@ -195,22 +208,20 @@ impl CurrentGrid {
         )
     }
 
+    /// Bilinear interpolation in cell `(lx, ly)` of a tile at fractions `(tx, ty)`, in f32
+    /// (the tile's precision); lane 3 is padding.
     #[inline]
-    fn bilinear(tile: &[[f32; 3]], lx: usize, ly: usize, tx: f64, ty: f64) -> [f64; 3] {
+    fn bilinear(tile: &[[f32; 4]], lx: usize, ly: usize, tx: f64, ty: f64) -> [f32; 4] {
         let side = TILE + 1;
         let base = ly * side + lx;
-        let (a, b, c, d) = (
-            tile[base],
-            tile[base + 1],
-            tile[base + side],
-            tile[base + side + 1],
-        );
+        let (lo_row, hi_row) = (&tile[base..base + 2], &tile[base + side..base + side + 2]);
+        let (a, b, c, d) = (lo_row[0], lo_row[1], hi_row[0], hi_row[1]);
         let (tx, ty) = (tx as f32, ty as f32);
-        let mut out = [0.0; 3];
-        for i in 0..3 {
+        let mut out = [0.0f32; 4];
+        for i in 0..4 {
             let lo = a[i] + tx * (b[i] - a[i]);
             let hi = c[i] + tx * (d[i] - c[i]);
-            out[i] = f64::from(lo + ty * (hi - lo));
+            out[i] = lo + ty * (hi - lo);
         }
         out
     }
@@ -224,7 +235,7 @@ impl CurrentSampler for CurrentGrid {
         // Evenly spaced layers (CurrentConfig::layer_depth) make the bracket arithmetic.
         let (k0, k1, w) = if self.uniform {
             let fz = ((p.z - self.depth0) * self.inv_dz).clamp(0.0, self.last_layer as f64);
-            let k0 = (fz as usize).min(self.last_layer);
+            let k0 = (fz as i64 as usize).min(self.last_layer);
             if k0 == self.last_layer {
                 (k0, k0, 0.0)
             } else {
@@ -242,18 +253,21 @@ impl CurrentSampler for CurrentGrid {
         if !inside {
             return self.snapshot.velocity(p);
         }
-        let ix = (fx as usize).min(self.nx - 2);
-        let iy = (fy as usize).min(self.ny - 2);
+        // Non-negative here: a signed conversion is a single instruction.
+        let ix = (fx as i64 as usize).min(self.nx - 2);
+        let iy = (fy as i64 as usize).min(self.ny - 2);
         let (tx, ty) = (fx - ix as f64, fy - iy as f64);
         let (cx, cy) = (ix / TILE, iy / TILE);
         let layers = self.layer_hi - self.layer_lo + 1;
         let first = (cy * self.tiles_x + cx) * layers;
         let (lx, ly) = (ix - cx * TILE, iy - cy * TILE);
         let a = Self::bilinear(self.tile(first + (k0 - self.layer_lo)), lx, ly, tx, ty);
+        let a = [f64::from(a[0]), f64::from(a[1]), f64::from(a[2])];
         if k0 == k1 || w == 0.0 {
             return Vec3::new(a[0], a[1], a[2]);
         }
         let b = Self::bilinear(self.tile(first + (k1 - self.layer_lo)), lx, ly, tx, ty);
+        let b = [f64::from(b[0]), f64::from(b[1]), f64::from(b[2])];
         Vec3::new(
             a[0] + w * (b[0] - a[0]),
             a[1] + w * (b[1] - a[1]),

@@ -16,6 +16,8 @@ mod grid;
 
 pub use grid::CurrentGrid;
 
+use std::sync::{Arc, Mutex};
+
 use rand::RngExt;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
@@ -230,7 +232,14 @@ pub struct CurrentModel {
     offsets: Vec<Vec<LayerOffset>>,
     /// Factor applied to the raw strengths to reach `max_speed_mps`.
     scale: f64,
+    /// Layer-0 vortices after each update step computed so far (`walked[s]` after `s` steps),
+    /// shared by clones: a snapshot no longer replays the random walk from the start.
+    walked: Arc<Mutex<Vec<Arc<Vec<Vortex>>>>>,
 }
+
+/// Update steps whose vortex states [`CurrentModel`] keeps (68 h of 60 s updates); later steps
+/// are walked on from the last kept one.
+const WALK_CACHE_STEPS: usize = 4096;
 
 /// The field at one update step: the vortices of every layer.
 #[derive(Debug, Clone, PartialEq)]
@@ -332,6 +341,7 @@ impl CurrentModel {
             base,
             offsets,
             scale: 1.0,
+            walked: Arc::default(),
         };
         if config.vortices > 0 && config.max_speed_mps > 0.0 {
             let peak = model.peak_speed(&model.snapshot(0.0));
@@ -346,6 +356,8 @@ impl CurrentModel {
                 v.strength = 0.0;
             }
         }
+        // The peak search walked the unscaled field.
+        model.walked = Arc::default();
         Ok(model)
     }
 
@@ -380,33 +392,60 @@ impl CurrentModel {
         self.snapshot_at_step(self.step_at(t_s))
     }
 
+    /// One update of the random walk (4-8): the layer-0 vortices after step `s` from those
+    /// after step `s − 1`.
+    fn walk_step(&self, vortices: &mut [Vortex], s: u64) {
+        let c = &self.config;
+        let mut rng = stream(self.seed, "current-step", s);
+        for (v, v0) in vortices.iter_mut().zip(&self.base) {
+            let n: [f64; 4] = [
+                StandardNormal.sample(&mut rng),
+                StandardNormal.sample(&mut rng),
+                StandardNormal.sample(&mut rng),
+                StandardNormal.sample(&mut rng),
+            ];
+            let ur = c.update_rate;
+            v.x += ur * c.drift_centre_frac * v.radius_m * n[0];
+            v.y += ur * c.drift_centre_frac * v.radius_m * n[1];
+            v.radius_m = reflect(
+                v.radius_m * (ur * c.drift_radius_frac * n[2]).exp(),
+                c.radius_min_m,
+                c.radius_max_m,
+            );
+            v.strength += ur * c.drift_strength_frac * v0.strength.abs() * n[3];
+        }
+    }
+
+    /// The layer-0 vortices after `step` updates, from the kept steps (a pure function of the
+    /// seed and the step, whatever was asked before).
+    fn base_at_step(&self, step: u64) -> Arc<Vec<Vortex>> {
+        let mut walked = self
+            .walked
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        if walked.is_empty() {
+            walked.push(Arc::new(self.base.clone()));
+        }
+        let kept = walked.len() as u64;
+        if step < kept {
+            return Arc::clone(&walked[step as usize]);
+        }
+        let mut v = (*walked[walked.len() - 1]).clone();
+        for s in kept..=step {
+            self.walk_step(&mut v, s);
+            if walked.len() < WALK_CACHE_STEPS {
+                walked.push(Arc::new(v.clone()));
+            }
+        }
+        Arc::new(v)
+    }
+
     /// The field after `step` updates.
     pub fn snapshot_at_step(&self, step: u64) -> CurrentSnapshot {
         let c = &self.config;
-        let mut base = self.base.clone();
-        let initial: Vec<f64> = self.base.iter().map(|v| v.strength.abs()).collect();
-        for s in 1..=step {
-            let mut rng = stream(self.seed, "current-step", s);
-            for (v, g0) in base.iter_mut().zip(&initial) {
-                let n: [f64; 4] = [
-                    StandardNormal.sample(&mut rng),
-                    StandardNormal.sample(&mut rng),
-                    StandardNormal.sample(&mut rng),
-                    StandardNormal.sample(&mut rng),
-                ];
-                let ur = c.update_rate;
-                v.x += ur * c.drift_centre_frac * v.radius_m * n[0];
-                v.y += ur * c.drift_centre_frac * v.radius_m * n[1];
-                v.radius_m = reflect(
-                    v.radius_m * (ur * c.drift_radius_frac * n[2]).exp(),
-                    c.radius_min_m,
-                    c.radius_max_m,
-                );
-                v.strength += ur * c.drift_strength_frac * g0 * n[3];
-            }
-        }
+        let base = self.base_at_step(step);
         let mut layers = Vec::with_capacity(c.layers);
-        layers.push(base.clone());
+        layers.push(base.to_vec());
         for offs in &self.offsets {
             layers.push(
                 base.iter()
@@ -444,10 +483,20 @@ impl CurrentModel {
                 (u * u + v * v).sqrt()
             };
             let mut grid = vec![0.0; nx * ny];
+            // Rows of the coarse grid by the row sums (the last column clamped to the map).
             let fill_row = |iy: usize, row: &mut [f64]| {
+                let y = (iy as f64 * h).clamp(0.0, self.height_m);
+                let inside = ((self.width_m / h).floor() as usize + 1).min(nx);
+                let mut uvw = vec![[0.0; 3]; inside];
+                snap.layer_row3(k, 0.0, 0, h, y, &mut uvw);
                 for (ix, g) in row.iter_mut().enumerate() {
-                    let (x, y) = clamp(ix as f64 * h, iy as f64 * h);
-                    *g = speed(x, y);
+                    *g = if ix < inside {
+                        let [u, v, _] = uvw[ix];
+                        (u * u + v * v).sqrt()
+                    } else {
+                        let (x, y) = clamp(ix as f64 * h, y);
+                        speed(x, y)
+                    };
                 }
             };
             #[cfg(feature = "parallel")]
@@ -557,6 +606,147 @@ impl CurrentSnapshot {
         acc
     }
 
+    /// `(u, v, w)` of layer `k` at the `out.len()` points `(x0 + (i0 + i)·dx, y)`: the same sums as
+    /// [`layer_velocity3`](Self::layer_velocity3) (to about 1e-13 relative), computed a row at
+    /// a time with the vortices in the outer loop so that the inner loop over the points has no
+    /// branch or library call (the exponential is [`exp_neg`]) and vectorises. This is how the
+    /// gridded field's tiles are filled.
+    pub fn layer_row3(&self, k: usize, x0: f64, i0: usize, dx: f64, y: f64, out: &mut [[f64; 3]]) {
+        for o in out.iter_mut() {
+            *o = [0.0; 3];
+        }
+        let c0 = 0.5 * std::f64::consts::FRAC_1_PI;
+        for vx in &self.layers[k] {
+            let l2 = vx.radius_m * vx.radius_m;
+            let inv_l2 = 1.0 / l2;
+            let c = vx.strength * c0;
+            let cw = self.gamma * c * inv_l2;
+            let ddy = y - vx.y;
+            let ddy2 = ddy * ddy;
+            // The points within the near field (q ≤ FAR_FIELD_R2_OVER_L2) form one run of the
+            // row; outside it the field is Γ/(2π r²)·(−dy, dx) and no exponential is needed.
+            let reach2 = FAR_FIELD_R2_OVER_L2 * l2 - ddy2;
+            let (near_lo, near_hi) = if reach2 < 0.0 {
+                (out.len(), out.len())
+            } else {
+                let reach = reach2.sqrt();
+                let at = |x: f64| (x - x0) / dx - i0 as f64;
+                let lo = at(vx.x - reach).ceil().max(0.0);
+                let hi = (at(vx.x + reach).floor() + 1.0).max(lo);
+                let n = out.len() as f64;
+                (lo.min(n) as usize, hi.min(n) as usize)
+            };
+            let far = |o: &mut [f64; 3], i: usize| {
+                let ddx = x0 + (i0 + i) as f64 * dx - vx.x;
+                let f = c / (ddx * ddx + ddy2);
+                o[0] -= ddy * f;
+                o[1] += ddx * f;
+            };
+            for (i, o) in out.iter_mut().enumerate().take(near_lo) {
+                far(o, i);
+            }
+            for (i, o) in out.iter_mut().enumerate().skip(near_hi) {
+                far(o, i);
+            }
+            for (i, o) in out.iter_mut().enumerate().take(near_hi).skip(near_lo) {
+                let ddx = x0 + (i0 + i) as f64 * dx - vx.x;
+                let r2 = ddx * ddx + ddy2;
+                let q = r2 * inv_l2;
+                let half = exp_neg(-0.5 * q);
+                // (1 − e^{−q}) / r², with its limit 1/l² at the centre; a point at the run's
+                // edge may lie just beyond the near field, where this is the far field's value
+                // to within e^{−36}.
+                let bracket = if q < 1e-8 {
+                    (1.0 - 0.5 * q) * inv_l2
+                } else {
+                    (1.0 - half * half) / r2
+                };
+                let f = c * bracket;
+                o[0] -= ddy * f;
+                o[1] += ddx * f;
+                o[2] += if q > 2.0 * FAR_FIELD_R2_OVER_L2 {
+                    0.0
+                } else {
+                    cw * half
+                };
+            }
+        }
+    }
+
+    /// [`layer_row3`](Self::layer_row3) in single precision into separate `u`, `v`, `w` rows
+    /// (equal lengths), for the gridded field whose tiles hold single precision anyway: the
+    /// inner loops over the points vectorise four wide. Within about 1e-6 of the largest
+    /// contribution of the double-precision sums (tested).
+    #[allow(clippy::too_many_arguments)]
+    pub fn layer_row3_f32(
+        &self,
+        k: usize,
+        x0: f64,
+        i0: usize,
+        dx: f64,
+        y: f64,
+        u: &mut [f32],
+        v: &mut [f32],
+        w: &mut [f32],
+    ) {
+        let n = u.len().min(v.len()).min(w.len());
+        u.fill(0.0);
+        v.fill(0.0);
+        w.fill(0.0);
+        let c0 = 0.5 * std::f64::consts::FRAC_1_PI;
+        let dxf = dx as f32;
+        for vx in &self.layers[k] {
+            let l2 = vx.radius_m * vx.radius_m;
+            let c = (vx.strength * c0) as f32;
+            let inv_l2 = (1.0 / l2) as f32;
+            let cw = (self.gamma * vx.strength * c0 / l2) as f32;
+            let ddy = (y - vx.y) as f32;
+            let ddy2 = ddy * ddy;
+            // Offset of point 0 from the vortex, in single precision from here on.
+            let base = (x0 + i0 as f64 * dx - vx.x) as f32;
+            let reach2 = FAR_FIELD_R2_OVER_L2 * l2 - f64::from(ddy2);
+            let (near_lo, near_hi) = if reach2 < 0.0 {
+                (n, n)
+            } else {
+                let reach = reach2.sqrt();
+                let at = |x: f64| (x - x0) / dx - i0 as f64;
+                let lo = at(vx.x - reach).ceil().max(0.0);
+                let hi = (at(vx.x + reach).floor() + 1.0).max(lo);
+                (lo.min(n as f64) as usize, hi.min(n as f64) as usize)
+            };
+            for range in [0..near_lo, near_hi..n] {
+                for i in range {
+                    let ddx = base + i as f32 * dxf;
+                    let f = c / (ddx * ddx + ddy2);
+                    u[i] -= ddy * f;
+                    v[i] += ddx * f;
+                }
+            }
+            for i in near_lo..near_hi {
+                let ddx = base + i as f32 * dxf;
+                let r2 = ddx * ddx + ddy2;
+                let q = r2 * inv_l2;
+                let half = exp_neg_f32(-0.5 * q);
+                // (1 − e^{−q}) / r² = (1/l²)(1 − e^{−q})/q, with its series for small q (no
+                // cancellation, and the limit 1/l² at the centre).
+                let one_minus = if q < 0.05 {
+                    q * (1.0 - q * (0.5 - q * (1.0 / 6.0 - q * (1.0 / 24.0))))
+                } else {
+                    1.0 - half * half
+                };
+                let f = if q < 0.05 {
+                    c * inv_l2 * (one_minus / q.max(f32::MIN_POSITIVE))
+                } else {
+                    c * one_minus / r2
+                };
+                let f = if q < 1e-12 { c * inv_l2 } else { f };
+                u[i] -= ddy * f;
+                v[i] += ddx * f;
+                w[i] += cw * half;
+            }
+        }
+    }
+
     /// The two layers bracketing depth `z` and the weight of the deeper one (depth clamped to
     /// the layer range).
     #[inline]
@@ -568,6 +758,57 @@ impl CurrentSnapshot {
     pub fn layer_index(&self, z: f64) -> Option<usize> {
         self.depths.iter().position(|d| (d - z).abs() < 1e-9)
     }
+}
+
+/// `e^x` for `x ≤ 0` (down to about −700) without a library call or a branch: `x = k ln 2 + r`
+/// with `|r| ≤ ln 2 / 2` (`k` rounded by the 1.5·2⁵² trick), `e^r` by its Taylor series to
+/// degree 12 (truncation below 1e-15 relative), scaled by `2^k` built from its exponent bits.
+#[inline(always)]
+pub fn exp_neg(x: f64) -> f64 {
+    const ROUND: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52
+    const LN2_HI: f64 = 0.693_147_180_369_123_8;
+    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+    let x = x.max(-700.0);
+    let k = (x * std::f64::consts::LOG2_E + ROUND) - ROUND;
+    let r = (x - k * LN2_HI) - k * LN2_LO;
+    // Horner form of Σ r^n / n!, n ≤ 12.
+    let mut p = 1.0 / 479_001_600.0;
+    for d in [
+        39_916_800.0,
+        3_628_800.0,
+        362_880.0,
+        40_320.0,
+        5_040.0,
+        720.0,
+        120.0,
+        24.0,
+        6.0,
+        2.0,
+        1.0,
+        1.0,
+    ] {
+        p = p * r + 1.0 / d;
+    }
+    let scale = f64::from_bits(((k as i64 + 1023) as u64) << 52);
+    p * scale
+}
+
+/// `e^x` for `x ≤ 0` in single precision without a library call or a branch (as [`exp_neg`],
+/// Taylor series to degree 7: below 1e-7 relative).
+#[inline(always)]
+pub fn exp_neg_f32(x: f32) -> f32 {
+    const ROUND: f32 = 12_582_912.0; // 1.5 · 2^23
+    const LN2_HI: f32 = 0.693_145_75;
+    const LN2_LO: f32 = 1.428_606_8e-6;
+    let x = x.max(-87.0);
+    let k = (x * std::f32::consts::LOG2_E + ROUND) - ROUND;
+    let r = (x - k * LN2_HI) - k * LN2_LO;
+    let mut p = 1.0 / 5040.0;
+    for d in [720.0, 120.0, 24.0, 6.0, 2.0, 1.0, 1.0] {
+        p = p * r + 1.0 / d;
+    }
+    let scale = f32::from_bits(((k as i32 + 127) as u32) << 23);
+    p * scale
 }
 
 /// Bracketing layers of depth `z` in ascending `depths`, and the weight of the deeper one.

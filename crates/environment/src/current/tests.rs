@@ -91,20 +91,150 @@ fn snapshots_are_a_pure_function_of_seed_and_time() {
 }
 
 #[test]
+fn snapshots_do_not_depend_on_what_was_asked_before() {
+    // The kept walk states are filled in whatever order the steps are asked for, by clones
+    // sharing them too; beyond the kept steps the walk goes on from the last kept one.
+    let a = model(8);
+    let b = model(8);
+    let late = 4100 * 60;
+    let (a_late, a_early) = (a.snapshot(f64::from(late)), a.snapshot(3000.0));
+    let c = b.clone();
+    let (c_early, b_late) = (c.snapshot(3000.0), b.snapshot(f64::from(late)));
+    assert_eq!(a_early, c_early);
+    assert_eq!(a_late, b_late);
+    assert_eq!(a_late.step, 4100);
+    assert_eq!(
+        model(8).snapshot(f64::from(late)),
+        a_late,
+        "a fresh model walks the same"
+    );
+    assert_ne!(a.snapshot(3060.0), a_early);
+}
+
+#[test]
+fn the_row_sums_match_the_point_sums() {
+    let m = model(11);
+    let snap = m.snapshot(1800.0);
+    for k in 0..snap.layers.len() {
+        for y in [0.0, 1234.5, 5000.0, 9999.0] {
+            let mut row = vec![[0.0; 3]; 57];
+            snap.layer_row3(k, -30.0, 3, 17.5, y, &mut row);
+            for (i, r) in row.iter().enumerate() {
+                let x = -30.0 + (3 + i) as f64 * 17.5;
+                let p = snap.layer_velocity3(k, x, y);
+                for c in 0..3 {
+                    let scale = p[0].abs() + p[1].abs() + 1e-6;
+                    assert!(
+                        (r[c] - p[c]).abs() <= 1e-12 * scale,
+                        "layer {k} ({x}, {y}) component {c}: {} against {}",
+                        r[c],
+                        p[c]
+                    );
+                }
+            }
+        }
+    }
+    // At a vortex's centre too (the limit of the bracket).
+    let v = &snap.layers[0][0];
+    let mut row = vec![[0.0; 3]; 1];
+    snap.layer_row3(0, v.x, 0, 1.0, v.y, &mut row);
+    let p = snap.layer_velocity3(0, v.x, v.y);
+    assert!((row[0][0] - p[0]).abs() < 1e-12 && (row[0][1] - p[1]).abs() < 1e-12);
+}
+
+#[test]
+fn the_single_precision_rows_match_the_point_sums() {
+    // The grid's tiles are filled in single precision: each component within 2e-6 m/s of the
+    // double-precision sum in a field whose peak is 1 m/s (f32 keeps ~7 digits; 50 terms).
+    let m = model(12);
+    let snap = m.snapshot(600.0);
+    let mut worst: f64 = 0.0;
+    for k in 0..snap.layers.len() {
+        for y in [0.0, 777.7, 5000.0, 9999.0] {
+            let n = 61;
+            let (mut u, mut v, mut w) = (vec![0.0f32; n], vec![0.0f32; n], vec![0.0f32; n]);
+            snap.layer_row3_f32(k, 5.0, 2, 163.0, y, &mut u, &mut v, &mut w);
+            for i in 0..n {
+                let x = 5.0 + (2 + i) as f64 * 163.0;
+                let p = snap.layer_velocity3(k, x, y);
+                for (a, b) in [(u[i], p[0]), (v[i], p[1]), (w[i], p[2])] {
+                    worst = worst.max((f64::from(a) - b).abs());
+                }
+            }
+        }
+    }
+    assert!(worst < 2e-6, "worst {worst:e} m/s");
+    // Through a vortex's centre, where the bracket's series takes over.
+    let vx = &snap.layers[0][3];
+    let (mut u, mut v, mut w) = (vec![0.0f32; 5], vec![0.0f32; 5], vec![0.0f32; 5]);
+    snap.layer_row3_f32(0, vx.x - 2.0, 0, 1.0, vx.y + 0.5, &mut u, &mut v, &mut w);
+    for i in 0..5 {
+        let p = snap.layer_velocity3(0, vx.x - 2.0 + i as f64, vx.y + 0.5);
+        assert!((f64::from(u[i]) - p[0]).abs() < 2e-6 && (f64::from(v[i]) - p[1]).abs() < 2e-6);
+        assert!(u[i].is_finite() && w[i].is_finite());
+    }
+}
+
+#[test]
+fn exp_neg_matches_exp() {
+    let mut x: f32 = 0.0;
+    while x > -87.0 {
+        let (a, b) = (exp_neg_f32(x), x.exp());
+        assert!((a - b).abs() <= 3e-7 * b, "{x}: {a} against {b}");
+        x -= 0.0173;
+    }
+    let mut x: f64 = 0.0;
+    while x > -700.0 {
+        let (a, b) = (exp_neg(x), x.exp());
+        assert!((a - b).abs() <= 4e-15 * b, "{x}: {a} against {b}");
+        x -= 0.0137;
+    }
+    assert_eq!(exp_neg(0.0), 1.0);
+}
+
+#[test]
 fn field_evolves_gradually() {
     let m = model(2);
-    let s0 = m.snapshot(0.0);
-    let s1 = m.snapshot(60.0);
-    let p = Vec3::new(5000.0, 5000.0, 0.0);
-    let (v0, v1) = (s0.velocity(&p), s1.velocity(&p));
-    assert!(
-        (v0 - v1).norm() < 0.2,
-        "one update moves the field a little"
-    );
-    for (a, b) in s0.layers[0].iter().zip(&s1.layers[0]) {
-        assert!(b.radius_m >= 150.0 && b.radius_m <= 600.0);
-        assert!((a.x - b.x).abs() < 10.0 * a.radius_m * 0.03 + 1.0);
+    let c = m.config().clone();
+    // The centres' steps (4-8): Δx = U_R · drift_centre_frac · l · N(0, 1). Standardised by
+    // that scale, 20 steps of 50 vortices (2000 draws) must look standard normal: mean within
+    // ±0.07 and standard deviation within ±7 % of 1 (over 3 standard errors, √(1/2000) = 0.022
+    // and √(1/4000) = 0.016). A wrong scale by a factor 1.1 or a drift fails.
+    let mut z = Vec::new();
+    for step in 0..20u64 {
+        let (a, b) = (m.snapshot_at_step(step), m.snapshot_at_step(step + 1));
+        for (va, vb) in a.layers[0].iter().zip(&b.layers[0]) {
+            let sigma = c.update_rate * c.drift_centre_frac * va.radius_m;
+            z.push((vb.x - va.x) / sigma);
+            z.push((vb.y - va.y) / sigma);
+            assert!(vb.radius_m >= c.radius_min_m && vb.radius_m <= c.radius_max_m);
+        }
     }
+    let n = z.len() as f64;
+    let mean = z.iter().sum::<f64>() / n;
+    let sd = (z.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    assert!(
+        mean.abs() < 0.07 && (sd - 1.0).abs() < 0.07,
+        "mean {mean}, sd {sd}"
+    );
+    // One update moves the field by a few per cent: strengths and radii step by
+    // U_R · 0.05 = 1.5 % and centres by U_R · 0.1 = 3 % of a radius, so the RMS change over
+    // the map is ≈ √(1.5² + 1.5² + 3²) ≈ 3.7 % of the RMS speed. Between a third and twice
+    // that: the field changes, and gradually.
+    let (s0, s1) = (m.snapshot(0.0), m.snapshot(60.0));
+    let (mut d2, mut v2) = (0.0, 0.0);
+    for i in 0..400 {
+        let p = Vec3::new(
+            125.0 + (i % 20) as f64 * 500.0,
+            125.0 + (i / 20) as f64 * 500.0,
+            0.0,
+        );
+        let (v0, v1) = (s0.velocity(&p), s1.velocity(&p));
+        d2 += (v1 - v0).norm_squared();
+        v2 += v0.norm_squared();
+    }
+    let rel = (d2 / v2).sqrt();
+    assert!((0.012..0.075).contains(&rel), "RMS change {rel}");
 }
 
 #[test]
@@ -266,7 +396,23 @@ proptest! {
         for p in [Vec3::new(c.x, c.y, z), Vec3::new(c.x + 1e-9, c.y, z), Vec3::new(c.x, c.y, 0.0)] {
             let v = s.velocity(&p);
             prop_assert!(v.iter().all(|x| x.is_finite()));
-            prop_assert!(v.norm() < 10.0);
+            // Bounded by the vortices' own peaks (triangle inequality): horizontally each
+            // Lamb vortex is at most 0.6382 |Γ|/(2π l) (SPEC §2.2), vertically γ |Γ|/(2π l²);
+            // between layers the field is a convex combination of two layers' values.
+            let bound = s
+                .layers
+                .iter()
+                .map(|layer| {
+                    layer
+                        .iter()
+                        .map(|v| {
+                            let g = v.strength.abs() / (2.0 * std::f64::consts::PI * v.radius_m);
+                            0.6382 * g + s.gamma * g / v.radius_m
+                        })
+                        .sum::<f64>()
+                })
+                .fold(0.0, f64::max);
+            prop_assert!(v.norm() <= bound * (1.0 + 1e-9), "{} above {bound}", v.norm());
         }
     }
 

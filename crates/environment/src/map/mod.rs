@@ -7,6 +7,7 @@ pub mod raster;
 pub mod synthetic;
 
 use std::ops::ControlFlow;
+use std::sync::{Arc, Mutex, OnceLock};
 
 use crate::error::{EnvError, Result};
 use crate::geo::GeoReference;
@@ -45,6 +46,14 @@ pub struct TerrainMap {
     nx: usize,
     ny: usize,
     cell_m: f64,
+    /// `1 / cell_m`, for the point lookups on the planner's hot path.
+    inv_cell: f64,
+    /// Per block of `UNCERTAIN_BLOCK` × `UNCERTAIN_BLOCK` cells: whether it holds an uncertain
+    /// cell (value strictly between 0 and 1), so that a planner can skip the risk lookups of a
+    /// stretch of open water.
+    uncertain_blocks: Vec<bool>,
+    /// Distance transforms and coast masks computed from the values, kept for the next caller.
+    derived: Derived,
     /// Row-major values, `iy * nx + ix`, row 0 the southernmost.
     values: Vec<f32>,
     /// South-west corner of this map in the frame of the chart it was cut from, metres.
@@ -74,10 +83,21 @@ impl TerrainMap {
         {
             return Err(EnvError::OutOfMap(format!("cell value {v} outside [0, 1]")));
         }
+        let (bx, by) = (nx.div_ceil(UNCERTAIN_BLOCK), ny.div_ceil(UNCERTAIN_BLOCK));
+        let mut uncertain_blocks = vec![false; bx * by];
+        for (i, v) in values.iter().enumerate() {
+            if *v > 0.0 && *v < 1.0 {
+                let (ix, iy) = (i % nx, i / nx);
+                uncertain_blocks[(iy / UNCERTAIN_BLOCK) * bx + ix / UNCERTAIN_BLOCK] = true;
+            }
+        }
         Ok(Self {
             nx,
             ny,
             cell_m,
+            inv_cell: 1.0 / cell_m,
+            uncertain_blocks,
+            derived: Derived::default(),
             values,
             origin_m: (0.0, 0.0),
             source: "raw".to_string(),
@@ -147,8 +167,9 @@ impl TerrainMap {
         if !(x >= 0.0 && y >= 0.0) {
             return None;
         }
-        let ix = (x / self.cell_m) as usize;
-        let iy = (y / self.cell_m) as usize;
+        // Non-negative here: a signed conversion is a single instruction.
+        let ix = (x * self.inv_cell) as i64 as usize;
+        let iy = (y * self.inv_cell) as i64 as usize;
         (ix < self.nx && iy < self.ny).then_some((ix, iy))
     }
 
@@ -231,42 +252,102 @@ impl TerrainMap {
         }
         let (x0, y0) = (ix0 as f64 * self.cell_m, iy0 as f64 * self.cell_m);
         let (w, h) = (width as f64 * self.cell_m, height as f64 * self.cell_m);
-        Ok(TerrainMap {
-            nx: width,
-            ny: height,
-            cell_m: self.cell_m,
-            values,
-            origin_m: (self.origin_m.0 + x0, self.origin_m.1 + y0),
-            source: self.source.clone(),
-            georef: self.georef.map(|g| g.window(x0, y0, w, h)),
-        })
+        let mut crop = TerrainMap::from_values(width, height, self.cell_m, values)?;
+        crop.origin_m = (self.origin_m.0 + x0, self.origin_m.1 + y0);
+        crop.source = self.source.clone();
+        crop.georef = self.georef.map(|g| g.window(x0, y0, w, h));
+        Ok(crop)
+    }
+
+    /// Whether the rectangle `[lo, hi]` (metres) may hold an uncertain cell (value strictly
+    /// between 0 and 1): `false` proves it holds none. Answered per block of
+    /// [`UNCERTAIN_BLOCK`] cells, so `true` does not prove that it holds one.
+    #[inline]
+    pub fn may_hold_uncertain(&self, lo: (f64, f64), hi: (f64, f64)) -> bool {
+        let span = self.cell_m * UNCERTAIN_BLOCK as f64;
+        let bx = self.nx.div_ceil(UNCERTAIN_BLOCK);
+        let by = self.ny.div_ceil(UNCERTAIN_BLOCK);
+        // Truncation is the floor for the non-negative values that matter; below 0 is block 0.
+        let block = |v: f64, n: usize| ((v / span).max(0.0) as i64 as usize).min(n - 1);
+        let (x0, x1) = (block(lo.0, bx), block(hi.0, bx));
+        let (y0, y1) = (block(lo.1, by), block(hi.1, by));
+        (y0..=y1).any(|y| self.uncertain_blocks[y * bx + x0..=y * bx + x1].contains(&true))
+    }
+
+    /// Squared distance, in cells, from every cell centre to the nearest coast-cell centre
+    /// (computed once per map and shared by its clones).
+    fn coast_d2(&self) -> Arc<Vec<f64>> {
+        Arc::clone(self.derived.0.coast_d2.get_or_init(|| {
+            Arc::new(raster::squared_distance_transform(self.nx, self.ny, |i| {
+                self.values[i] <= 0.0
+            }))
+        }))
     }
 
     /// Distance in metres from every cell centre to the nearest coast-cell centre
     /// (`INFINITY` on a map without coast).
     pub fn coast_distance_m(&self) -> Vec<f64> {
-        raster::squared_distance_transform(self.nx, self.ny, |i| self.values[i] <= 0.0)
-            .into_iter()
+        self.coast_d2()
+            .iter()
             .map(|d2| d2.sqrt() * self.cell_m)
             .collect()
     }
 
     /// The coast dilated by a clearance: a cell is blocked when it is coast or its centre lies
     /// closer than `clearance_m + cell/2` to the centre of a coast cell (SPEC §4: the path
-    /// keeps `clearance_m` from the coast). Everything outside the map is blocked too.
+    /// keeps `clearance_m` from the coast). Everything outside the map is blocked too. Each
+    /// clearance's mask is computed once per map (and shared by its clones).
     pub fn coast_mask(&self, clearance_m: f64) -> CellMask {
+        let key = clearance_m.max(0.0).to_bits();
+        let mut masks = self
+            .derived
+            .0
+            .masks
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some((_, m)) = masks.iter().find(|(k, _)| *k == key) {
+            return (**m).clone();
+        }
         let limit = clearance_m.max(0.0) / self.cell_m + 0.5;
         let limit2 = limit * limit;
-        let d2 = raster::squared_distance_transform(self.nx, self.ny, |i| self.values[i] <= 0.0);
+        let d2 = self.coast_d2();
         let mut mask = CellMask::empty(self.nx, self.ny, self.cell_m);
         for (i, d) in d2.iter().enumerate() {
             if *d < limit2 {
                 mask.set(i);
             }
         }
-        mask.with_free_distance()
+        let mask = mask.with_free_distance();
+        masks.push((key, Arc::new(mask.clone())));
+        mask
     }
 }
+
+/// What a map derives from its values (distance transforms, masks), computed on first use and
+/// shared by the map's clones; not part of the map's identity.
+#[derive(Clone, Default)]
+struct Derived(Arc<DerivedData>);
+
+#[derive(Default)]
+struct DerivedData {
+    coast_d2: OnceLock<Arc<Vec<f64>>>,
+    masks: Mutex<Vec<(u64, Arc<CellMask>)>>,
+}
+
+impl PartialEq for Derived {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for Derived {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Derived")
+    }
+}
+
+/// Side, in cells, of the blocks of [`TerrainMap::may_hold_uncertain`].
+pub const UNCERTAIN_BLOCK: usize = 8;
 
 /// A set of blocked cells (bitset) over a map's grid, with segment queries. Outside the grid
 /// counts as blocked.
@@ -275,6 +356,8 @@ pub struct CellMask {
     nx: usize,
     ny: usize,
     cell_m_bits: u64,
+    /// `1 / cell_m`.
+    inv_cell: f64,
     bits: Vec<u64>,
     /// Distance from each cell centre to the nearest blocked cell centre, metres (`f32::MAX`
     /// without blocked cells); empty until [`with_free_distance`](Self::with_free_distance).
@@ -288,6 +371,7 @@ impl CellMask {
             nx,
             ny,
             cell_m_bits: cell_m.to_bits(),
+            inv_cell: 1.0 / cell_m,
             bits: vec![0; (nx * ny).div_ceil(64)],
             free: Vec::new(),
         }
@@ -347,11 +431,13 @@ impl CellMask {
     /// Whether the point `(x, y)` is blocked (or outside the grid).
     #[inline]
     pub fn is_blocked(&self, x: f64, y: f64) -> bool {
-        let c = self.cell_m();
         if !(x >= 0.0 && y >= 0.0) {
             return true;
         }
-        let (ix, iy) = ((x / c) as usize, (y / c) as usize);
+        let (ix, iy) = (
+            (x * self.inv_cell) as i64 as usize,
+            (y * self.inv_cell) as i64 as usize,
+        );
         ix >= self.nx || iy >= self.ny || self.is_blocked_cell(ix, iy)
     }
 
@@ -360,22 +446,71 @@ impl CellMask {
         self.bits.iter().map(|w| w.count_ones() as usize).sum()
     }
 
+    /// Whether the distance field proves, in O(1), that every point within `margin` metres of
+    /// the segment `a → b` lies in an unblocked cell; `false` means "not proved", not
+    /// "blocked" (and always without [`with_free_distance`](Self::with_free_distance)).
+    #[inline]
+    pub fn surely_clear(&self, a: (f64, f64), b: (f64, f64), margin: f64) -> bool {
+        if self.free.is_empty() || !(a.0 >= 0.0 && a.1 >= 0.0) {
+            return false;
+        }
+        let k = self.inv_cell;
+        // Non-negative here: signed conversions are single instructions.
+        let (ix, iy) = ((a.0 * k) as i64 as usize, (a.1 * k) as i64 as usize);
+        if ix >= self.nx || iy >= self.ny {
+            return false;
+        }
+        // Every such point is within len + margin + half a diagonal of a's cell centre; blocked
+        // squares (and the outside of the grid, at least as far as the nearest edge cell's
+        // distance... which the field does not hold) are at least (free − half a diagonal)
+        // away: clear when free − diagonal > len + margin and the grid's edge is further.
+        let c = self.cell_m();
+        let len = ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt();
+        let reach = len + margin;
+        let (w, h) = (self.nx as f64 * c, self.ny as f64 * c);
+        let inside = a.0 - reach >= 0.0 && a.1 - reach >= 0.0 && a.0 + reach < w && a.1 + reach < h;
+        inside && f64::from(self.free[iy * self.nx + ix]) - c * std::f64::consts::SQRT_2 > reach
+    }
+
+    /// Whether the distance field proves that every point within `margin` metres of the
+    /// segment `a → b` lies in an unblocked cell: [`surely_clear`](Self::surely_clear) where
+    /// that proves it in O(1), else a walk along the segment's cells, each of which must be
+    /// unblocked with its distance to the nearest blocked cell centre above a diagonal plus the
+    /// margin. `false` means "not proved".
+    pub fn corridor_clear(&self, a: (f64, f64), b: (f64, f64), margin: f64) -> bool {
+        if self.surely_clear(a, b, margin) {
+            return true;
+        }
+        if self.free.is_empty() {
+            return false;
+        }
+        // A point within `margin` of the segment is within half a diagonal + margin of the
+        // centre of a cell the segment crosses; blocked squares are at least
+        // (free − half a diagonal) from that centre.
+        let need = (self.cell_m() * std::f64::consts::SQRT_2 + margin) as f32;
+        raster::walk_segment(self.nx, self.ny, self.cell_m(), a, b, |c, _, _| match c {
+            Some((ix, iy)) if self.free[iy * self.nx + ix] > need => ControlFlow::Continue(()),
+            _ => ControlFlow::Break(()),
+        })
+    }
+
     /// Whether the whole segment `a → b` stays in unblocked cells inside the grid.
     #[inline]
     pub fn segment_clear(&self, a: (f64, f64), b: (f64, f64)) -> bool {
-        if !self.free.is_empty() {
-            let c = self.cell_m();
-            if a.0 >= 0.0 && a.1 >= 0.0 && b.0 >= 0.0 && b.1 >= 0.0 {
-                let (ix, iy) = ((a.0 / c) as usize, (a.1 / c) as usize);
-                let (jx, jy) = ((b.0 / c) as usize, (b.1 / c) as usize);
-                if ix < self.nx && iy < self.ny && jx < self.nx && jy < self.ny {
-                    // Every point of the segment is within len + half a diagonal of a's cell
-                    // centre; blocked squares are at least (free − half a diagonal) away.
-                    let len = ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt();
-                    if f64::from(self.free[iy * self.nx + ix]) > len + c * std::f64::consts::SQRT_2
-                    {
-                        return true;
-                    }
+        if !self.free.is_empty() && a.0 >= 0.0 && a.1 >= 0.0 && b.0 >= 0.0 && b.1 >= 0.0 {
+            let k = self.inv_cell;
+            // Non-negative here: signed conversions are single instructions.
+            let (ix, iy) = ((a.0 * k) as i64 as usize, (a.1 * k) as i64 as usize);
+            let (jx, jy) = ((b.0 * k) as i64 as usize, (b.1 * k) as i64 as usize);
+            if ix < self.nx && iy < self.ny && jx < self.nx && jy < self.ny {
+                // Every point of the segment is within len + half a diagonal of a's cell
+                // centre; blocked squares are at least (free − half a diagonal) away: clear
+                // when free − diagonal > len, compared on squares.
+                let reach = f64::from(self.free[iy * self.nx + ix])
+                    - self.cell_m() * std::f64::consts::SQRT_2;
+                let len2 = (b.0 - a.0).powi(2) + (b.1 - a.1).powi(2);
+                if reach > 0.0 && reach * reach > len2 {
+                    return true;
                 }
             }
         }

@@ -455,6 +455,7 @@ fn to_network(
             })
             .collect(),
         complete: false,
+        proven_optimum: None,
     };
     Network::from_file(&file)
 }

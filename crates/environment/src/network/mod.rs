@@ -99,6 +99,10 @@ pub struct NetworkFile {
     /// Every pair of nodes is an edge; listed edges then only add distances and tasks.
     #[serde(default, skip_serializing_if = "is_false")]
     pub complete: bool,
+    /// The proven optimum of the max-weight objective, when known (benchmark instances carry
+    /// it so that tests and studies read it from the instance itself).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub proven_optimum: Option<f64>,
 }
 
 /// A validated task with its weight.
@@ -211,6 +215,9 @@ pub struct Network {
     pub untasked_edge_weight: f64,
     /// Whether the file declared a complete graph.
     pub complete: bool,
+    /// The proven max-weight optimum the file states, if any ([`NetworkFile::proven_optimum`]);
+    /// cleared on every derived network (a re-routing sub-network has another optimum).
+    pub proven_optimum: Option<f64>,
     nodes: Vec<Waypoint>,
     edges: Vec<Edge>,
     adjacency: Vec<Vec<(usize, usize)>>,
@@ -234,6 +241,11 @@ impl Network {
                 "untasked_edge_weight = {} (allowed: ≥ 0)",
                 file.untasked_edge_weight
             ));
+        }
+        if let Some(o) = file.proven_optimum {
+            if !(o.is_finite() && o >= 0.0) {
+                return err(format!("proven_optimum = {o} (allowed: finite, ≥ 0)"));
+            }
         }
         if file.nodes.is_empty() {
             return err("no nodes".into());
@@ -274,6 +286,7 @@ impl Network {
             destination,
             untasked_edge_weight: file.untasked_edge_weight,
             complete: file.complete,
+            proven_optimum: file.proven_optimum,
             adjacency: vec![Vec::new(); nodes.len()],
             nodes,
             edges: Vec::new(),
@@ -373,6 +386,7 @@ impl Network {
                 })
                 .collect(),
             complete: self.complete,
+            proven_optimum: self.proven_optimum,
         }
     }
 
@@ -475,6 +489,7 @@ impl Network {
         net.start = start;
         net.budget_s = budget_s;
         net.complete = false;
+        net.proven_optimum = None;
         for &k in removed {
             if k < net.edges.len() && !net.removed[k] {
                 net.removed[k] = true;
@@ -491,6 +506,9 @@ impl Network {
     /// A copy where the node tasks of `done` are completed: they neither take time nor add
     /// weight any more (a re-plan must not collect a task twice).
     pub fn with_node_tasks_done(mut self, done: &[usize]) -> Network {
+        if !done.is_empty() {
+            self.proven_optimum = None;
+        }
         for &v in done {
             if let Some(n) = self.nodes.get_mut(v) {
                 n.task = None;

@@ -1,0 +1,131 @@
+//! `armsp tar` from the command line: a good run on an orienteering instance, the exact
+//! reference in and out of this build, and bad input, each asserting the exit code and what is
+//! printed.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn cli(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_armsp"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn instance(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../tar/tests/data/orienteering")
+        .join(format!("{name}.json"))
+        .display()
+        .to_string()
+}
+
+fn json(o: &Output) -> serde_json::Value {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+#[test]
+fn all_runs_the_four_metaheuristics_and_reports_what_the_file_says() {
+    let net = instance("tsiligirides_problem_2_budget_30");
+    let r = json(&cli(&[
+        "tar",
+        "--network",
+        &net,
+        "--algorithm",
+        "all",
+        "--objective",
+        "max-weight",
+        "--json",
+    ]));
+    let algs: Vec<&str> = r
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o["algorithm"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        algs,
+        ["aco", "ga", "bbo", "pso"],
+        "`all` is the thesis's four, never exact"
+    );
+    for o in r.as_array().unwrap() {
+        // Weight and time are the route's under the file's own numbers (a proven optimum of
+        // 265 within the budget of 30).
+        assert!(o["weight"].as_f64().unwrap() <= 265.0 + 1e-9);
+        assert!(o["route_time_s"].as_f64().unwrap() <= 30.0 + 1e-9);
+        assert_eq!(o["seed"], 1);
+    }
+}
+
+#[cfg(not(feature = "exact"))]
+#[test]
+fn exact_says_it_is_not_in_this_build_and_how_to_enable_it() {
+    let o = cli(&[
+        "tar",
+        "--network",
+        &instance("tsiligirides_problem_1_budget_20"),
+        "--algorithm",
+        "exact",
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("this build has no exact reference") && err.contains("--features exact"),
+        "{err}"
+    );
+    assert!(o.stdout.is_empty(), "nothing printed before the error");
+}
+
+#[cfg(feature = "exact")]
+#[test]
+fn exact_proves_the_instances_optimum() {
+    let net = instance("tsiligirides_problem_1_budget_20");
+    let r = json(&cli(&[
+        "tar",
+        "--network",
+        &net,
+        "--algorithm",
+        "exact",
+        "--objective",
+        "max-weight",
+        "--json",
+    ]));
+    let o = &r.as_array().unwrap()[0];
+    assert_eq!(o["algorithm"], "exact");
+    assert!((o["weight"].as_f64().unwrap() - 65.0).abs() < 1e-9, "{o}");
+}
+
+#[test]
+fn bad_input_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("nope.json");
+    let o = cli(&["tar", "--network", missing.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nope.json"));
+    let bad = dir.path().join("bad.json");
+    std::fs::write(
+        &bad,
+        r#"{"speed_mps": -1, "budget_s": 10, "start": 0, "destination": 1,
+            "nodes": [{"id": 0, "x": 0, "y": 0}, {"id": 1, "x": 1, "y": 0}]}"#,
+    )
+    .unwrap();
+    let o = cli(&["tar", "--network", bad.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("speed_mps = -1") && err.contains("> 0"),
+        "{err}"
+    );
+    let o = cli(&[
+        "tar",
+        "--network",
+        &instance("tsiligirides_problem_1_budget_20"),
+        "--algorithm",
+        "simplex",
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("simplex") && err.contains("aco"), "{err}");
+}
