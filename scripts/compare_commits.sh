@@ -16,7 +16,8 @@
 # It prints each measure for both and the ratio BASE / this checkout.
 #
 # Commits before the pure-Rust default build (SPEC §6) need CMake, a C++ compiler and libclang
-# to build, because their TAR had the HiGHS exact reference on by default.
+# to build, because their TAR had the HiGHS exact reference on by default. BASE_BIN=PATH uses an
+# armsp binary already built from BASE instead of building it again.
 set -euo pipefail
 
 BASE=${1:?usage: scripts/compare_commits.sh BASE [SEEDS] [MC_RUNS] [RUN_REPEATS]}
@@ -27,15 +28,19 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/armsp-compare.XXXXXX")
 trap 'git -C "$ROOT" worktree remove --force "$WORK/base" >/dev/null 2>&1 || true; rm -rf "$WORK"' EXIT
 
-echo "== building $BASE in $WORK/base"
 git -C "$ROOT" worktree add --detach "$WORK/base" "$BASE" >/dev/null
-(cd "$WORK/base" && CARGO_TARGET_DIR="$WORK/target-base" cargo build --release --locked -p armsp -q) || {
-  echo "building $BASE failed (commits before the pure-Rust default need CMake, a C++ compiler and libclang)" >&2
-  exit 1
-}
+if [ -n "${BASE_BIN:-}" ]; then
+  echo "== using $BASE_BIN for $BASE"
+else
+  echo "== building $BASE in $WORK/base"
+  (cd "$WORK/base" && CARGO_TARGET_DIR="$WORK/target-base" cargo build --release --locked -p armsp -q) || {
+    echo "building $BASE failed (commits before the pure-Rust default need CMake, a C++ compiler and libclang)" >&2
+    exit 1
+  }
+fi
 echo "== building this checkout"
 (cd "$ROOT" && cargo build --release --locked -p armsp -q)
-BIN_BASE="$WORK/target-base/release/armsp"
+BIN_BASE="${BASE_BIN:-$WORK/target-base/release/armsp}"
 BIN_NEW="$ROOT/target/release/armsp"
 
 # Scenario 4 with re-planning off (the first plan alone), from the base's own scenario file so

@@ -128,62 +128,69 @@ fn plans(
 
 fn main() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    // Populations set through the solvers' tables (what the thesis preset uses) are written
+    // out in `pops`; `stagnation_window = 1000` switches the stagnation stop off.
+    fn pops(c: &OrppConfig, plan: usize, replan: usize) -> OrppConfig {
+        OrppConfig {
+            plan_population: plan,
+            replan_population: replan,
+            ..c.clone()
+        }
+    }
     let budgets = [
         Budget {
-            name: "thesis: pop 100, 100 it, reference fidelity".into(),
+            name: "thesis: pop 100 × 100 it, re-plan 100 × 40, reference fidelity".into(),
             cfg: |c| c.clone().thesis(),
+        },
+        Budget {
+            name: "thesis budget, search fidelity".into(),
+            cfg: |c| OrppConfig {
+                fidelity: Fidelity::Multi,
+                ..c.clone().thesis()
+            },
         },
         Budget {
             name: "defaults (`[orpp]`)".into(),
             cfg: |c| c.clone(),
         },
         Budget {
-            name: "defaults, reference fidelity".into(),
+            name: "pop 60 × 60 it; re-plan 40 × 20 uniform".into(),
             cfg: |c| OrppConfig {
-                fidelity: Fidelity::Reference,
-                ..c.clone()
+                iterations: 60,
+                replan_iterations: 20,
+                stagnation_window: 1000,
+                replan_spread: 0.0,
+                ..pops(c, 60, 40)
             },
         },
         Budget {
-            name: "stagnation 10 it / 1e-3".into(),
+            name: "pop 60 × 60 it; re-plan 40 × 20 spread 0.05".into(),
             cfg: |c| OrppConfig {
-                stagnation_tol: 1e-3,
-                ..c.clone()
+                iterations: 60,
+                replan_iterations: 20,
+                stagnation_window: 1000,
+                replan_spread: 0.05,
+                ..pops(c, 60, 40)
             },
         },
         Budget {
-            name: "stagnation 5 it / 1e-3".into(),
+            name: "pop 60 × 60 it; re-plan 20 × 20 spread 0.05".into(),
             cfg: |c| OrppConfig {
-                stagnation_window: 5,
-                stagnation_tol: 1e-3,
-                ..c.clone()
+                iterations: 60,
+                replan_iterations: 20,
+                stagnation_window: 1000,
+                replan_spread: 0.05,
+                ..pops(c, 60, 20)
             },
         },
         Budget {
-            name: "pop 50, stagnation 10 it / 1e-4, re-plan pop 20 ≤ 20 it".into(),
-            cfg: |c| {
-                let mut c = c.clone();
-                c.pso.population = 50;
-                c.bbo.population = 50;
-                c.de.population = 50;
-                c.fa.population = 50;
-                c.replan_population = 20;
-                c.replan_iterations = 20;
-                c
-            },
-        },
-        Budget {
-            name: "pop 50, stagnation 10 it / 1e-3, re-plan pop 20 ≤ 20 it".into(),
-            cfg: |c| {
-                let mut c = c.clone();
-                c.pso.population = 50;
-                c.bbo.population = 50;
-                c.de.population = 50;
-                c.fa.population = 50;
-                c.stagnation_tol = 1e-3;
-                c.replan_population = 20;
-                c.replan_iterations = 20;
-                c
+            name: "pop 60 × 60 it; re-plan 20 × 20 spread 0.02".into(),
+            cfg: |c| OrppConfig {
+                iterations: 60,
+                replan_iterations: 20,
+                stagnation_window: 1000,
+                replan_spread: 0.02,
+                ..pops(c, 60, 20)
             },
         },
     ];

@@ -32,6 +32,8 @@ iterations = 30
 [orpp]
 iterations = 30
 replan_iterations = 10
+plan_population = 30
+replan_population = 12
 [orpp.de]
 population = 30
 [orpp.pso]

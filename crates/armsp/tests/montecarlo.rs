@@ -29,6 +29,8 @@ iterations = 20
 [orpp]
 iterations = 20
 replan_iterations = 8
+plan_population = 24
+replan_population = 12
 [orpp.de]
 population = 24
 [orpp.pso]

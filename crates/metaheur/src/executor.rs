@@ -284,6 +284,7 @@ pub struct Context<'a> {
     best_cost: f64,
     started: Instant,
     elite: Elite,
+    spread: Option<f64>,
 }
 
 /// The `k` cheapest distinct points evaluated so far, cheapest first.
@@ -335,6 +336,11 @@ impl<'a> Context<'a> {
     /// Solutions to seed the initial population with.
     pub fn warm_start(&self) -> &[Vec<f64>] {
         self.warm_start
+    }
+    /// How far around the warm starts the rest of the initial population is drawn, as a
+    /// fraction of each bound's width (`None`: uniformly over the bounds).
+    pub fn initial_spread(&self) -> Option<f64> {
+        self.spread
     }
     /// The current iteration (0 while initialising).
     pub fn iteration(&self) -> usize {
@@ -502,6 +508,7 @@ pub struct Executor<'a, S: Solver> {
     parallel: bool,
     observers: Vec<Box<dyn Observer + 'a>>,
     keep_best: usize,
+    spread: Option<f64>,
 }
 
 impl<'a, S: Solver> Executor<'a, S> {
@@ -517,7 +524,16 @@ impl<'a, S: Solver> Executor<'a, S> {
             parallel: cfg!(feature = "parallel"),
             observers: Vec::new(),
             keep_best: 0,
+            spread: None,
         }
+    }
+    /// Draws the initial population (beyond the warm starts) around the warm starts, with a
+    /// standard deviation of `frac` of each bound's width, instead of uniformly over the
+    /// bounds: a local search from known good points (a re-plan refining the path it
+    /// follows). Solvers that draw initial velocities or steps scale them by it too.
+    pub fn initial_spread(mut self, frac: f64) -> Self {
+        self.spread = Some(frac);
+        self
     }
     /// Keeps the `k` cheapest distinct points evaluated in [`RunResult::elite`] (for a caller
     /// that re-checks the best candidates with another evaluation and falls back to the next).
@@ -557,6 +573,11 @@ impl<'a, S: Solver> Executor<'a, S> {
         let dim = bounds.dim();
         self.termination.validate()?;
         self.solver.validate(dim)?;
+        if let Some(f) = self.spread {
+            if !(f.is_finite() && f > 0.0) {
+                return Err(MetaheurError::param("initial_spread", f, "> 0"));
+            }
+        }
         for (i, w) in self.warm_start.iter().enumerate() {
             if w.len() != dim {
                 return Err(MetaheurError::WarmStart {
@@ -588,6 +609,7 @@ impl<'a, S: Solver> Executor<'a, S> {
                 k: self.keep_best,
                 items: Vec::new(),
             },
+            spread: self.spread,
         };
         let mut history = Vec::new();
         self.solver.init(&mut ctx);

@@ -1,21 +1,37 @@
 //! Helpers shared by the population-based solvers.
 
 use rand::RngExt;
+use rand_distr::Distribution;
 
 use crate::executor::Context;
 use crate::rng::Rng;
 
-/// `n` initial points: the warm starts first (at most `n`), then uniform samples in the bounds.
+/// `n` initial points: the warm starts first (at most `n`), then uniform samples in the bounds
+/// — or, with an initial spread ([`Executor::initial_spread`](crate::Executor::initial_spread))
+/// and warm starts, samples around the warm starts in turn: each coordinate Gaussian with a
+/// standard deviation of the spread times the bound's width, clamped into the bounds.
 pub fn initial_points(ctx: &mut Context<'_>, n: usize) -> Vec<Vec<f64>> {
-    let mut pts: Vec<Vec<f64>> = ctx.warm_start().iter().take(n).cloned().collect();
+    let warm: Vec<Vec<f64>> = ctx.warm_start().to_vec();
+    let mut pts: Vec<Vec<f64>> = warm.iter().take(n).cloned().collect();
     let b = ctx.bounds().clone();
+    let spread = ctx.initial_spread().filter(|_| !warm.is_empty());
     while pts.len() < n {
+        let k = pts.len();
         let rng = ctx.rng();
-        pts.push(
-            (0..b.dim())
+        pts.push(match spread {
+            Some(sd) => {
+                let centre = &warm[k % warm.len()];
+                (0..b.dim())
+                    .map(|i| {
+                        let z: f64 = rand_distr::StandardNormal.sample(rng);
+                        b.clamp_one(i, centre[i] + z * sd * b.range(i))
+                    })
+                    .collect()
+            }
+            None => (0..b.dim())
                 .map(|i| b.lower()[i] + rng.random::<f64>() * b.range(i))
                 .collect(),
-        );
+        });
     }
     pts
 }

@@ -133,7 +133,13 @@ impl Solver for Pso {
         let n = self.config.population;
         self.x = initial_points(ctx, n);
         let b = ctx.bounds().clone();
-        let vmax = self.config.max_velocity_frac;
+        // A local start (initial spread) starts slow too.
+        let vmax = ctx
+            .initial_spread()
+            .filter(|_| !ctx.warm_start().is_empty())
+            .map_or(self.config.max_velocity_frac, |s| {
+                s.min(self.config.max_velocity_frac)
+            });
         self.v = (0..n)
             .map(|_| {
                 (0..b.dim())

@@ -132,6 +132,9 @@ pub struct SearchBudget {
     /// Stop after this many iterations without a relative improvement above `stagnation_tol`
     /// (`None`: never).
     pub stagnation: Option<(usize, f64)>,
+    /// Draw the initial population around the warm starts with this standard deviation, as a
+    /// fraction of each bound's width (`None`: uniformly over the bounds).
+    pub spread: Option<f64>,
 }
 
 impl SearchBudget {
@@ -140,6 +143,7 @@ impl SearchBudget {
         SearchBudget {
             iterations,
             stagnation: None,
+            spread: None,
         }
     }
 
@@ -258,6 +262,10 @@ pub struct OrppConfig {
     pub plan_population: usize,
     /// `preset = "mission"`: population of a warm re-plan of a path that is still feasible.
     pub replan_population: usize,
+    /// `preset = "mission"`: a warm re-plan draws its initial population around the path it
+    /// refines, with this standard deviation as a fraction of each control-point bound's width
+    /// (0: uniformly over the bounds, as a first plan).
+    pub replan_spread: f64,
     /// PSO parameters.
     pub pso: PsoConfig,
     /// BBO parameters.
@@ -292,10 +300,11 @@ impl Default for OrppConfig {
             search_samples_min: 30,
             verify_candidates: 8,
             preset: Preset::Mission,
-            stagnation_window: 10,
-            stagnation_tol: 1e-4,
-            plan_population: 50,
+            stagnation_window: 15,
+            stagnation_tol: 1e-5,
+            plan_population: 60,
             replan_population: 20,
+            replan_spread: 0.05,
             pso: PsoConfig::default(),
             bbo: BboConfig::default(),
             de: DeConfig::default(),
@@ -397,6 +406,7 @@ impl OrppConfig {
         range("stagnation_tol", self.stagnation_tol, 0.0, 1.0)?;
         count("plan_population", self.plan_population, 4, 100_000)?;
         count("replan_population", self.replan_population, 4, 100_000)?;
+        range("replan_spread", self.replan_spread, 0.0, 1.0)?;
         // Every solver's table, with the full key in the message.
         let dim = 3 * (self.control_points - 2);
         for alg in OrppAlgorithm::ALL {
@@ -414,6 +424,7 @@ impl OrppConfig {
         SearchBudget {
             iterations: self.iterations,
             stagnation: self.stagnation(),
+            spread: None,
         }
     }
 
@@ -434,6 +445,8 @@ impl OrppConfig {
         SearchBudget {
             iterations: self.replan_iterations,
             stagnation: self.stagnation(),
+            spread: (self.preset == Preset::Mission && self.replan_spread > 0.0)
+                .then_some(self.replan_spread),
         }
     }
 

@@ -261,11 +261,10 @@ pub fn plan_at(
     let grid = sensed_grid(world, t, leg_region(cfg, world.map, start, target));
     let estimates = world.obstacles.sense(&start, t);
     let leg = LegProblem::new(world.view(&grid, &estimates, t, None), cfg, start, target)?;
-    let pop = cfg.plan_population();
     plan_leg_with_fallback(
         &leg,
-        make_solver(pop),
-        Some(make_solver(pop)),
+        make_solver(cfg.plan_population()),
+        Some(make_solver(None)),
         &cfg.plan_budget(),
         request.seed,
         Vec::new(),
@@ -324,11 +323,10 @@ pub fn execute_leg(
         Some((x, e)) if e.feasible => (reused_plan(&leg, x), None),
         // An infeasible initial plan seeds the new one.
         stale => {
-            let pop = cfg.plan_population();
             let p = plan_leg_with_fallback(
                 &leg,
-                make_solver(pop),
-                Some(make_solver(pop)),
+                make_solver(cfg.plan_population()),
+                Some(make_solver(None)),
                 &cfg.plan_budget(),
                 seed,
                 stale.map(|(x, _)| x).into_iter().collect(),
@@ -667,7 +665,7 @@ impl Flight<'_, '_> {
         let p = plan_leg_with_fallback(
             &leg,
             (self.make_solver)(population),
-            urgent.then(|| (self.make_solver)(population)),
+            urgent.then(|| (self.make_solver)(None)),
             &budget,
             seed,
             warm,

@@ -12,6 +12,10 @@ use crate::eval::{PathEval, PathSample};
 use crate::leg::LegProblem;
 use crate::reference;
 
+/// Fewest iterations of the fallback search seeded with the reference path (the thesis's
+/// `t_max`).
+pub const FALLBACK_ITERATIONS: usize = 100;
+
 /// Makes a fresh solver for one search, with the population asked for (`None`: the solver's
 /// own). Executing a leg makes one per (re-)plan; a warm re-plan asks for its own smaller
 /// population (`orpp.replan_population`).
@@ -125,13 +129,16 @@ fn search<C: CurrentSampler, S: Solver>(
     seeds: Vec<Vec<f64>>,
 ) -> Result<RunResult, OrppError> {
     let cfg = leg.config();
-    Ok(Executor::new(leg, solver)
+    let mut exec = Executor::new(leg, solver)
         .termination(budget.termination())
         .seed(seed)
         .parallel(cfg.parallel)
         .warm_start(seeds)
-        .keep_best(cfg.verify_candidates)
-        .run()?)
+        .keep_best(cfg.verify_candidates);
+    if let Some(s) = budget.spread {
+        exec = exec.initial_spread(s);
+    }
+    Ok(exec.run()?)
 }
 
 /// A candidate after verification: its point, reference evaluation and fidelity record.
@@ -197,8 +204,10 @@ pub fn plan_leg<C: CurrentSampler, S: Solver>(
 
 /// [`plan_leg`] with a second solver for a fallback: when no verified candidate is feasible,
 /// the reference planner's path (fitted two ways, see [`LegProblem::follow_polyline`] and
-/// [`LegProblem::place_on_polyline`]) competes with the best, and seeds a second search of
-/// the same budget whose verified result is taken if it is better.
+/// [`LegProblem::place_on_polyline`]) competes with the best, and seeds a second search (the
+/// budget's, with at least [`FALLBACK_ITERATIONS`] iterations and no local start) whose
+/// verified result is taken if it is better. Callers give the fallback the solver's own
+/// population.
 pub fn plan_leg_with_fallback<C: CurrentSampler, S: Solver>(
     leg: &LegProblem<'_, C>,
     solver: S,
@@ -209,7 +218,11 @@ pub fn plan_leg_with_fallback<C: CurrentSampler, S: Solver>(
 ) -> Result<LegPlan, OrppError> {
     let cpu0 = cpu_time::ThreadTime::try_now().ok();
     let mut seeds = warm;
-    seeds.push(leg.straight_line());
+    // A local search (initial spread) starts around the paths it was given; any other also
+    // from the straight line.
+    if budget.spread.is_none() || seeds.is_empty() {
+        seeds.push(leg.straight_line());
+    }
     let run = search(leg, solver, budget, seed, seeds)?;
     let mut best = verify(leg, &run);
     let mut evals = run.evals;
@@ -235,7 +248,14 @@ pub fn plan_leg_with_fallback<C: CurrentSampler, S: Solver>(
                 }
             }
             if let Some(fb) = fallback {
-                let rerun = search(leg, fb, budget, seed ^ 0x5EED, fits.to_vec())?;
+                // The rescue of a leg the budget could not plan: at least the thesis's 100
+                // iterations, from the reference path's fits (never a local start).
+                let rescue = SearchBudget {
+                    iterations: budget.iterations.max(FALLBACK_ITERATIONS),
+                    spread: None,
+                    ..*budget
+                };
+                let rerun = search(leg, fb, &rescue, seed ^ 0x5EED, fits.to_vec())?;
                 evals += rerun.evals;
                 let v = verify(leg, &rerun);
                 if v.1.cost < best.1.cost {
@@ -281,11 +301,10 @@ pub fn plan_builtin<C: CurrentSampler>(
     warm: Vec<Vec<f64>>,
 ) -> Result<LegPlan, OrppError> {
     let cfg = leg.config();
-    let pop = cfg.plan_population();
     plan_leg_with_fallback(
         leg,
-        solver_with_population(alg, cfg, pop),
-        Some(solver_with_population(alg, cfg, pop)),
+        solver_with_population(alg, cfg, cfg.plan_population()),
+        Some(solver(alg, cfg)),
         budget,
         seed,
         warm,
