@@ -115,21 +115,32 @@ pub fn mission_json(p: &Prepared, log: &MissionLog) -> serde_json::Value {
 }
 
 /// Writes every output of a mission into `dir` (see [`OutDir`] for the no-half-written rule).
+/// The figure (chart backdrop, rendering, PNG encoding) is made beside the text outputs; when
+/// both fail, the text outputs' error is the one reported.
 pub fn write_outputs(dir: &OutDir, p: &Prepared, log: &MissionLog) -> Result<(), ArmspError> {
+    let figure = || -> Result<(), ArmspError> {
+        let chart = match p.config.map.source {
+            armsp_environment::MapSource::Chart => p.config.map.open_chart(None).ok(),
+            armsp_environment::MapSource::Synthetic => None,
+        };
+        dir.figure(
+            "mission.png",
+            &render::mission_figure(&p.env, chart.as_ref(), log),
+        )
+    };
+    let (texts, figure) = rayon::join(|| write_texts(dir, p, log), figure);
+    texts.and(figure)
+}
+
+/// The text outputs of [`write_outputs`]: mission JSON, samples, MOOS behaviours, GeoJSON and
+/// QGC plan.
+fn write_texts(dir: &OutDir, p: &Prepared, log: &MissionLog) -> Result<(), ArmspError> {
     let text =
         serde_json::to_string_pretty(&mission_json(p, log)).map_err(|e| ArmspError::Output {
             path: "mission.json".into(),
             message: e.to_string(),
         })?;
     dir.write("mission.json", text.as_bytes())?;
-    let chart = match p.config.map.source {
-        armsp_environment::MapSource::Chart => p.config.map.open_chart(None).ok(),
-        armsp_environment::MapSource::Synthetic => None,
-    };
-    dir.figure(
-        "mission.png",
-        &render::mission_figure(&p.env, chart.as_ref(), log),
-    )?;
     dir.write(
         "samples.csv",
         exports::samples_csv(log, p.env.map.georef()).as_bytes(),

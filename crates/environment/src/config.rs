@@ -175,25 +175,36 @@ impl Environment {
         map: TerrainMap,
     ) -> Result<Environment> {
         config.validate()?;
-        let current = CurrentModel::new(
-            &config.current,
-            map.width_m(),
-            map.height_m(),
-            derive_seed(seed, "current", 0),
-        )?;
-        let network = match &config.network.file {
-            Some(f) => {
-                let p = PathBuf::from(f);
-                let p = match base_dir {
-                    Some(d) if p.is_relative() => d.join(p),
-                    _ => p,
-                };
-                let net = Network::read(&p)?;
-                net.check_on_map(&map, &map.coast_mask(0.0))?;
-                net
-            }
-            None => network::generate(&config.network, &map, derive_seed(seed, "network", 0))?,
+        // The current (whose peak search dominates) and the network depend only on the map:
+        // built side by side where threads are available, with the same result.
+        let build_current = || {
+            CurrentModel::new(
+                &config.current,
+                map.width_m(),
+                map.height_m(),
+                derive_seed(seed, "current", 0),
+            )
         };
+        let build_network = || -> Result<Network> {
+            match &config.network.file {
+                Some(f) => {
+                    let p = PathBuf::from(f);
+                    let p = match base_dir {
+                        Some(d) if p.is_relative() => d.join(p),
+                        _ => p,
+                    };
+                    let net = Network::read(&p)?;
+                    net.check_on_map(&map, &map.coast_mask(0.0))?;
+                    Ok(net)
+                }
+                None => network::generate(&config.network, &map, derive_seed(seed, "network", 0)),
+            }
+        };
+        #[cfg(feature = "parallel")]
+        let (current, network) = rayon::join(build_current, build_network);
+        #[cfg(not(feature = "parallel"))]
+        let (current, network) = (build_current(), build_network());
+        let (current, network) = (current?, network?);
         let keep_out: Vec<_> = network.nodes().iter().map(|n| n.position).collect();
         let obstacles = ObstacleField::generate(
             &config.obstacles,

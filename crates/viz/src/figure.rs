@@ -605,6 +605,11 @@ impl Pixmap {
         }
         let i = (y * self.w + x) * 4;
         let d = &mut self.data[i..i + 4];
+        if a >= 1.0 {
+            // Opaque over anything: the formula below gives the source colour exactly.
+            d.copy_from_slice(&[c.r, c.g, c.b, 255]);
+            return;
+        }
         let da = f64::from(d[3]) / 255.0;
         let oa = a + da * (1.0 - a);
         let mix = |s: u8, t: u8| -> u8 {

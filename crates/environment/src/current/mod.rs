@@ -487,11 +487,17 @@ impl CurrentModel {
             let fill_row = |iy: usize, row: &mut [f64]| {
                 let y = (iy as f64 * h).clamp(0.0, self.height_m);
                 let inside = ((self.width_m / h).floor() as usize + 1).min(nx);
-                let mut uvw = vec![[0.0; 3]; inside];
-                snap.layer_row3(k, 0.0, 0, h, y, &mut uvw);
+                // Single-precision row sums locate the maxima (relative error ~1e-6); the
+                // refinement below evaluates the field in double precision.
+                let (mut u, mut v, mut w) = (
+                    vec![0.0f32; inside],
+                    vec![0.0f32; inside],
+                    vec![0.0f32; inside],
+                );
+                snap.layer_row3_f32(k, 0.0, 0, h, y, &mut u, &mut v, &mut w);
                 for (ix, g) in row.iter_mut().enumerate() {
                     *g = if ix < inside {
-                        let [u, v, _] = uvw[ix];
+                        let (u, v) = (f64::from(u[ix]), f64::from(v[ix]));
                         (u * u + v * v).sqrt()
                     } else {
                         let (x, y) = clamp(ix as f64 * h, y);

@@ -292,9 +292,10 @@ pub fn classify(
     };
     // Histogram of exact colours; charts with too many colours (photos, JPEG noise) are
     // quantised to 5 bits per channel first.
+    // Charts are mostly runs of one colour: each run is counted with one hash.
     let mut hist: HashMap<[u8; 3], f64> = HashMap::new();
-    for p in &chart.pixels {
-        *hist.entry(*p).or_insert(0.0) += 1.0;
+    for run in chart.pixels.chunk_by(|a, b| a == b) {
+        *hist.entry(run[0]).or_insert(0.0) += run.len() as f64;
     }
     let quantise = hist.len() > 4096;
     let key = |p: [u8; 3]| {
@@ -365,9 +366,11 @@ pub fn classify(
     let mut cells = vec![0.0f32; w * h];
     for row in 0..h {
         let iy = h - 1 - row; // image row 0 is north, map row 0 is south
-        for col in 0..w {
-            let c = key(chart.pixels[row * w + col]);
-            cells[iy * w + col] = match colour_value.get(&c) {
+        let out = &mut cells[iy * w..(iy + 1) * w];
+        let mut col = 0;
+        for run in chart.pixels[row * w..(row + 1) * w].chunk_by(|a, b| a == b) {
+            let c = key(run[0]);
+            let v = match colour_value.get(&c) {
                 Some(v) => *v,
                 None => {
                     values[nearest(
@@ -376,6 +379,8 @@ pub fn classify(
                     )]
                 }
             };
+            out[col..col + run.len()].fill(v);
+            col += run.len();
         }
     }
     let georef = chart.sidecar.as_ref().map(ChartSidecar::georef);

@@ -317,7 +317,24 @@ impl TerrainMap {
                 mask.set(i);
             }
         }
-        let mask = mask.with_free_distance();
+        // The distance to the nearest blocked centre from the coast distance, without a second
+        // transform: a blocked cell b lies within `limit` of a coast cell s, so for any cell c
+        // |c − b| ≥ |c − s| − |b − s| > d_coast(c) − limit. The bound is within about a cell of
+        // the exact distance, and every use of the field (proofs that a segment is clear) only
+        // needs a lower bound.
+        let c = self.cell_m;
+        mask.free = d2
+            .iter()
+            .map(|&d2| {
+                if d2 < limit2 {
+                    0.0
+                } else if d2.is_finite() {
+                    ((d2.sqrt() - limit).max(0.0) * c) as f32
+                } else {
+                    f32::MAX
+                }
+            })
+            .collect();
         masks.push((key, Arc::new(mask.clone())));
         mask
     }
@@ -359,8 +376,10 @@ pub struct CellMask {
     /// `1 / cell_m`.
     inv_cell: f64,
     bits: Vec<u64>,
-    /// Distance from each cell centre to the nearest blocked cell centre, metres (`f32::MAX`
-    /// without blocked cells); empty until [`with_free_distance`](Self::with_free_distance).
+    /// Distance from each cell centre to the nearest blocked cell centre, metres, or a lower
+    /// bound of it (`f32::MAX` without blocked cells); empty until
+    /// [`with_free_distance`](Self::with_free_distance) or when made by
+    /// [`TerrainMap::coast_mask`].
     free: Vec<f32>,
 }
 
@@ -606,6 +625,35 @@ mod tests {
         assert!((l - 10.0).abs() < 1e-9, "{l}");
         assert!(bare.segment_clear((5.0, 35.0), (55.0, 35.0)));
         assert!(bare.is_blocked(-1.0, 0.0));
+    }
+
+    #[test]
+    fn coast_mask_distance_bounds_the_exact_transform() {
+        // Irregular islands: the bound must never exceed the exact distance to a blocked
+        // centre (the proofs of clearance rely on it) and stay within about a cell of it.
+        let (nx, ny) = (90, 70);
+        let values: Vec<f32> = (0..nx * ny)
+            .map(|i| {
+                let (x, y) = ((i % nx) as f32, (i / nx) as f32);
+                let h = (x * 0.21).sin() * (y * 0.17).cos() + 0.4 * (x * 0.05 + y * 0.09).sin();
+                if h > 0.55 { 0.0 } else { 0.5 + 0.2 * h }
+            })
+            .collect();
+        let m = TerrainMap::from_values(nx, ny, 10.0, values).unwrap();
+        for clearance in [0.0, 10.0, 25.0, 40.0] {
+            let mask = m.coast_mask(clearance);
+            assert!(mask.count() > 0 && mask.count() < nx * ny);
+            let mut exact = mask.clone();
+            exact.free.clear();
+            let exact = exact.with_free_distance();
+            for (b, e) in mask.free.iter().zip(&exact.free) {
+                assert!(b <= e, "clearance {clearance}: bound {b} > exact {e}");
+                assert!(
+                    e - b <= 1.5 * 10.0,
+                    "clearance {clearance}: bound {b}, exact {e}"
+                );
+            }
+        }
     }
 
     #[test]

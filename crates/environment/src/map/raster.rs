@@ -100,53 +100,68 @@ pub fn walk_segment(
 /// Squared Euclidean distance, in cells, from every cell centre to the nearest cell for which
 /// `is_source` holds (exact, Felzenszwalb–Huttenlocher). Cells with no source anywhere get
 /// `f64::INFINITY`.
+///
+/// The sources are binary, so the first (column) pass is the distance to the nearest source in
+/// the same column, computed by two sweeps over whole rows (contiguous memory); the second pass
+/// is the lower envelope of parabolas along each row, rows in parallel.
 pub fn squared_distance_transform(
     nx: usize,
     ny: usize,
     is_source: impl Fn(usize) -> bool,
 ) -> Vec<f64> {
     let big = 1e20;
-    let src: Vec<f64> = (0..nx * ny)
-        .map(|i| if is_source(i) { 0.0 } else { big })
-        .collect();
-    // Columns (into a column-major buffer), then rows; every line is independent of the others,
-    // so the passes run in parallel with the same result.
-    let column = |ix: usize, out: &mut [f64]| {
-        let mut f = vec![0.0; ny];
-        let (mut v, mut z) = (vec![0usize; ny], vec![0.0; ny + 1]);
-        for iy in 0..ny {
-            f[iy] = src[iy * nx + ix];
-        }
-        dt_1d(&f, out, &mut v, &mut z);
-    };
-    let mut cols = vec![0.0; nx * ny];
-    let mut grid = vec![0.0; nx * ny];
-    let row = |iy: usize, out: &mut [f64], cols: &[f64]| {
-        let mut f = vec![0.0; nx];
-        let (mut v, mut z) = (vec![0usize; nx], vec![0.0; nx + 1]);
+    // Column distances, in cells (`u32::MAX` for no source above), swept down then up.
+    let none = u32::MAX;
+    let mut g = vec![none; nx * ny];
+    for iy in 0..ny {
+        let (done, rest) = g.split_at_mut(iy * nx);
+        let row = &mut rest[..nx];
+        let above = iy.checked_sub(1).map(|p| &done[p * nx..(p + 1) * nx]);
         for ix in 0..nx {
-            f[ix] = cols[ix * ny + iy];
+            row[ix] = if is_source(iy * nx + ix) {
+                0
+            } else {
+                match above {
+                    Some(a) if a[ix] != none => a[ix] + 1,
+                    _ => none,
+                }
+            };
         }
+    }
+    for iy in (0..ny.saturating_sub(1)).rev() {
+        let (head, tail) = g.split_at_mut((iy + 1) * nx);
+        let (row, below) = (&mut head[iy * nx..], &tail[..nx]);
+        for (r, b) in row.iter_mut().zip(below) {
+            if *b != none && *b + 1 < *r {
+                *r = *b + 1;
+            }
+        }
+    }
+    let mut grid = vec![0.0; nx * ny];
+    let row = |iy: usize, out: &mut [f64]| {
+        let f: Vec<f64> = g[iy * nx..(iy + 1) * nx]
+            .iter()
+            .map(|&d| {
+                if d == none {
+                    big
+                } else {
+                    f64::from(d) * f64::from(d)
+                }
+            })
+            .collect();
+        let (mut v, mut z) = (vec![0usize; nx], vec![0.0; nx + 1]);
         dt_1d(&f, out, &mut v, &mut z);
     };
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
-        cols.par_chunks_mut(ny)
-            .enumerate()
-            .for_each(|(ix, out)| column(ix, out));
         grid.par_chunks_mut(nx)
             .enumerate()
-            .for_each(|(iy, out)| row(iy, out, &cols));
+            .for_each(|(iy, out)| row(iy, out));
     }
     #[cfg(not(feature = "parallel"))]
-    {
-        for (ix, out) in cols.chunks_mut(ny).enumerate() {
-            column(ix, out);
-        }
-        for (iy, out) in grid.chunks_mut(nx).enumerate() {
-            row(iy, out, &cols);
-        }
+    for (iy, out) in grid.chunks_mut(nx).enumerate() {
+        row(iy, out);
     }
     for g in &mut grid {
         if *g >= big * 0.5 {
@@ -278,7 +293,7 @@ mod tests {
     #[test]
     fn distance_transform_matches_brute_force() {
         let (nx, ny) = (23, 17);
-        let src = |i: usize| i % 37 == 3 || i == 200;
+        let src = |i: usize| i % 37 == 3 || i == 200 || (i % 23 == 20 && i / 23 > 9);
         let d = squared_distance_transform(nx, ny, src);
         for iy in 0..ny {
             for ix in 0..nx {
