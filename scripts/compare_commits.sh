@@ -8,8 +8,8 @@
 # and this checkout is built in place; then both binaries run the same commands:
 #   1. `armsp orpp` on scenario 4 with re-planning off, each algorithm, seeds 1..SEEDS (default
 #      5): the CPU of the leg's first plan (`cpu_s` of the JSON);
-#   2. the same legs with the scenario's re-planning at every field update: CPU per re-plan,
-#      (cpu_s − first plan's cpu_s) / replan_attempts;
+#   2. the same legs with the scenario's re-planning at every field update: the full run's CPU
+#      (`cpu_s`) and the CPU per re-plan, (cpu_s − first plan's cpu_s) / replan_attempts;
 #   3. the default mission, `armsp run --out DIR`, RUN_REPEATS times (default 5): median wall;
 #   4. `armsp montecarlo --runs MC_RUNS` (default 20) on configs/chapter5-montecarlo.toml with
 #      TAR pso / ORPP de: process CPU per mission, and successes.
@@ -58,12 +58,13 @@ printf '\n%-44s %12s %12s %8s\n' "measure" "$BASE" "this" "ratio"
 for alg in pso bbo de fa; do
   for which in base new; do
     bin=$BIN_BASE; [ "$which" = new ] && bin=$BIN_NEW
-    : > "$WORK/first-$which" ; : > "$WORK/replan-$which"
+    : > "$WORK/first-$which" ; : > "$WORK/replan-$which" ; : > "$WORK/full-$which"
     for seed in $(seq 1 "$SEEDS"); do
       "$bin" orpp --config "$NEVER" --algorithm "$alg" --seed "$seed" --json > "$WORK/never.json"
       "$bin" orpp --config "$S4" --algorithm "$alg" --seed "$seed" --json > "$WORK/every.json"
       first=$(field "$WORK/never.json" cpu_s)
       echo "$first" >> "$WORK/first-$which"
+      field "$WORK/every.json" cpu_s >> "$WORK/full-$which"
       python3 - "$WORK/every.json" "$first" >> "$WORK/replan-$which" <<'EOF'
 import json, sys
 r = json.load(open(sys.argv[1]))[0]
@@ -75,8 +76,10 @@ EOF
   done
   fb=$(median < "$WORK/first-base"); fn=$(median < "$WORK/first-new")
   rb=$(median < "$WORK/replan-base"); rn=$(median < "$WORK/replan-new")
+  ub=$(median < "$WORK/full-base"); un=$(median < "$WORK/full-new")
   printf '%-44s %12.4f %12.4f %8s\n' "orpp s4 $alg first plan CPU s (median)" "$fb" "$fn" "$(ratio "$fb" "$fn")"
   printf '%-44s %12.4f %12.4f %8s\n' "orpp s4 $alg CPU s per re-plan (median)" "$rb" "$rn" "$(ratio "$rb" "$rn")"
+  printf '%-44s %12.4f %12.4f %8s\n' "orpp s4 $alg full run CPU s (median)" "$ub" "$un" "$(ratio "$ub" "$un")"
 done
 
 for which in base new; do

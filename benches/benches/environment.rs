@@ -6,6 +6,7 @@ use std::hint::black_box;
 use std::sync::Arc;
 
 use armsp_environment::current::{CurrentConfig, CurrentGrid, CurrentModel, CurrentSampler};
+use armsp_environment::map::TerrainMap;
 use armsp_environment::map::chart::{ClassifyConfig, classify};
 use armsp_environment::{Vec3, builtin};
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -104,6 +105,18 @@ fn map(c: &mut Criterion) {
     g.bench_function("classify 1000x1000 chart (k-means, 12 clusters)", |b| {
         b.iter(|| black_box(classify(&chart, &ClassifyConfig::default(), None).unwrap()))
     });
+    // A fresh map each time: the transform is computed once per map and shared by its clones.
+    let (nx, ny, cell, values) = (m.nx(), m.ny(), m.cell_m(), m.values().to_vec());
+    g.bench_function(
+        "coast distance transform and 20 m mask, 1000x1000 chart",
+        |b| {
+            b.iter_batched(
+                || TerrainMap::from_values(nx, ny, cell, values.clone()).unwrap(),
+                |fresh| black_box(fresh.coast_mask(20.0)),
+                criterion::BatchSize::LargeInput,
+            )
+        },
+    );
     g.bench_function("decode 1000x1000 chart PNG", |b| {
         b.iter(|| black_box(builtin::chart("hook-passage-10km").unwrap()))
     });

@@ -150,47 +150,52 @@ fn main() {
             },
         },
         Budget {
-            name: "defaults (`[orpp]`)".into(),
+            name: "defaults (`[orpp]`): pop 40 × 100 it, stagnation 30 / 1e-5".into(),
             cfg: |c| c.clone(),
         },
         Budget {
-            name: "pop 60 × 60 it; re-plan 40 × 20 uniform".into(),
+            name: "pop 60 × 100 it, stagnation 15 / 1e-5 (defaults before 2026-12-17)".into(),
             cfg: |c| OrppConfig {
-                iterations: 60,
-                replan_iterations: 20,
-                stagnation_window: 1000,
-                replan_spread: 0.0,
-                ..pops(c, 60, 40)
-            },
-        },
-        Budget {
-            name: "pop 60 × 60 it; re-plan 40 × 20 spread 0.05".into(),
-            cfg: |c| OrppConfig {
-                iterations: 60,
-                replan_iterations: 20,
-                stagnation_window: 1000,
-                replan_spread: 0.05,
-                ..pops(c, 60, 40)
-            },
-        },
-        Budget {
-            name: "pop 60 × 60 it; re-plan 20 × 20 spread 0.05".into(),
-            cfg: |c| OrppConfig {
-                iterations: 60,
-                replan_iterations: 20,
-                stagnation_window: 1000,
-                replan_spread: 0.05,
+                iterations: 100,
+                stagnation_window: 15,
+                stagnation_tol: 1e-5,
                 ..pops(c, 60, 20)
             },
         },
         Budget {
-            name: "pop 60 × 60 it; re-plan 20 × 20 spread 0.02".into(),
+            name: "pop 60 × 100 it, stagnation 20 / 1e-5".into(),
             cfg: |c| OrppConfig {
-                iterations: 60,
-                replan_iterations: 20,
-                stagnation_window: 1000,
-                replan_spread: 0.02,
+                iterations: 100,
+                stagnation_window: 20,
+                stagnation_tol: 1e-5,
                 ..pops(c, 60, 20)
+            },
+        },
+        Budget {
+            name: "pop 60 × 100 it, stagnation 30 / 1e-5".into(),
+            cfg: |c| OrppConfig {
+                iterations: 100,
+                stagnation_window: 30,
+                stagnation_tol: 1e-5,
+                ..pops(c, 60, 20)
+            },
+        },
+        Budget {
+            name: "pop 80 × 100 it, stagnation 20 / 1e-5".into(),
+            cfg: |c| OrppConfig {
+                iterations: 100,
+                stagnation_window: 20,
+                stagnation_tol: 1e-5,
+                ..pops(c, 80, 20)
+            },
+        },
+        Budget {
+            name: "pop 100 × 100 it, stagnation 15 / 1e-5".into(),
+            cfg: |c| OrppConfig {
+                iterations: 100,
+                stagnation_window: 15,
+                stagnation_tol: 1e-5,
+                ..pops(c, 100, 20)
             },
         },
     ];

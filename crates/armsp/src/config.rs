@@ -13,7 +13,7 @@ use armsp_environment::{EnvironmentConfig, MapConfig};
 use crate::error::ArmspError;
 
 /// The whole configuration (`configs/default.toml` shows every key with its default).
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ArmspConfig {
     /// Seed of every random draw of a run.
@@ -32,6 +32,23 @@ pub struct ArmspConfig {
     pub orpp: armsp_orpp::OrppConfig,
     /// `[mission]`: algorithms and the Synchron.
     pub mission: crate::mission::MissionConfig,
+}
+
+/// Every table's defaults and seed 1, the one default seed of every command (a file without
+/// `seed` flies the same world as `armsp run` without `--config`).
+impl Default for ArmspConfig {
+    fn default() -> Self {
+        ArmspConfig {
+            seed: 1,
+            map: MapConfig::default(),
+            current: CurrentConfig::default(),
+            obstacles: ObstacleConfig::default(),
+            network: NetworkConfig::default(),
+            tar: armsp_tar::TarConfig::default(),
+            orpp: armsp_orpp::OrppConfig::default(),
+            mission: crate::mission::MissionConfig::default(),
+        }
+    }
 }
 
 impl ArmspConfig {
@@ -69,7 +86,7 @@ impl ArmspConfig {
     ) -> Result<(ArmspConfig, Option<PathBuf>), ArmspError> {
         match path {
             Some(p) => Self::load(p).map(|(c, d)| (c, Some(d))),
-            None => Ok((ArmspConfig::default(), None)),
+            None => Ok((ArmspConfig::mission_default(), None)),
         }
     }
 

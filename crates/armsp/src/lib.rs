@@ -9,6 +9,7 @@ pub mod mission;
 pub mod montecarlo;
 pub mod output;
 pub mod outputs;
+pub mod progress;
 pub mod render;
 pub mod runner;
 

@@ -9,12 +9,12 @@ use std::fmt::Write as _;
 
 use armsp_environment::seeding::derive_seed;
 use armsp_viz::plot::BoxPlot;
-use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::config::ArmspConfig;
 use crate::error::ArmspError;
+use crate::progress::Progress;
 use crate::runner;
 
 /// One row: a mission flown by one pair in one world.
@@ -82,6 +82,19 @@ pub struct McMeta {
     pub orpp: Vec<String>,
     /// `I/K` of a shard, `None` for a complete result.
     pub shard: Option<(usize, usize)>,
+}
+
+impl McMeta {
+    /// Whether item `k` (run `k / pairs`, pair `k mod pairs`) belongs to this shard.
+    pub fn wants(&self, k: usize) -> bool {
+        self.shard.is_none_or(|(i, n)| k % n == i)
+    }
+
+    /// Number of missions this shard flies.
+    pub fn shard_items(&self) -> u64 {
+        let items = self.runs * self.tar.len() * self.orpp.len();
+        (0..items).filter(|&k| self.wants(k)).count() as u64
+    }
 }
 
 /// The rows and their description (`runs.json`).
@@ -272,7 +285,8 @@ pub fn run_config(base: &ArmspConfig, seed: u64, run: usize) -> ArmspConfig {
 }
 
 /// Flies every item of the shard (`None`: all items).
-pub fn run(base: &ArmspConfig, meta: &McMeta, progress: bool) -> Result<McResult, ArmspError> {
+/// `progress` counts the missions as they finish ([`Progress::hidden`] for none).
+pub fn run(base: &ArmspConfig, meta: &McMeta, progress: &Progress) -> Result<McResult, ArmspError> {
     for t in &meta.tar {
         armsp_tar::Algorithm::parse(t).map_err(|e| ArmspError::Config(e.to_string()))?;
     }
@@ -285,22 +299,10 @@ pub fn run(base: &ArmspConfig, meta: &McMeta, progress: bool) -> Result<McResult
         .flat_map(|t| meta.orpp.iter().map(move |o| (t.clone(), o.clone())))
         .collect();
     let p = pairs.len();
-    let wanted = |k: usize| meta.shard.is_none_or(|(i, n)| k % n == i);
+    let wanted = |k: usize| meta.wants(k);
     let runs: Vec<usize> = (0..meta.runs)
         .filter(|r| (0..p).any(|j| wanted(r * p + j)))
         .collect();
-    let total: u64 = (0..meta.runs * p).filter(|&k| wanted(k)).count() as u64;
-    let bar = if progress {
-        ProgressBar::new(total)
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {pos}/{len} missions ({eta} left)",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
     let maps = runner::MapCache::default();
     let results: Vec<Result<Vec<RunRow>, ArmspError>> = runs
         .par_iter()
@@ -380,12 +382,12 @@ pub fn run(base: &ArmspConfig, meta: &McMeta, progress: bool) -> Result<McResult
                     },
                 };
                 rows.push(row);
-                bar.inc(1);
+                progress.inc();
             }
             Ok(rows)
         })
         .collect();
-    bar.finish_and_clear();
+    progress.finish();
     let mut rows = Vec::new();
     for r in results {
         rows.extend(r?);

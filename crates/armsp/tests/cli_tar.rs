@@ -4,14 +4,10 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn cli(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armsp"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+mod common;
+use common::cli;
 
 fn instance(name: &str) -> String {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -6,6 +6,7 @@ use std::process::Command;
 
 use armsp::config::ArmspConfig;
 use armsp::montecarlo::{self, McMeta, McResult, RunRow};
+use armsp::progress::Progress;
 
 const SMALL: &str = r#"
 [map]
@@ -62,10 +63,10 @@ fn merged_shards_equal_the_single_machine_result() {
         orpp: vec!["de".into()],
         shard,
     };
-    let full = montecarlo::run(&base, &meta(None), false).unwrap();
+    let full = montecarlo::run(&base, &meta(None), &Progress::hidden()).unwrap();
     assert_eq!(full.rows.len(), 6);
     let parts: Vec<McResult> = (0..3)
-        .map(|i| montecarlo::run(&base, &meta(Some((i, 3))), false).unwrap())
+        .map(|i| montecarlo::run(&base, &meta(Some((i, 3))), &Progress::hidden()).unwrap())
         .collect();
     assert!(parts.iter().all(|p| p.rows.len() == 2));
     let merged = montecarlo::merge(parts.clone()).unwrap();
@@ -130,7 +131,10 @@ fn cluster_indices_select_the_slice() {
     };
     let r = run(
         &[
-            ("SLURM_ARRAY_TASK_ID", "1"),
+            // `--array=1-2`: the second task is shard 1 of 2.
+            ("SLURM_ARRAY_TASK_ID", "2"),
+            ("SLURM_ARRAY_TASK_MIN", "1"),
+            ("SLURM_ARRAY_TASK_STEP", "1"),
             ("SLURM_ARRAY_TASK_COUNT", "2"),
         ],
         &[],
@@ -148,6 +152,13 @@ fn cluster_indices_select_the_slice() {
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("k8s/runs.json")).unwrap())
             .unwrap();
     assert_eq!(k.rows.iter().map(|r| r.item).collect::<Vec<_>>(), vec![0]);
+    // A non-terminal stderr (a cluster log) gets progress lines, never stdout.
+    let r = run(&[("ARMSP_PROGRESS_INTERVAL_S", "0")], &[], "progress");
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("montecarlo: 1/2 missions after"), "{err}");
+    assert!(err.contains("montecarlo: 2/2 missions done in"), "{err}");
+    assert!(!String::from_utf8_lossy(&r.stdout).contains("missions after"));
     let r = run(&[("JOB_COMPLETION_INDEX", "0")], &[], "bad");
     assert!(!r.status.success());
     assert!(String::from_utf8_lossy(&r.stderr).contains("--shards K"));

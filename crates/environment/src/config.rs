@@ -79,7 +79,8 @@ impl MapConfig {
 
     /// The chart this config names (built-in or a file resolved against `base_dir`).
     pub fn open_chart(&self, base_dir: Option<&Path>) -> Result<Chart> {
-        if builtin::is_builtin(&self.chart) {
+        // `builtin:` always means a built-in chart: an unknown name lists the built-in ones.
+        if self.chart.starts_with("builtin:") || builtin::is_builtin(&self.chart) {
             builtin::chart(&self.chart)
         } else {
             let p = PathBuf::from(&self.chart);

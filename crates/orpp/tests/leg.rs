@@ -284,6 +284,14 @@ fn bad_legs_are_errors_or_explained_infeasibility() {
     );
 }
 
+/// Centres of the unblocked cells of a mask over the 150 × 150-cell island maps.
+fn free_cell_centres(mask: &armsp_environment::map::CellMask) -> Vec<(f64, f64)> {
+    (0..150 * 150)
+        .filter(|i| !mask.is_blocked_cell(i % 150, i / 150))
+        .map(|i| ((i % 150) as f64 * 10.0 + 5.0, (i / 150) as f64 * 10.0 + 5.0))
+        .collect()
+}
+
 fn islands(seed: u64) -> TerrainMap {
     synthetic::generate(
         &SyntheticConfig {
@@ -315,10 +323,7 @@ fn feasible_paths_keep_clear_of_coast_obstacles_and_depth_limits() {
             let map = islands(map_seed);
             let cfg = OrppConfig::default();
             let mask = map.coast_mask(cfg.clearance_m);
-            let free: Vec<(f64, f64)> = (0..150 * 150)
-                .filter(|i| !mask.is_blocked_cell(i % 150, i / 150))
-                .map(|i| ((i % 150) as f64 * 10.0 + 5.0, (i / 150) as f64 * 10.0 + 5.0))
-                .collect();
+            let free = free_cell_centres(&mask);
             prop_assume!(free.len() > 100);
             let a = free[(seed as usize * 7919) % free.len()];
             let b = free[(seed as usize * 104_729 + 13) % free.len()];
@@ -400,6 +405,79 @@ fn feasible_paths_keep_clear_of_coast_obstacles_and_depth_limits() {
         "only {f} of {} random legs got a feasible plan",
         f + i
     );
+    // The random legs above are almost always feasible (24 of 24 when this was written), so
+    // the infeasible branch is exercised on legs that cannot be feasible: a quasi-static
+    // obstacle sits on the target.
+    let mut forced = 0;
+    for map_seed in 0..4u64 {
+        let map = islands(map_seed);
+        let cfg = OrppConfig::default();
+        let mask = map.coast_mask(cfg.clearance_m);
+        let free = free_cell_centres(&mask);
+        let a = free[(map_seed as usize * 7919) % free.len()];
+        let b = free[(map_seed as usize * 104_729 + 13) % free.len()];
+        if ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() < 300.0 {
+            continue;
+        }
+        let (a, b) = (Vec3::new(a.0, a.1, 10.0), Vec3::new(b.0, b.1, 30.0));
+        let obs = [ObstacleEstimate {
+            id: 0,
+            kind: ObstacleKind::QuasiStatic,
+            centre: b,
+            velocity: Vec3::zeros(),
+            radius_m: 80.0,
+            sigma_m: 5.0,
+            sigma_growth_mps: 0.0,
+            sigma_diffusion: 0.0,
+            sensed_at_s: 0.0,
+            velocity_until_s: None,
+        }];
+        let cur = UniformCurrent(Vec3::new(0.2, -0.1, 0.0));
+        let leg = LegProblem::new(view_at_start(&map, &mask, &cur, &obs), &cfg, a, b).unwrap();
+        let plan = armsp_orpp::plan_builtin(
+            &leg,
+            armsp_orpp::OrppAlgorithm::De,
+            &SearchBudget::fixed(10),
+            map_seed,
+            vec![],
+        )
+        .unwrap();
+        assert!(
+            !plan.eval.feasible,
+            "map {map_seed}: a path into an obstacle is feasible"
+        );
+        assert!(
+            plan.eval.violations.violated().contains(&"obstacle"),
+            "map {map_seed}: {:?}",
+            plan.eval.violations.violated()
+        );
+        let again = leg.evaluate(&plan.x);
+        assert!(!again.feasible);
+        assert_eq!(again.violations.violated(), plan.eval.violations.violated());
+        // (4-17) recomputed from the plan's own terms, with the offset that puts every
+        // infeasible path behind every feasible one (twice the straight still-water time).
+        let (e, q) = (&plan.eval, &cfg.penalty);
+        let v = &e.violations;
+        let offset = 2.0 * (b - a).norm() / cfg.vehicle.speed_mps;
+        let expected = e.time_s
+            + q.depth * v.depth
+            + q.surge * v.surge
+            + q.sway * v.sway
+            + q.pitch * v.pitch
+            + q.yaw_rate * v.yaw_rate
+            + q.land * v.land
+            + q.obstacle * v.obstacle
+            + q.current * v.current
+            + q.risk * e.risk_m
+            + offset;
+        assert!(
+            (e.cost - expected).abs() <= 1e-9 * expected,
+            "map {map_seed}: cost {} against (4-17) + offset {expected}",
+            e.cost
+        );
+        forced += 1;
+    }
+    assert!(forced >= 3, "only {forced} forced-infeasible legs ran");
 }
 
 proptest! {
@@ -412,10 +490,7 @@ proptest! {
         let map = islands(map_seed);
         let cfg = OrppConfig::default();
         let mask = map.coast_mask(cfg.clearance_m);
-        let free: Vec<(f64, f64)> = (0..150 * 150)
-            .filter(|i| !mask.is_blocked_cell(i % 150, i / 150))
-            .map(|i| ((i % 150) as f64 * 10.0 + 5.0, (i / 150) as f64 * 10.0 + 5.0))
-            .collect();
+        let free = free_cell_centres(&mask);
         prop_assume!(free.len() > 100);
         let a = free[(pick * 7919) % free.len()];
         let b = free[(pick * 104_729 + 13) % free.len()];
@@ -453,10 +528,7 @@ fn reference_paths_keep_the_planners_limits_but_the_turn_rate() {
             let map = islands(map_seed);
             let cfg = OrppConfig::default();
             let mask = map.coast_mask(cfg.clearance_m);
-            let free: Vec<(f64, f64)> = (0..150 * 150)
-                .filter(|i| !mask.is_blocked_cell(i % 150, i / 150))
-                .map(|i| ((i % 150) as f64 * 10.0 + 5.0, (i / 150) as f64 * 10.0 + 5.0))
-                .collect();
+            let free = free_cell_centres(&mask);
             prop_assume!(free.len() > 100);
             let a = free[(pick * 7919) % free.len()];
             let b = free[(pick * 104_729 + 13) % free.len()];

@@ -129,7 +129,8 @@ pub fn run(cmd: EnvCommand) -> anyhow::Result<()> {
 }
 
 fn open_chart(name: &str) -> anyhow::Result<Chart> {
-    if builtin::is_builtin(name) && !Path::new(name).exists() {
+    // `builtin:` always means a built-in chart: an unknown name lists the built-in ones.
+    if name.starts_with("builtin:") || (builtin::is_builtin(name) && !Path::new(name).exists()) {
         Ok(builtin::chart(name)?)
     } else {
         Ok(Chart::open(Path::new(name))?)
@@ -208,6 +209,18 @@ struct CurrentExport<'a> {
     w: Vec<f64>,
 }
 
+/// `x` as a person would write it: plain between 1e-4 and 1e9, in exponent notation outside.
+fn readable(x: f64) -> String {
+    if x == 0.0 || (1e-4..1e9).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// Most samples `armsp env current` writes (three numbers each; about 60 MB of JSON).
+const MAX_CURRENT_SAMPLES: usize = 1_000_000;
+
 fn current_cmd(args: &ConfigArgs, t: f64, depth: f64, step: f64, out: &Path) -> anyhow::Result<()> {
     let (cfg, dir) = args.load()?;
     if !(t.is_finite() && t >= 0.0) {
@@ -231,8 +244,25 @@ fn current_cmd(args: &ConfigArgs, t: f64, depth: f64, step: f64, out: &Path) -> 
             depths.join(", ")
         );
     };
-    let nx = (map.width_m() / step).floor() as usize + 1;
-    let ny = (map.height_m() / step).floor() as usize + 1;
+    // Bounded before anything is allocated (a tiny step would ask for petabytes).
+    let (nxf, nyf) = (
+        (map.width_m() / step).floor() + 1.0,
+        (map.height_m() / step).floor() + 1.0,
+    );
+    if nxf * nyf > MAX_CURRENT_SAMPLES as f64 {
+        let least = (map.width_m() * map.height_m() / MAX_CURRENT_SAMPLES as f64).sqrt();
+        bail!(
+            "--step {}: {} × {} samples over the {:.0} × {:.0} m map; at most \
+             {MAX_CURRENT_SAMPLES} (a step of about {:.1} m or more)",
+            readable(step),
+            readable(nxf),
+            readable(nyf),
+            map.width_m(),
+            map.height_m(),
+            (least * 10.0).ceil() / 10.0
+        );
+    }
+    let (nx, ny) = (nxf as usize, nyf as usize);
     let (mut u, mut v, mut w) = (
         Vec::with_capacity(nx * ny),
         Vec::with_capacity(nx * ny),

@@ -19,7 +19,7 @@ mod tar;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory as _, FromArgMatches as _, Parser, Subcommand};
 
 /// ARMSP-rs: autonomous reactive mission scheduling and path planning for AUVs.
 #[derive(Debug, Parser)]
@@ -74,7 +74,10 @@ impl ConfigArgs {
 
 /// Runs the command line; errors print as `error: …` with their causes and exit non-zero.
 pub fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::from_arg_matches(&command().get_matches()) {
+        Ok(c) => c,
+        Err(e) => e.exit(),
+    };
     let result = match cli.command {
         Command::Run(a) => run::run(a),
         Command::Env(c) => env::run(c),
@@ -95,6 +98,16 @@ pub fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// The command line with negative numbers accepted as values everywhere, so that `--step -5`
+/// is answered by the flag's own check ("must be positive") or by clap's message about the
+/// value, never by "unexpected argument '-5'".
+pub fn command() -> clap::Command {
+    fn allow(c: clap::Command) -> clap::Command {
+        c.allow_negative_numbers(true).mut_subcommands(allow)
+    }
+    allow(Cli::command())
 }
 
 /// Writes one line to stdout; a closed pipe ends the process with success, as for `head`.

@@ -1,6 +1,5 @@
 //! `armsp montecarlo` and `armsp merge`.
 
-use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context as _, bail};
@@ -8,6 +7,7 @@ use anyhow::{Context as _, bail};
 use crate::config::ArmspConfig;
 use crate::montecarlo::{self, McMeta, McResult};
 use crate::outputs::OutDir;
+use crate::progress::Progress;
 
 /// Arguments of `armsp montecarlo`.
 #[derive(Debug, Clone, clap::Args)]
@@ -81,11 +81,15 @@ fn parse_shard(a: &McArgs) -> anyhow::Result<Option<(usize, usize)>> {
             .with_context(|| format!("--shard {s}: expected I/K"))?;
         return parse(i, k, "--shard").map(Some);
     }
-    if let (Ok(i), Ok(k)) = (
-        std::env::var("SLURM_ARRAY_TASK_ID"),
-        std::env::var("SLURM_ARRAY_TASK_COUNT"),
-    ) {
-        return parse(&i, &k, "SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT").map(Some);
+    if let Ok(id) = std::env::var("SLURM_ARRAY_TASK_ID") {
+        let var = |name: &str| std::env::var(name).ok();
+        return slurm_shard(
+            &id,
+            var("SLURM_ARRAY_TASK_MIN").as_deref(),
+            var("SLURM_ARRAY_TASK_STEP").as_deref(),
+            var("SLURM_ARRAY_TASK_COUNT").as_deref(),
+        )
+        .map(Some);
     }
     if let Ok(i) = std::env::var("JOB_COMPLETION_INDEX") {
         let Some(k) = a.shards else {
@@ -97,6 +101,47 @@ fn parse_shard(a: &McArgs) -> anyhow::Result<Option<(usize, usize)>> {
         bail!("--shards needs JOB_COMPLETION_INDEX (or use --shard I/K)");
     }
     Ok(None)
+}
+
+/// The shard `I/K` of a Slurm array task. Slurm numbers tasks as the user wrote the range
+/// (`--array=1-4` gives IDs 1…4, `--array=0-9:3` gives 0, 3, 6, 9), so the 0-based index is
+/// `(ID − MIN) / STEP` and the count is `SLURM_ARRAY_TASK_COUNT`. A list that is not one
+/// arithmetic range (`--array=1,2,7`) has no such index: the error says to pass `--shard`.
+fn slurm_shard(
+    id: &str,
+    min: Option<&str>,
+    step: Option<&str>,
+    count: Option<&str>,
+) -> anyhow::Result<(usize, usize)> {
+    let num = |name: &str, v: &str| -> anyhow::Result<usize> {
+        v.trim()
+            .parse()
+            .with_context(|| format!("{name}=`{v}` is not a non-negative integer"))
+    };
+    let id_n = num("SLURM_ARRAY_TASK_ID", id)?;
+    let Some(count) = count else {
+        bail!("SLURM_ARRAY_TASK_ID is set but SLURM_ARRAY_TASK_COUNT is not; pass --shard I/K")
+    };
+    let k = num("SLURM_ARRAY_TASK_COUNT", count)?;
+    let min_n = match min {
+        Some(m) => num("SLURM_ARRAY_TASK_MIN", m)?,
+        None => 0,
+    };
+    let step_n = match step {
+        Some(s) => num("SLURM_ARRAY_TASK_STEP", s)?.max(1),
+        None => 1,
+    };
+    let off = id_n.checked_sub(min_n).with_context(|| {
+        format!("SLURM_ARRAY_TASK_ID {id_n} is below SLURM_ARRAY_TASK_MIN {min_n}")
+    })?;
+    let i = off / step_n;
+    if k == 0 || off % step_n != 0 || i >= k {
+        bail!(
+            "Slurm array task {id_n} (min {min_n}, step {step_n}, count {k}) is not the \
+             index of an evenly spaced range; submit with --array=A-B[:S] or pass --shard I/K"
+        );
+    }
+    Ok((i, k))
 }
 
 fn write(out: &Path, res: &McResult) -> anyhow::Result<PathBuf> {
@@ -131,7 +176,8 @@ pub fn run(a: McArgs) -> anyhow::Result<()> {
         drop(OutDir::prepare(o)?);
     }
     let pool = super::run::pool(a.threads)?;
-    let res = pool.install(|| montecarlo::run(&base, &meta, std::io::stderr().is_terminal()))?;
+    let progress = Progress::stderr("montecarlo", meta.shard_items(), "missions");
+    let res = pool.install(|| montecarlo::run(&base, &meta, &progress))?;
     outln!("{}", res.summary_md());
     if let Some(o) = &a.out {
         let d = write(o, &res)?;
@@ -154,4 +200,36 @@ pub fn merge(a: MergeArgs) -> anyhow::Result<()> {
     outln!("{}", merged.summary_md());
     outln!("merged {} shards → {}", a.dirs.len(), d.display());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::slurm_shard;
+
+    #[test]
+    fn slurm_indices_are_taken_from_the_range_start() {
+        // --array=1-4: IDs 1..=4 are shards 0..=3 of 4.
+        for id in 1..=4 {
+            let s = slurm_shard(&id.to_string(), Some("1"), Some("1"), Some("4")).unwrap();
+            assert_eq!(s, (id - 1, 4));
+        }
+        // --array=0-9:3: IDs 0, 3, 6, 9 are shards 0..=3 of 4.
+        for (k, id) in [0, 3, 6, 9].into_iter().enumerate() {
+            let s = slurm_shard(&id.to_string(), Some("0"), Some("3"), Some("4")).unwrap();
+            assert_eq!(s, (k, 4));
+        }
+        // Without MIN and STEP (older Slurm or a hand-set environment): 0-based IDs.
+        assert_eq!(slurm_shard("2", None, None, Some("3")).unwrap(), (2, 3));
+    }
+
+    #[test]
+    fn slurm_indices_outside_one_range_are_refused() {
+        let msg = |r: anyhow::Result<(usize, usize)>| format!("{:#}", r.unwrap_err());
+        // --array=1,2,7: count 3, min 1; ID 7 is no shard index.
+        assert!(msg(slurm_shard("7", Some("1"), Some("1"), Some("3"))).contains("--shard I/K"));
+        assert!(msg(slurm_shard("4", Some("0"), Some("3"), Some("4"))).contains("evenly spaced"));
+        assert!(msg(slurm_shard("0", Some("1"), None, Some("4"))).contains("below"));
+        assert!(msg(slurm_shard("x", None, None, Some("4"))).contains("SLURM_ARRAY_TASK_ID"));
+        assert!(msg(slurm_shard("1", None, None, None)).contains("SLURM_ARRAY_TASK_COUNT"));
+    }
 }

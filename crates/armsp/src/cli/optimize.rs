@@ -39,16 +39,17 @@ pub struct OptimizeArgs {
     /// Evaluation budget (never exceeded).
     #[arg(long, default_value_t = 20_000)]
     max_evals: usize,
-    /// Seed.
-    #[arg(long, default_value_t = 0)]
+    /// Seed (1, as every other command).
+    #[arg(long, default_value_t = 1)]
     seed: u64,
     /// TOML file of the solver's parameters (keys of its config; omitted keys keep the
     /// thesis defaults), e.g. `configs/optimize/de-best.toml`.
     #[arg(long, value_name = "FILE")]
     params: Option<std::path::PathBuf>,
-    /// Evaluate populations on several threads (CPU time then counts this thread only).
-    #[arg(long)]
-    parallel: bool,
+    /// Evaluate populations on N threads (default 1: serial, so that `cpu_s` is the whole
+    /// run's; with more, it counts the calling thread only).
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
@@ -78,11 +79,15 @@ pub fn run(a: OptimizeArgs) -> anyhow::Result<()> {
         None => solver_by_name(&name)?,
         Some(path) => solver_from_params(a.algorithm, path)?,
     };
-    let r = Executor::new(&problem, solver)
-        .termination(Termination::evaluations(a.max_evals))
-        .seed(a.seed)
-        .parallel(a.parallel)
-        .run()?;
+    let threads = a.threads.unwrap_or(1);
+    let pool = super::run::pool(Some(threads))?;
+    let r = pool.install(|| {
+        Executor::new(&problem, solver)
+            .termination(Termination::evaluations(a.max_evals))
+            .seed(a.seed)
+            .parallel(threads > 1)
+            .run()
+    })?;
     if a.json {
         let rep = Report {
             algorithm: &name,

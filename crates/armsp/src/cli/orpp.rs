@@ -72,6 +72,9 @@ pub struct OrppArgs {
     /// Draw the leg: map, current, obstacles, paths, and the state histories.
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    /// Worker threads (default: RAYON_NUM_THREADS, else every core).
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
 }
 
 #[derive(Serialize)]
@@ -151,12 +154,20 @@ fn load(a: &OrppArgs) -> anyhow::Result<ScenarioFile> {
             std::fs::read_to_string(p).with_context(|| p.display().to_string())?,
             p.display().to_string(),
         ),
-        (None, None) => (SCENARIOS[3].to_string(), "built-in scenario 4".to_string()),
+        (None, None) => {
+            eprintln!("armsp orpp: no --scenario or --config given: running built-in scenario 4");
+            (SCENARIOS[3].to_string(), "built-in scenario 4".to_string())
+        }
     };
     toml::from_str(&text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))
 }
 
 pub fn run(a: OrppArgs) -> anyhow::Result<()> {
+    let pool = super::run::pool(a.threads)?;
+    pool.install(|| run_in_pool(a))
+}
+
+fn run_in_pool(a: OrppArgs) -> anyhow::Result<()> {
     let mut file = load(&a)?;
     if a.preset == Some(PresetArg::Thesis) {
         file.orpp = file.orpp.thesis();

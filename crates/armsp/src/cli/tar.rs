@@ -10,6 +10,7 @@ use armsp_tar::{Algorithm, Decoder, ObjectiveKind, Planner, TarConfig, TarResult
 use armsp_viz::{Anchor, Color, Stroke};
 
 use crate::output::{write_figure, write_json};
+use crate::progress::Progress;
 use crate::render::{self, MapView};
 
 /// Which algorithms to run.
@@ -83,6 +84,9 @@ pub struct TarArgs {
     /// Draw the routes on the network (.png or .svg).
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    /// Worker threads (default: RAYON_NUM_THREADS, else every core).
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
 }
 
 /// One result object, exactly as SPEC §6 shows.
@@ -125,6 +129,11 @@ fn load_tar_config(path: Option<&Path>) -> anyhow::Result<TarConfig> {
 }
 
 pub fn run(a: TarArgs) -> anyhow::Result<()> {
+    let pool = super::run::pool(a.threads)?;
+    pool.install(|| run_in_pool(a))
+}
+
+fn run_in_pool(a: TarArgs) -> anyhow::Result<()> {
     let net = Network::read(&a.network)?;
     let mut cfg = load_tar_config(a.config.as_deref())?;
     if let Some(o) = a.objective {
@@ -158,6 +167,11 @@ pub fn run(a: TarArgs) -> anyhow::Result<()> {
         AlgorithmArg::Exact => vec![Algorithm::Exact],
         AlgorithmArg::All => Algorithm::METAHEURISTICS.to_vec(),
     };
+    let progress = if algorithms.len() > 1 {
+        Progress::stderr("tar", algorithms.len() as u64, "algorithms")
+    } else {
+        Progress::hidden()
+    };
     let mut results = Vec::new();
     for alg in algorithms {
         results.push(
@@ -165,7 +179,9 @@ pub fn run(a: TarArgs) -> anyhow::Result<()> {
                 .plan(alg, a.seed)
                 .with_context(|| format!("{} on {}", alg.name(), a.network.display()))?,
         );
+        progress.inc();
     }
+    progress.finish();
     let json: Vec<ResultJson> = results.iter().map(|r| ResultJson::of(&net, r)).collect();
     if a.json {
         outln!("{}", serde_json::to_string_pretty(&json)?);

@@ -1,0 +1,272 @@
+//! `armsp config`, `armsp env …`, `armsp optimize` and `armsp orpp` from the command line: a good
+//! run of each and the bad inputs a user meets, each asserting the exit code and the message.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::Path;
+use std::process::Output;
+
+mod common;
+use common::cli;
+
+fn ok(o: &Output) -> String {
+    assert!(
+        o.status.success(),
+        "exit {:?}: {}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// The run failed with exit code 1 (an error of ours) or 2 (clap's usage error), and stderr
+/// holds every `needle`.
+fn fails_with(o: &Output, needles: &[&str]) {
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        matches!(o.status.code(), Some(1 | 2)),
+        "exit {:?}, stderr: {err}",
+        o.status.code()
+    );
+    assert!(!err.contains("panicked"), "a panic: {err}");
+    for n in needles {
+        assert!(err.contains(n), "`{n}` not in: {err}");
+    }
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn config_prints_the_default_that_loads_back() {
+    let text = ok(&cli(&["config"]));
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("default.toml");
+    std::fs::write(&f, &text).unwrap();
+    let (cfg, _) = armsp::ArmspConfig::load(&f).unwrap();
+    assert_eq!(cfg, armsp::ArmspConfig::mission_default());
+    let v: toml::Value = toml::from_str(&text).unwrap();
+    assert_eq!(v["seed"].as_integer(), Some(1));
+    assert_eq!(v["current"]["vortices"].as_integer(), Some(50));
+    assert!(v["orpp"]["plan_population"].as_integer().is_some());
+}
+
+#[test]
+fn env_network_writes_a_file_that_validate_accepts_and_a_broken_one_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let net = dir.path().join("net.json");
+    let out = ok(&cli(&["env", "network", "--seed", "3", "--out", s(&net)]));
+    assert!(out.contains(s(&net)), "{out}");
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&net).unwrap()).unwrap();
+    let nodes = v["nodes"].as_array().unwrap();
+    assert!(
+        (30..=50).contains(&nodes.len()),
+        "{} waypoints",
+        nodes.len()
+    );
+    ok(&cli(&["env", "validate", "--network", s(&net)]));
+    // The same network with a waypoint moved onto Hook Island (land at the chart's centre).
+    let mut bad = v.clone();
+    bad["nodes"][0]["x"] = serde_json::json!(5000.0);
+    bad["nodes"][0]["y"] = serde_json::json!(5000.0);
+    let bad_file = dir.path().join("bad.json");
+    std::fs::write(&bad_file, serde_json::to_vec(&bad).unwrap()).unwrap();
+    let r = cli(&["env", "validate", "--network", s(&bad_file)]);
+    let id = bad["nodes"][0]["id"].to_string();
+    fails_with(&r, &[&id]);
+}
+
+#[test]
+fn env_network_draws_the_world_of_armsp_run_by_default() {
+    // One default seed and world: `armsp env network` without options writes the network that
+    // `armsp run` without options flies.
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("net.json");
+    ok(&cli(&["env", "network", "--out", s(&f)]));
+    let written = armsp_environment::network::Network::read(&f).unwrap();
+    let p = armsp::runner::prepare(armsp::ArmspConfig::mission_default(), None).unwrap();
+    let flown = &p.env.network;
+    assert_eq!(written.node_count(), flown.node_count());
+    assert_eq!(
+        (written.start, written.destination),
+        (flown.start, flown.destination)
+    );
+    for (a, b) in written.nodes().iter().zip(flown.nodes()) {
+        assert!(
+            (a.position - b.position).norm() < 0.01,
+            "{a:?} against {b:?}"
+        );
+    }
+}
+
+#[test]
+fn env_current_writes_its_grid_and_refuses_sizes_it_cannot_hold() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("cur.json");
+    let out = ok(&cli(&["env", "current", "--step", "500", "--out", s(&f)]));
+    assert!(out.contains("21 × 21 samples"), "{out}");
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&f).unwrap()).unwrap();
+    assert_eq!(v["u"].as_array().unwrap().len(), 21 * 21);
+    assert_eq!(v["vortices"].as_array().unwrap().len(), 50);
+    // A step too small for memory, one so small that the count overflows, a negative one, NaN.
+    for step in ["0.001", "1e-300"] {
+        let g = dir.path().join(format!("g{step}.json"));
+        let r = cli(&["env", "current", "--step", step, "--out", s(&g)]);
+        fails_with(
+            &r,
+            &[
+                "--step ",
+                "samples over the 10000 × 10000 m map",
+                "at most 1000000",
+                "10.0 m or more",
+            ],
+        );
+        assert!(!g.exists());
+    }
+    fails_with(
+        &cli(&["env", "current", "--step", "-5", "--out", s(&f)]),
+        &["--step -5: must be positive"],
+    );
+    fails_with(
+        &cli(&["env", "current", "--step", "NaN", "--out", s(&f)]),
+        &["must be positive"],
+    );
+    fails_with(
+        &cli(&["env", "current", "--time", "-1", "--out", s(&f)]),
+        &["--time -1"],
+    );
+    fails_with(
+        &cli(&["env", "current", "--depth", "7", "--out", s(&f)]),
+        &["--depth 7 is not a layer depth"],
+    );
+}
+
+#[test]
+fn env_classify_writes_the_chart_and_names_the_built_in_charts() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("map.png");
+    ok(&cli(&[
+        "env",
+        "classify",
+        "--chart",
+        "builtin:hook-passage-10km",
+        "--out",
+        s(&f),
+    ]));
+    let dec = png::Decoder::new(std::io::Cursor::new(std::fs::read(&f).unwrap()));
+    let info = dec.read_info().unwrap().info().clone();
+    assert_eq!((info.width, info.height), (1000, 1000));
+    assert_eq!(info.color_type, png::ColorType::Grayscale);
+    let r = cli(&["env", "classify", "--chart", "builtin:nope", "--out", s(&f)]);
+    fails_with(
+        &r,
+        &[
+            "no built-in chart",
+            "hook-passage-10km",
+            "whitsunday-passage-10km",
+            "whitsundays-40km",
+        ],
+    );
+}
+
+#[test]
+fn optimize_reports_its_run_and_names_bad_parameters() {
+    let out = ok(&cli(&[
+        "optimize",
+        "--algorithm",
+        "de",
+        "--function",
+        "sphere",
+        "--dim",
+        "3",
+        "--max-evals",
+        "2000",
+        "--seed",
+        "1",
+        "--json",
+    ]));
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["evals"].as_u64(), Some(2000));
+    assert!(
+        v["best_value"].as_f64().unwrap() < 0.01,
+        "{}",
+        v["best_value"]
+    );
+    let point = v["best_point"].as_array().unwrap();
+    let recomputed: f64 = point.iter().map(|x| x.as_f64().unwrap().powi(2)).sum();
+    assert!((recomputed - v["best_value"].as_f64().unwrap()).abs() < 1e-12);
+    let history = v["history"].as_array().unwrap();
+    assert_eq!(
+        history.last().unwrap()["best"].as_f64(),
+        v["best_value"].as_f64()
+    );
+    fails_with(
+        &cli(&["optimize", "--algorithm", "de", "--function", "nope"]),
+        &["`function` = nope", "rastrigin"],
+    );
+    fails_with(
+        &cli(&[
+            "optimize",
+            "--algorithm",
+            "de",
+            "--function",
+            "sphere",
+            "--dim",
+            "0",
+        ]),
+        &["`dim` = 0"],
+    );
+    fails_with(
+        &cli(&["optimize", "--algorithm", "nope", "--function", "sphere"]),
+        &["invalid value 'nope'", "pso"],
+    );
+    fails_with(
+        &cli(&[
+            "optimize",
+            "--algorithm",
+            "de",
+            "--function",
+            "sphere",
+            "--seed",
+            "-3",
+        ]),
+        &["invalid value '-3' for '--seed"],
+    );
+}
+
+#[test]
+fn orpp_flies_a_scenario_leg_and_refuses_an_unknown_one() {
+    let out = ok(&cli(&[
+        "orpp",
+        "--scenario",
+        "1",
+        "--algorithm",
+        "de",
+        "--seed",
+        "2",
+        "--json",
+    ]));
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let r = &v[0];
+    assert_eq!(r["algorithm"], "de");
+    assert_eq!(r["feasible"], true, "{}", r["reason"]);
+    assert!(r["path_time_s"].as_f64().unwrap() > 0.0);
+    // The leg ends where the scenario says, and its samples go there.
+    let samples = r["samples"].as_array().unwrap();
+    let last = samples.last().unwrap();
+    for k in ["x", "y", "z"] {
+        let d = last[k].as_f64().unwrap() - r["target"][k].as_f64().unwrap();
+        assert!(d.abs() < 1.0, "{k} off by {d}");
+    }
+    // The first plan is verified at the reference fidelity and was adopted.
+    assert_eq!(r["plans"][0]["adopted"], true);
+    fails_with(&cli(&["orpp", "--scenario", "5"]), &["5 is not in 1..=4"]);
+    // Without a scenario it says which one it runs.
+    let r = cli(&["orpp", "--algorithm", "pso", "--seed", "1", "--json"]);
+    ok(&r);
+    assert!(String::from_utf8_lossy(&r.stderr).contains("running built-in scenario 4"));
+    fails_with(
+        &cli(&["orpp", "--scenario", "1", "--algorithm", "ga"]),
+        &["invalid value 'ga'"],
+    );
+}
