@@ -28,9 +28,10 @@ pub fn visited_ids(log: &MissionLog) -> Vec<i64> {
 /// GeoJSON: waypoints (tasks as properties), the executed path (LineString in lon/lat, depth
 /// as the third coordinate's negative), and each planned route.
 pub fn geojson(log: &MissionLog, net: &Network, geo: &GeoReference) -> Value {
+    // 7 decimals (about 1 cm), the precision GeoJSON consumers expect; altitude is −depth.
     let ll = |x: f64, y: f64, z: f64| {
         let p = geo.to_latlon(x, y);
-        json!([p.lon, p.lat, -z])
+        json!([round_to(p.lon, 7), round_to(p.lat, 7), -z])
     };
     let mut features = Vec::new();
     for (i, n) in net.nodes().iter().enumerate() {
@@ -190,6 +191,26 @@ pub fn moos_bhv(log: &MissionLog, speed_mps: f64, spacing_m: f64) -> String {
     s
 }
 
+/// The MOOS mission-file settings that go with [`moos_bhv`]: the community, the local frame's
+/// origin (`LatOrigin`/`LongOrigin`: the chart's south-west corner, where the behaviours' x, y
+/// are 0, 0; MOOS projects around it, which matches the chart's frame to within its own
+/// projection's error over the chart) and a `pHelmIvP` block that loads `bhv_file` with
+/// course, speed and depth domains.
+pub fn moos_snippet(geo: &GeoReference, bhv_file: &str, max_speed_mps: f64) -> String {
+    format!(
+        "// ARMSP-rs: MOOS settings for {bhv_file} (local x east, y north in metres from this origin,\n\
+         // the chart's south-west corner). Merge into the vehicle's .moos file.\n\
+         ServerHost = localhost\nServerPort = 9000\nCommunity  = armsp\n\
+         LatOrigin  = {:.7}\nLongOrigin = {:.7}\n\n\
+         ProcessConfig = pHelmIvP\n{{\n  AppTick   = 4\n  CommsTick = 4\n  behaviors = {bhv_file}\n  \
+         domain    = course:0:359:360\n  domain    = speed:0:{:.1}:{}\n  domain    = depth:0:200:201\n}}\n",
+        geo.south_west_lat,
+        geo.south_west_lon,
+        max_speed_mps,
+        (max_speed_mps * 10.0).round() as usize + 1
+    )
+}
+
 /// Leg `k` of a mission of `legs` legs as it appears in behaviour names: zero-padded to the
 /// number of digits of the last index, so that `leg_01_…` and `leg_11_…` (or `depth_01` and
 /// `depth_11`) never begin with one another.
@@ -198,11 +219,25 @@ pub fn moos_leg_tag(k: usize, legs: usize) -> String {
     format!("{k:0width$}")
 }
 
-/// CSV of every executed sample: mission time, leg, local position, lat/lon, body velocities,
-/// attitude.
+/// `x` rounded to `decimals` decimal places.
+fn round_to(x: f64, decimals: i32) -> f64 {
+    let k = 10f64.powi(decimals);
+    (x * k).round() / k
+}
+
+/// The compass heading, degrees clockwise from north in `[0, 360)`, of a maths angle `psi`
+/// (radians, counter-clockwise from east, the local frame's yaw).
+pub fn compass_heading_deg(psi: f64) -> f64 {
+    (90.0 - psi.to_degrees()).rem_euclid(360.0)
+}
+
+/// CSV of every executed sample: mission time, leg, local position (`x_m` east and `y_m` north
+/// of the chart's south-west corner, `depth_m` positive down), lat/lon, body velocities,
+/// attitude (`psi_deg` the maths yaw, counter-clockwise from east; `theta_deg` pitch) and the
+/// compass heading (`heading_deg`, clockwise from north).
 pub fn samples_csv(log: &MissionLog, geo: Option<&GeoReference>) -> String {
     let mut s = String::from(
-        "t_mission_s,leg,from,to,x_m,y_m,z_m,lat,lon,u_mps,v_mps,w_mps,psi_deg,theta_deg\n",
+        "t_mission_s,leg,from,to,x_m,y_m,depth_m,lat,lon,u_mps,v_mps,w_mps,psi_deg,theta_deg,heading_deg\n",
     );
     for (k, l) in log.legs.iter().enumerate() {
         for p in &l.execution.samples {
@@ -212,7 +247,7 @@ pub fn samples_csv(log: &MissionLog, geo: Option<&GeoReference>) -> String {
             });
             let _ = writeln!(
                 s,
-                "{:.3},{k},{},{},{:.3},{:.3},{:.3},{:.8},{:.8},{:.4},{:.4},{:.4},{:.3},{:.3}",
+                "{:.3},{k},{},{},{:.3},{:.3},{:.3},{:.8},{:.8},{:.4},{:.4},{:.4},{:.3},{:.3},{:.3}",
                 l.t_start_s + p.t,
                 l.from,
                 l.to,
@@ -225,7 +260,8 @@ pub fn samples_csv(log: &MissionLog, geo: Option<&GeoReference>) -> String {
                 p.v,
                 p.w,
                 p.psi.to_degrees(),
-                p.theta.to_degrees()
+                p.theta.to_degrees(),
+                compass_heading_deg(p.psi)
             );
         }
     }

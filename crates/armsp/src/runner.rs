@@ -132,8 +132,8 @@ pub fn write_outputs(dir: &OutDir, p: &Prepared, log: &MissionLog) -> Result<(),
     texts.and(figure)
 }
 
-/// The text outputs of [`write_outputs`]: mission JSON, samples, MOOS behaviours, GeoJSON and
-/// QGC plan.
+/// The text outputs of [`write_outputs`]: mission JSON, samples, MOOS behaviours and their
+/// `.moos` settings, GeoJSON and QGC plan.
 fn write_texts(dir: &OutDir, p: &Prepared, log: &MissionLog) -> Result<(), ArmspError> {
     let text =
         serde_json::to_string_pretty(&mission_json(p, log)).map_err(|e| ArmspError::Output {
@@ -150,6 +150,10 @@ fn write_texts(dir: &OutDir, p: &Prepared, log: &MissionLog) -> Result<(), Armsp
         exports::moos_bhv(log, p.config.orpp.vehicle.speed_mps, 50.0).as_bytes(),
     )?;
     if let Some(geo) = p.env.map.georef() {
+        dir.write(
+            "mission.moos",
+            exports::moos_snippet(geo, "mission.bhv", p.config.orpp.vehicle.speed_mps).as_bytes(),
+        )?;
         let g = exports::geojson(log, &p.env.network, geo);
         dir.write(
             "mission.geojson",

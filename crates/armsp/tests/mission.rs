@@ -361,6 +361,100 @@ fn cli_outputs_are_identical_across_thread_settings_and_exports_parse() {
     let csv = std::fs::read_to_string(o1.join("samples.csv")).unwrap();
     assert!(csv.lines().count() > 10 && csv.starts_with("t_mission_s,"));
     assert!(o1.join("mission.png").exists());
+    exports_round_trip(&o1, &mission);
+}
+
+/// The exports describe the flown samples of `mission.json`: the CSV's rows are its samples
+/// (depth positive down, the compass heading the maths yaw turned clockwise from north), the
+/// GeoJSON's executed path maps back to chart metres within a centimetre, and the `.moos`
+/// settings put the local origin at the chart's south-west corner.
+fn exports_round_trip(out: &std::path::Path, mission: &Value) {
+    let geo: armsp_environment::geo::GeoReference =
+        serde_json::from_value(mission["map"]["georef"].clone()).unwrap();
+    let samples: Vec<&Value> = mission["legs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|l| l["execution"]["samples"].as_array().unwrap())
+        .collect();
+    // samples.csv
+    let csv = std::fs::read_to_string(out.join("samples.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (cx, cy, cd, cpsi, chead) = (
+        col("x_m"),
+        col("y_m"),
+        col("depth_m"),
+        col("psi_deg"),
+        col("heading_deg"),
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), samples.len());
+    for (r, s) in rows.iter().zip(&samples) {
+        for (c, k) in [(cx, "x"), (cy, "y"), (cd, "z")] {
+            assert!(
+                (r[c] - s[k].as_f64().unwrap()).abs() < 1e-3,
+                "{k}: {} against {}",
+                r[c],
+                s[k]
+            );
+        }
+        assert!(r[cd] >= 0.0, "depth is positive down");
+        let expected = (90.0 - r[cpsi]).rem_euclid(360.0);
+        let d = (r[chead] - expected).rem_euclid(360.0);
+        assert!(
+            d.min(360.0 - d) < 2e-3,
+            "heading {} for yaw {}",
+            r[chead],
+            r[cpsi]
+        );
+        assert!((0.0..360.0).contains(&r[chead]));
+    }
+    // mission.geojson: the executed path, 7 decimals, back to metres within a centimetre.
+    let gj: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("mission.geojson")).unwrap())
+            .unwrap();
+    let path = gj["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["properties"]["kind"] == "executed path")
+        .unwrap();
+    let coords = path["geometry"]["coordinates"].as_array().unwrap();
+    assert_eq!(coords.len(), samples.len());
+    for (c, s) in coords.iter().zip(&samples) {
+        let (lon, lat) = (c[0].as_f64().unwrap(), c[1].as_f64().unwrap());
+        for v in [lon, lat] {
+            assert!(
+                ((v * 1e7).round() / 1e7 - v).abs() < 1e-12,
+                "{v} has more than 7 decimals"
+            );
+        }
+        let (x, y) = geo.to_local(armsp_environment::geo::LatLon { lat, lon });
+        let (sx, sy) = (s["x"].as_f64().unwrap(), s["y"].as_f64().unwrap());
+        assert!(
+            ((x - sx).powi(2) + (y - sy).powi(2)).sqrt() < 0.01,
+            "({x}, {y}) against ({sx}, {sy})"
+        );
+        assert!((c[2].as_f64().unwrap() + s["z"].as_f64().unwrap()).abs() < 1e-9);
+    }
+    // mission.moos
+    let moos = std::fs::read_to_string(out.join("mission.moos")).unwrap();
+    let value = |key: &str| -> String {
+        moos.lines()
+            .find_map(|l| {
+                l.trim()
+                    .strip_prefix(key)
+                    .map(|r| r.trim_start_matches([' ', '=']).trim().to_string())
+            })
+            .unwrap()
+    };
+    assert!((value("LatOrigin").parse::<f64>().unwrap() - geo.south_west_lat).abs() < 1e-7);
+    assert!((value("LongOrigin").parse::<f64>().unwrap() - geo.south_west_lon).abs() < 1e-7);
+    assert_eq!(value("behaviors"), "mission.bhv");
 }
 
 #[test]
