@@ -94,28 +94,66 @@ pub fn geojson(log: &MissionLog, net: &Network, geo: &GeoReference) -> Value {
 /// A QGroundControl plan for ArduSub: the visited waypoints in order, depth as negative
 /// relative altitude.
 pub fn qgc_plan(log: &MissionLog, net: &Network, geo: &GeoReference, speed_mps: f64) -> Value {
-    let ids = visited_ids(log);
-    let home = ids
-        .first()
-        .and_then(|id| net.index_of(*id))
-        .map(|i| net.node(i).position);
-    let home_ll = home.map(|p| geo.to_latlon(p.x, p.y));
-    let items: Vec<Value> = ids
+    let points: Vec<(f64, f64, f64)> = visited_ids(log)
         .iter()
         .filter_map(|id| net.index_of(*id))
-        .enumerate()
-        .map(|(k, i)| {
+        .map(|i| {
             let p = net.node(i).position;
-            let g = geo.to_latlon(p.x, p.y);
+            (p.x, p.y, p.z)
+        })
+        .collect();
+    qgc_document(&points, geo, speed_mps)
+}
+
+/// A QGroundControl plan of the flown path: the executed samples decimated to about
+/// `spacing_m` (every leg's first and last sample kept, so the visited waypoints are items
+/// too), so that the `.plan`, the GeoJSON's executed path and the `.bhv` describe the same
+/// track.
+pub fn qgc_path_plan(
+    log: &MissionLog,
+    geo: &GeoReference,
+    speed_mps: f64,
+    spacing_m: f64,
+) -> Value {
+    let mut points: Vec<(f64, f64, f64)> = Vec::new();
+    for l in &log.legs {
+        let n = l.execution.samples.len();
+        let mut last: Option<(f64, f64)> = None;
+        for (i, p) in l.execution.samples.iter().enumerate() {
+            let far = last
+                .is_none_or(|(x, y)| ((p.x - x).powi(2) + (p.y - y).powi(2)).sqrt() >= spacing_m);
+            if far || i + 1 == n {
+                // A leg's first sample is the previous leg's last: not repeated.
+                let repeat = points.last().is_some_and(|q| {
+                    (q.0 - p.x).abs() < 1e-9 && (q.1 - p.y).abs() < 1e-9 && (q.2 - p.z).abs() < 1e-9
+                });
+                if !repeat {
+                    points.push((p.x, p.y, p.z));
+                }
+                last = Some((p.x, p.y));
+            }
+        }
+    }
+    qgc_document(&points, geo, speed_mps)
+}
+
+/// The QGC plan document of `points` (local x, y, depth), home at the first.
+fn qgc_document(points: &[(f64, f64, f64)], geo: &GeoReference, speed_mps: f64) -> Value {
+    let home_ll = points.first().map(|p| geo.to_latlon(p.0, p.1));
+    let items: Vec<Value> = points
+        .iter()
+        .enumerate()
+        .map(|(k, &(x, y, z))| {
+            let g = geo.to_latlon(x, y);
             json!({
                 "type": "SimpleItem",
                 "autoContinue": true,
                 "command": MAV_CMD_NAV_WAYPOINT,
                 "doJumpId": k + 1,
                 "frame": MAV_FRAME_GLOBAL_RELATIVE_ALT,
-                "params": [0, 0, 0, null, g.lat, g.lon, -p.z],
+                "params": [0, 0, 0, null, g.lat, g.lon, -z],
                 "AMSLAltAboveTerrain": null,
-                "Altitude": -p.z,
+                "Altitude": -z,
                 "AltitudeMode": 1
             })
         })

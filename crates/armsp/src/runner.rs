@@ -114,6 +114,9 @@ pub fn mission_json(p: &Prepared, log: &MissionLog) -> serde_json::Value {
     })
 }
 
+/// Spacing of the flown path's items in `mission-path.plan` (and of the `.bhv`'s points).
+pub const QGC_PATH_SPACING_M: f64 = 50.0;
+
 /// Writes every output of a mission into `dir` (see [`OutDir`] for the no-half-written rule).
 /// The figure (chart backdrop, rendering, PNG encoding) is made beside the text outputs; when
 /// both fail, the text outputs' error is the one reported.
@@ -147,7 +150,7 @@ fn write_texts(dir: &OutDir, p: &Prepared, log: &MissionLog) -> Result<(), Armsp
     )?;
     dir.write(
         "mission.bhv",
-        exports::moos_bhv(log, p.config.orpp.vehicle.speed_mps, 50.0).as_bytes(),
+        exports::moos_bhv(log, p.config.orpp.vehicle.speed_mps, QGC_PATH_SPACING_M).as_bytes(),
     )?;
     if let Some(geo) = p.env.map.georef() {
         dir.write(
@@ -161,13 +164,24 @@ fn write_texts(dir: &OutDir, p: &Prepared, log: &MissionLog) -> Result<(), Armsp
                 .unwrap_or_default()
                 .as_bytes(),
         )?;
-        let plan = exports::qgc_plan(log, &p.env.network, geo, p.config.orpp.vehicle.speed_mps);
-        dir.write(
-            "mission.plan",
-            serde_json::to_string_pretty(&plan)
-                .unwrap_or_default()
-                .as_bytes(),
-        )?;
+        let speed = p.config.orpp.vehicle.speed_mps;
+        for (name, plan) in [
+            (
+                "mission.plan",
+                exports::qgc_plan(log, &p.env.network, geo, speed),
+            ),
+            (
+                "mission-path.plan",
+                exports::qgc_path_plan(log, geo, speed, QGC_PATH_SPACING_M),
+            ),
+        ] {
+            dir.write(
+                name,
+                serde_json::to_string_pretty(&plan)
+                    .unwrap_or_default()
+                    .as_bytes(),
+            )?;
+        }
     }
     Ok(())
 }

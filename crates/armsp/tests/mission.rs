@@ -441,6 +441,53 @@ fn exports_round_trip(out: &std::path::Path, mission: &Value) {
         );
         assert!((c[2].as_f64().unwrap() + s["z"].as_f64().unwrap()).abs() < 1e-9);
     }
+    // mission-path.plan: the flown track as QGC items, every item a flown sample in flight
+    // order (within a centimetre, depth as negative altitude), every leg's end (a visited
+    // waypoint) among them.
+    let plan: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("mission-path.plan")).unwrap())
+            .unwrap();
+    let items = plan["mission"]["items"].as_array().unwrap();
+    assert!(items.len() > mission["legs"].as_array().unwrap().len());
+    let mut at = 0;
+    let mut matched = Vec::new();
+    for it in items {
+        let p = it["params"].as_array().unwrap();
+        let ll = armsp_environment::geo::LatLon {
+            lat: p[4].as_f64().unwrap(),
+            lon: p[5].as_f64().unwrap(),
+        };
+        let (x, y) = geo.to_local(ll);
+        // The next sample (from where the previous item was) that this item is.
+        let k = (at..samples.len())
+            .find(|&k| {
+                let s = samples[k];
+                ((s["x"].as_f64().unwrap() - x).powi(2) + (s["y"].as_f64().unwrap() - y).powi(2))
+                    .sqrt()
+                    < 0.01
+            })
+            .unwrap_or_else(|| panic!("item at ({x}, {y}) is no flown sample after #{at}"));
+        assert!((p[6].as_f64().unwrap() + samples[k]["z"].as_f64().unwrap()).abs() < 1e-9);
+        matched.push(k);
+        at = k;
+    }
+    assert_eq!(at, samples.len() - 1, "the last item is the last sample");
+    let mut end = 0;
+    for l in mission["legs"].as_array().unwrap() {
+        end += l["execution"]["samples"].as_array().unwrap().len();
+        // A leg's last sample, or the same point as the next leg's first.
+        let last = &samples[end - 1];
+        assert!(
+            matched.iter().any(|&k| {
+                let s = samples[k];
+                (s["x"].as_f64().unwrap() - last["x"].as_f64().unwrap()).abs() < 1e-6
+                    && (s["y"].as_f64().unwrap() - last["y"].as_f64().unwrap()).abs() < 1e-6
+            }),
+            "leg end ({}, {}) is no item",
+            last["x"],
+            last["y"]
+        );
+    }
     // mission.moos
     let moos = std::fs::read_to_string(out.join("mission.moos")).unwrap();
     let value = |key: &str| -> String {
