@@ -170,6 +170,42 @@ fn env_classify_writes_the_chart_and_names_the_built_in_charts() {
 }
 
 #[test]
+fn env_render_draws_the_default_world_and_refuses_bad_times_and_formats() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("world.png");
+    let out = ok(&cli(&["env", "render", "--time", "600", "--out", s(&f)]));
+    assert!(out.contains(s(&f)), "{out}");
+    let dec = png::Decoder::new(std::io::Cursor::new(std::fs::read(&f).unwrap()));
+    let info = dec.read_info().unwrap().info().clone();
+    // A 900-pixel map view plus its margins and legend.
+    assert!(
+        info.width > 900 && info.height > 900,
+        "{} × {}",
+        info.width,
+        info.height
+    );
+    let svg = dir.path().join("world.svg");
+    ok(&cli(&["env", "render", "--out", s(&svg)]));
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+    for (flag, value, says) in [
+        ("--time", "-1", "--time -1: must be a non-negative"),
+        ("--time", "NaN", "--time NaN"),
+        ("--depth", "150", "--depth 150: must be within [0, 100]"),
+    ] {
+        let g = dir.path().join("bad.png");
+        fails_with(
+            &cli(&["env", "render", flag, value, "--out", s(&g)]),
+            &[says],
+        );
+        assert!(!g.exists());
+    }
+    fails_with(
+        &cli(&["env", "render", "--out", s(&dir.path().join("w.txt"))]),
+        &["figures are written as .png or .svg"],
+    );
+}
+
+#[test]
 fn optimize_reports_its_run_and_names_bad_parameters() {
     let out = ok(&cli(&[
         "optimize",

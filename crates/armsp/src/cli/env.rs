@@ -334,6 +334,13 @@ fn render_cmd(
     out: &Path,
 ) -> anyhow::Result<()> {
     let (cfg, dir) = args.load()?;
+    if !(t.is_finite() && t >= 0.0) {
+        bail!("--time {t}: must be a non-negative number of seconds");
+    }
+    let depth_max = cfg.current.depth_max_m;
+    if !(depth.is_finite() && (0.0..=depth_max).contains(&depth)) {
+        bail!("--depth {depth}: must be within [0, {depth_max}] m (current.depth_max_m)");
+    }
     let env = Environment::build(&cfg.environment(), cfg.seed, dir.as_deref())?;
     let net = match network_file {
         Some(p) => {
