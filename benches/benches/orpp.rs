@@ -11,7 +11,7 @@ use std::sync::Arc;
 use armsp_environment::current::CurrentGrid;
 use armsp_metaheur::{Executor, Problem, Termination};
 use armsp_orpp::scenario::{ScenarioFile, ScenarioWorld};
-use armsp_orpp::{LegProblem, LegView, OrppAlgorithm, plan_leg};
+use armsp_orpp::{LegProblem, OrppAlgorithm, plan_leg};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn bench(c: &mut Criterion) {
@@ -21,15 +21,7 @@ fn bench(c: &mut Criterion) {
     let snap = Arc::new(w.current.snapshot(0.0));
     let grid = CurrentGrid::build(snap, [0.0, 0.0, w.map.width_m(), w.map.height_m()], 20.0);
     let est = w.obstacles.sense(&w.start, 0.0);
-    let view = LegView {
-        map: &w.map,
-        mask: &w.mask,
-        current: &grid,
-        obstacles: &est,
-        t0: 0.0,
-        incoming: None,
-    };
-    let leg = LegProblem::new(view, &file.orpp, w.start, w.target).unwrap();
+    let leg = LegProblem::new(w.view(&grid, &est, 0.0), &file.orpp, w.start, w.target).unwrap();
     let xs: Vec<Vec<f64>> = (0..64)
         .map(|k| {
             let b = leg.bounds();
@@ -90,20 +82,7 @@ fn bench(c: &mut Criterion) {
     }
     g.sample_size(10);
     let thesis = file.orpp.clone().thesis();
-    let leg_thesis = LegProblem::new(
-        LegView {
-            map: &w.map,
-            mask: &w.mask,
-            current: &grid,
-            obstacles: &est,
-            t0: 0.0,
-            incoming: None,
-        },
-        &thesis,
-        w.start,
-        w.target,
-    )
-    .unwrap();
+    let leg_thesis = LegProblem::new(w.view(&grid, &est, 0.0), &thesis, w.start, w.target).unwrap();
     for alg in OrppAlgorithm::ALL {
         g.bench_function(
             format!("thesis search {} (pop 100, 100 it, reference)", alg.name()),

@@ -13,39 +13,21 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stdout)]
 
 use std::fmt::Write as _;
-use std::sync::Arc;
 
 use armsp_environment::Vec3;
-use armsp_environment::current::CurrentGrid;
 use armsp_orpp::scenario::{ScenarioFile, ScenarioWorld};
-use armsp_orpp::{Fidelity, LegPlan, LegProblem, LegView, OrppAlgorithm, OrppConfig, plan_leg};
+use armsp_orpp::{Fidelity, LegPlan, LegProblem, OrppAlgorithm, OrppConfig, plan_leg};
 use rayon::prelude::*;
 
-const SCENARIOS: [&str; 4] = [
-    include_str!("../../../configs/orpp/scenario1.toml"),
-    include_str!("../../../configs/orpp/scenario2.toml"),
-    include_str!("../../../configs/orpp/scenario3.toml"),
-    include_str!("../../../configs/orpp/scenario4.toml"),
-];
+mod common;
+use armsp::scenarios::ORPP_SCENARIOS as SCENARIOS;
+use common::median;
 
 /// One budget under test.
 #[derive(Clone)]
 struct Budget {
     name: String,
     cfg: fn(&OrppConfig) -> OrppConfig,
-}
-
-fn median(v: &mut [f64]) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
 }
 
 /// One plan: feasible, time, evaluations, CPU.
@@ -74,19 +56,9 @@ fn plans(
     cfg: &OrppConfig,
     seed: u64,
 ) -> (Outcome, Option<Outcome>) {
-    let region = [0.0, 0.0, world.map.width_m(), world.map.height_m()];
-    let spacing = world.current.config().grid_spacing_m;
-    let g0 = CurrentGrid::lazy(Arc::new(world.current.snapshot(t0)), region, spacing);
+    let g0 = world.sensed_grid(t0);
     let est0 = world.obstacles.sense(&world.start, t0);
-    let view = LegView {
-        map: &world.map,
-        mask: &world.mask,
-        current: &g0,
-        obstacles: &est0,
-        t0,
-        incoming: None,
-    };
-    let leg0 = LegProblem::new(view, cfg, world.start, world.target).unwrap();
+    let leg0 = LegProblem::new(world.view(&g0, &est0, t0), cfg, world.start, world.target).unwrap();
     let p0 = armsp_orpp::plan_builtin(&leg0, alg, &cfg.plan_budget(), seed, vec![]).unwrap();
     let first = outcome(&p0);
     let t1 = t0 + world.current.config().update_period_s;
@@ -94,21 +66,9 @@ fn plans(
         return (first, None);
     };
     let pos = Vec3::new(p0.samples[k].x, p0.samples[k].y, p0.samples[k].z);
-    let g1 = CurrentGrid::lazy(Arc::new(world.current.snapshot(t1)), region, spacing);
+    let g1 = world.sensed_grid(t1);
     let est1 = world.obstacles.sense(&pos, t1);
-    let Ok(leg1) = LegProblem::new(
-        LegView {
-            map: &world.map,
-            mask: &world.mask,
-            current: &g1,
-            obstacles: &est1,
-            t0: t1,
-            incoming: None,
-        },
-        cfg,
-        pos,
-        world.target,
-    ) else {
+    let Ok(leg1) = LegProblem::new(world.view(&g1, &est1, t1), cfg, pos, world.target) else {
         return (first, None);
     };
     let rest: Vec<Vec3> = p0.samples[k..]

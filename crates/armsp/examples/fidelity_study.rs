@@ -14,20 +14,15 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stdout)]
 
 use std::fmt::Write as _;
-use std::sync::{Arc, Mutex};
+use std::sync::Mutex;
 
 use armsp_environment::current::CurrentGrid;
 use armsp_metaheur::{Bounds, Executor, Problem};
 use armsp_orpp::scenario::{ScenarioFile, ScenarioWorld};
-use armsp_orpp::{LegProblem, LegView, OrppAlgorithm};
+use armsp_orpp::{LegProblem, OrppAlgorithm};
 use rayon::prelude::*;
 
-const SCENARIOS: [&str; 4] = [
-    include_str!("../../../configs/orpp/scenario1.toml"),
-    include_str!("../../../configs/orpp/scenario2.toml"),
-    include_str!("../../../configs/orpp/scenario3.toml"),
-    include_str!("../../../configs/orpp/scenario4.toml"),
-];
+use armsp::scenarios::ORPP_SCENARIOS as SCENARIOS;
 
 /// Every how many evaluated candidates one is recorded.
 const EVERY: usize = 5;
@@ -124,22 +119,15 @@ fn main() {
                 .map(|&(seed, alg)| {
                     let world = ScenarioWorld::build(&file, seed).unwrap();
                     let t0 = file.scenario.t0_s;
-                    let region = [0.0, 0.0, world.map.width_m(), world.map.height_m()];
-                    let grid = CurrentGrid::lazy(
-                        Arc::new(world.current.snapshot(t0)),
-                        region,
-                        world.current.config().grid_spacing_m,
-                    );
+                    let grid = world.sensed_grid(t0);
                     let est = world.obstacles.sense(&world.start, t0);
-                    let view = LegView {
-                        map: &world.map,
-                        mask: &world.mask,
-                        current: &grid,
-                        obstacles: &est,
-                        t0,
-                        incoming: None,
-                    };
-                    let leg = LegProblem::new(view, &cfg, world.start, world.target).unwrap();
+                    let leg = LegProblem::new(
+                        world.view(&grid, &est, t0),
+                        &cfg,
+                        world.start,
+                        world.target,
+                    )
+                    .unwrap();
                     let rec = Recording {
                         leg: &leg,
                         seen: Mutex::new((0, Vec::new())),

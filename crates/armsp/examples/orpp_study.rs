@@ -17,28 +17,12 @@ use std::sync::Arc;
 use armsp_environment::current::CurrentGrid;
 use armsp_metaheur::{Executor, Termination};
 use armsp_orpp::scenario::{ScenarioFile, ScenarioWorld};
-use armsp_orpp::{LegProblem, LegRequest, LegView, OrppAlgorithm, execute_leg};
+use armsp_orpp::{LegProblem, LegRequest, OrppAlgorithm, execute_leg};
 use rayon::prelude::*;
 
-const SCENARIOS: [&str; 4] = [
-    include_str!("../../../configs/orpp/scenario1.toml"),
-    include_str!("../../../configs/orpp/scenario2.toml"),
-    include_str!("../../../configs/orpp/scenario3.toml"),
-    include_str!("../../../configs/orpp/scenario4.toml"),
-];
-
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n == 0 {
-        return f64::NAN;
-    }
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
+mod common;
+use armsp::scenarios::ORPP_SCENARIOS as SCENARIOS;
+use common::median;
 
 struct Row {
     feasible: bool,
@@ -172,14 +156,7 @@ fn main() {
                     let t0 = file.scenario.t0_s;
                     let snap = world.current.snapshot(t0);
                     let est = world.obstacles.sense(&world.start, t0);
-                    let view = LegView {
-                        map: &world.map,
-                        mask: &world.mask,
-                        current: &snap,
-                        obstacles: &est,
-                        t0,
-                        incoming: None,
-                    };
+                    let view = world.view(&snap, &est, t0);
                     let reference = LegProblem::new(view, &file.orpp, world.start, world.target)
                         .ok()
                         .and_then(|l| armsp_orpp::reference::plan(&l))
@@ -280,20 +257,9 @@ fn main() {
                     let region = [0.0, 0.0, world.map.width_m(), world.map.height_m()];
                     let g0 = CurrentGrid::build(Arc::new(world.current.snapshot(t0)), region, 20.0);
                     let est0 = world.obstacles.sense(&world.start, t0);
-                    let leg0 = LegProblem::new(
-                        LegView {
-                            map: &world.map,
-                            mask: &world.mask,
-                            current: &g0,
-                            obstacles: &est0,
-                            t0,
-                            incoming: None,
-                        },
-                        cfg,
-                        world.start,
-                        world.target,
-                    )
-                    .unwrap();
+                    let leg0 =
+                        LegProblem::new(world.view(&g0, &est0, t0), cfg, world.start, world.target)
+                            .unwrap();
                     let p0 = armsp_orpp::plan_builtin(&leg0, alg, &cfg.plan_budget(), seed, vec![])
                         .unwrap();
                     // Where the vehicle is at the first update.
@@ -306,20 +272,8 @@ fn main() {
                     );
                     let g1 = CurrentGrid::build(Arc::new(world.current.snapshot(t1)), region, 20.0);
                     let est1 = world.obstacles.sense(&pos, t1);
-                    let leg1 = LegProblem::new(
-                        LegView {
-                            map: &world.map,
-                            mask: &world.mask,
-                            current: &g1,
-                            obstacles: &est1,
-                            t0: t1,
-                            incoming: None,
-                        },
-                        cfg,
-                        pos,
-                        world.target,
-                    )
-                    .ok()?;
+                    let leg1 =
+                        LegProblem::new(world.view(&g1, &est1, t1), cfg, pos, world.target).ok()?;
                     let cold = Executor::new(&leg1, armsp_orpp::planner::solver(alg, cfg))
                         .termination(Termination::iterations(100))
                         .seed(seed + 100)

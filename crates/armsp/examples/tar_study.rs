@@ -14,15 +14,8 @@ use armsp_environment::network::{self, NetworkConfig};
 use armsp_tar::{Algorithm, ObjectiveKind, Planner, TarConfig};
 use armsp_viz::plot::{LineChart, PALETTE, Series};
 
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
+mod common;
+use common::median;
 
 fn main() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");

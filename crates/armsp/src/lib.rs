@@ -12,6 +12,7 @@ pub mod outputs;
 pub mod progress;
 pub mod render;
 pub mod runner;
+pub mod scenarios;
 
 pub use config::ArmspConfig;
 pub use error::ArmspError;

@@ -511,18 +511,22 @@ fn bad_input_is_a_clear_error_and_leaves_nothing_behind() {
     // A generated network whose budget no destination fits: the generator says why.
     std::fs::write(&cfg, SMALL.replace("budget_s = 3000.0", "budget_s = 30.0")).unwrap();
     let out = dir.path().join("out");
-    let r = cli(
-        &[
-            "run",
-            "--config",
-            cfg.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &[],
-    );
-    assert!(!r.status.success());
-    let err = String::from_utf8_lossy(&r.stderr);
+    // `armsp run` on the config as it stands: it must fail; its stderr.
+    let run_fails = || {
+        let r = cli(
+            &[
+                "run",
+                "--config",
+                cfg.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            &[],
+        );
+        assert!(!r.status.success());
+        String::from_utf8_lossy(&r.stderr).into_owned()
+    };
+    let err = run_fails();
     // Half the budget (destination_max_fraction 0.5) is 15 s.
     assert!(
         err.contains("no destination within 15 s of the start") && err.contains("network.budget_s"),
@@ -546,19 +550,7 @@ fn bad_input_is_a_clear_error_and_leaves_nothing_behind() {
         ),
     )
     .unwrap();
-    let out = dir.path().join("out");
-    let r = cli(
-        &[
-            "run",
-            "--config",
-            cfg.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &[],
-    );
-    assert!(!r.status.success());
-    let err = String::from_utf8_lossy(&r.stderr);
+    let err = run_fails();
     assert!(
         err.contains("budget 10.0 s is below the shortest start→destination time"),
         "{err}"

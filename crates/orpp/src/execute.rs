@@ -397,14 +397,9 @@ fn reused_plan<C: armsp_environment::current::CurrentSampler>(
     leg: &LegProblem<'_, C>,
     x: Vec<f64>,
 ) -> LegPlan {
-    let mut samples = Vec::new();
-    let eval = leg.evaluate_with(&x, Some(&mut samples));
+    let (control_points, eval, samples) = crate::planner::adopted_path(leg, &x);
     LegPlan {
-        control_points: leg
-            .control_points(&x)
-            .iter()
-            .map(|p| [p.x, p.y, p.z])
-            .collect(),
+        control_points,
         x,
         eval,
         samples,

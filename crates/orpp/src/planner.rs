@@ -266,18 +266,13 @@ pub fn plan_leg_with_fallback<C: CurrentSampler, S: Solver>(
         }
     }
     let (x, _, fidelity) = best;
-    let mut samples = Vec::new();
-    let eval = leg.evaluate_with(&x, Some(&mut samples));
+    let (control_points, eval, samples) = adopted_path(leg, &x);
     let cpu_s = match (cpu0, cpu_time::ThreadTime::try_now().ok()) {
         (Some(a), Some(b)) => b.duration_since(a).as_secs_f64(),
         _ => run.cpu_s,
     };
     Ok(LegPlan {
-        control_points: leg
-            .control_points(&x)
-            .iter()
-            .map(|p| [p.x, p.y, p.z])
-            .collect(),
+        control_points,
         x,
         eval,
         samples,
@@ -289,6 +284,22 @@ pub fn plan_leg_with_fallback<C: CurrentSampler, S: Solver>(
         from_reference,
         fidelity,
     })
+}
+
+/// What a plan of `x` carries of its path: the control points, the reference evaluation and
+/// its samples.
+pub(crate) fn adopted_path<C: CurrentSampler>(
+    leg: &LegProblem<'_, C>,
+    x: &[f64],
+) -> (Vec<[f64; 3]>, PathEval, Vec<PathSample>) {
+    let mut samples = Vec::new();
+    let eval = leg.evaluate_with(x, Some(&mut samples));
+    let control_points = leg
+        .control_points(x)
+        .iter()
+        .map(|p| [p.x, p.y, p.z])
+        .collect();
+    (control_points, eval, samples)
 }
 
 /// Plans `leg` with built-in algorithm `alg` (fallback run included) within `budget`, with the

@@ -2,10 +2,12 @@
 //! current only, (2) plus static obstacles, (3) plus uncertain static and moving obstacles,
 //! (4) plus the real coast. Each is a TOML file (`configs/orpp/scenario*.toml`).
 
-use armsp_environment::current::{CurrentConfig, CurrentModel};
+use std::sync::Arc;
+
+use armsp_environment::current::{CurrentConfig, CurrentGrid, CurrentModel, CurrentSampler};
 use armsp_environment::map::chart::{ClassifyConfig, classify};
 use armsp_environment::map::{CellMask, TerrainMap};
-use armsp_environment::obstacles::{ObstacleConfig, ObstacleField, Placement};
+use armsp_environment::obstacles::{ObstacleConfig, ObstacleEstimate, ObstacleField, Placement};
 use armsp_environment::seeding::derive_seed;
 use armsp_environment::{Vec3, builtin};
 use serde::{Deserialize, Serialize};
@@ -13,6 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::OrppConfig;
 use crate::error::OrppError;
 use crate::execute::World;
+use crate::leg::LegView;
 
 /// The `[scenario]` table.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -137,6 +140,34 @@ impl ScenarioWorld {
             start,
             target,
         })
+    }
+
+    /// The current as sensed at mission time `t`: the snapshot in force, gridded lazily over
+    /// the whole window at the field's grid spacing.
+    pub fn sensed_grid(&self, t: f64) -> CurrentGrid {
+        CurrentGrid::lazy(
+            Arc::new(self.current.snapshot(t)),
+            [0.0, 0.0, self.map.width_m(), self.map.height_m()],
+            self.current.config().grid_spacing_m,
+        )
+    }
+
+    /// A leg's view of this world at mission time `t0`, with the current and obstacles as
+    /// sensed then (the vehicle at a waypoint: no incoming direction).
+    pub fn view<'a, C: CurrentSampler>(
+        &'a self,
+        current: &'a C,
+        obstacles: &'a [ObstacleEstimate],
+        t0: f64,
+    ) -> LegView<'a, C> {
+        LegView {
+            map: &self.map,
+            mask: &self.mask,
+            current,
+            obstacles,
+            t0,
+            incoming: None,
+        }
     }
 
     /// The world as the executor sees it.

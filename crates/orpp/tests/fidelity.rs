@@ -3,14 +3,11 @@
 //! evaluation keeps results independent of the thread count.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::sync::Arc;
-
 use armsp_environment::current::CurrentGrid;
 use armsp_metaheur::Problem;
 use armsp_orpp::scenario::{ScenarioFile, ScenarioWorld};
 use armsp_orpp::{
-    ExecutedLeg, LegProblem, LegRequest, LegView, OrppAlgorithm, SearchBudget, Violations,
-    execute_leg,
+    ExecutedLeg, LegProblem, LegRequest, OrppAlgorithm, SearchBudget, Violations, execute_leg,
 };
 
 const SCENARIOS: [&str; 4] = [
@@ -61,22 +58,15 @@ fn agreement(n: usize, seed: u64, alg: OrppAlgorithm) -> (Vec<f64>, usize) {
     let file = scenario(n);
     let world = ScenarioWorld::build(&file, seed).unwrap();
     let t0 = file.scenario.t0_s;
-    let region = [0.0, 0.0, world.map.width_m(), world.map.height_m()];
-    let grid = CurrentGrid::lazy(
-        Arc::new(world.current.snapshot(t0)),
-        region,
-        world.current.config().grid_spacing_m,
-    );
+    let grid = world.sensed_grid(t0);
     let est = world.obstacles.sense(&world.start, t0);
-    let view = LegView {
-        map: &world.map,
-        mask: &world.mask,
-        current: &grid,
-        obstacles: &est,
-        t0,
-        incoming: None,
-    };
-    let leg = LegProblem::new(view, &file.orpp, world.start, world.target).unwrap();
+    let leg = LegProblem::new(
+        world.view(&grid, &est, t0),
+        &file.orpp,
+        world.start,
+        world.target,
+    )
+    .unwrap();
     assert!(
         leg.search_stride() > 1,
         "the default search is coarser than the reference"
@@ -217,21 +207,15 @@ fn a_plan_takes_a_verified_candidate_that_passes_when_one_does() {
     for n in 1..=4 {
         let file = scenario(n);
         let world = ScenarioWorld::build(&file, 4).unwrap();
-        let grid = CurrentGrid::lazy(
-            Arc::new(world.current.snapshot(0.0)),
-            [0.0, 0.0, world.map.width_m(), world.map.height_m()],
-            world.current.config().grid_spacing_m,
-        );
+        let grid = world.sensed_grid(0.0);
         let est = world.obstacles.sense(&world.start, 0.0);
-        let view = LegView {
-            map: &world.map,
-            mask: &world.mask,
-            current: &grid,
-            obstacles: &est,
-            t0: 0.0,
-            incoming: None,
-        };
-        let leg = LegProblem::new(view, &file.orpp, world.start, world.target).unwrap();
+        let leg = LegProblem::new(
+            world.view(&grid, &est, 0.0),
+            &file.orpp,
+            world.start,
+            world.target,
+        )
+        .unwrap();
         let plan =
             armsp_orpp::plan_builtin(&leg, OrppAlgorithm::De, &SearchBudget::fixed(15), 4, vec![])
                 .unwrap();

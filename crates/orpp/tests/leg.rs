@@ -284,6 +284,14 @@ fn bad_legs_are_errors_or_explained_infeasibility() {
     );
 }
 
+/// Two of `free`'s cell centres picked by `pick` (a leg's start and target) and their
+/// distance.
+fn pick_ends(free: &[(f64, f64)], pick: usize) -> ((f64, f64), (f64, f64), f64) {
+    let a = free[(pick * 7919) % free.len()];
+    let b = free[(pick * 104_729 + 13) % free.len()];
+    (a, b, ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt())
+}
+
 /// Centres of the unblocked cells of a mask over the 150 × 150-cell island maps.
 fn free_cell_centres(mask: &armsp_environment::map::CellMask) -> Vec<(f64, f64)> {
     (0..150 * 150)
@@ -325,9 +333,8 @@ fn feasible_paths_keep_clear_of_coast_obstacles_and_depth_limits() {
             let mask = map.coast_mask(cfg.clearance_m);
             let free = free_cell_centres(&mask);
             prop_assume!(free.len() > 100);
-            let a = free[(seed as usize * 7919) % free.len()];
-            let b = free[(seed as usize * 104_729 + 13) % free.len()];
-            prop_assume!(((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() > 200.0);
+            let (a, b, dist) = pick_ends(&free, seed as usize);
+            prop_assume!(dist > 200.0);
             let (a, b) = (Vec3::new(a.0, a.1, 10.0), Vec3::new(b.0, b.1, 30.0));
             let obstacle = ObstacleEstimate {
                 id: 0,
@@ -414,9 +421,8 @@ fn feasible_paths_keep_clear_of_coast_obstacles_and_depth_limits() {
         let cfg = OrppConfig::default();
         let mask = map.coast_mask(cfg.clearance_m);
         let free = free_cell_centres(&mask);
-        let a = free[(map_seed as usize * 7919) % free.len()];
-        let b = free[(map_seed as usize * 104_729 + 13) % free.len()];
-        if ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() < 300.0 {
+        let (a, b, dist) = pick_ends(&free, map_seed as usize);
+        if dist < 300.0 {
             continue;
         }
         let (a, b) = (Vec3::new(a.0, a.1, 10.0), Vec3::new(b.0, b.1, 30.0));
@@ -492,9 +498,8 @@ proptest! {
         let mask = map.coast_mask(cfg.clearance_m);
         let free = free_cell_centres(&mask);
         prop_assume!(free.len() > 100);
-        let a = free[(pick * 7919) % free.len()];
-        let b = free[(pick * 104_729 + 13) % free.len()];
-        prop_assume!(((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() > 200.0);
+        let (a, b, dist) = pick_ends(&free, pick);
+        prop_assume!(dist > 200.0);
         let obstacle = ObstacleEstimate { id: 0, kind: ObstacleKind::Moving, centre: Vec3::new(750.0, 750.0, 20.0), velocity: Vec3::new(0.3, -0.2, 0.0), radius_m: 60.0, sigma_m: 5.0, sigma_growth_mps: 0.01, sigma_diffusion: 0.5, sensed_at_s: 0.0, velocity_until_s: None };
         let obs = [obstacle];
         let cur = UniformCurrent(Vec3::new(0.5, -0.1, 0.0));
@@ -530,9 +535,8 @@ fn reference_paths_keep_the_planners_limits_but_the_turn_rate() {
             let mask = map.coast_mask(cfg.clearance_m);
             let free = free_cell_centres(&mask);
             prop_assume!(free.len() > 100);
-            let a = free[(pick * 7919) % free.len()];
-            let b = free[(pick * 104_729 + 13) % free.len()];
-            prop_assume!(((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() > 200.0);
+            let (a, b, dist) = pick_ends(&free, pick);
+            prop_assume!(dist > 200.0);
             let cur = UniformCurrent(Vec3::new(cx, cy, 0.0));
             let leg = LegProblem::new(
                 view_at_start(&map, &mask, &cur, &[]),

@@ -14,13 +14,7 @@ use armsp_viz::{Anchor, Color, Figure, Stroke};
 
 use crate::output::write_figure;
 use crate::render::{self, MapView};
-
-const SCENARIOS: [&str; 4] = [
-    include_str!("../../../../configs/orpp/scenario1.toml"),
-    include_str!("../../../../configs/orpp/scenario2.toml"),
-    include_str!("../../../../configs/orpp/scenario3.toml"),
-    include_str!("../../../../configs/orpp/scenario4.toml"),
-];
+use crate::scenarios::ORPP_SCENARIOS as SCENARIOS;
 
 /// Algorithm choice.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
