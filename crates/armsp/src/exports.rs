@@ -1,5 +1,6 @@
 //! Mission outputs for vehicle software: GeoJSON, a QGroundControl `.plan` for ArduSub, a
-//! MOOS-IvP behaviour file, and CSV path samples.
+//! MOOS-IvP behaviour file with its `.moos` settings and the `WPT_UPDATE`s of the mission's
+//! re-plans, an IMC `PlanSpecification` (Neptus, DUNE), and CSV path samples.
 
 use std::fmt::Write as _;
 
@@ -115,26 +116,40 @@ pub fn qgc_path_plan(
     speed_mps: f64,
     spacing_m: f64,
 ) -> Value {
+    qgc_document(&flown_track(log, spacing_m), geo, speed_mps)
+}
+
+/// One leg's executed samples decimated to about `spacing_m` in the horizontal: the first
+/// sample, every sample at least `spacing_m` from the last kept one, and the last sample.
+fn leg_track(samples: &[armsp_orpp::PathSample], spacing_m: f64) -> Vec<(f64, f64, f64)> {
+    let mut pts: Vec<(f64, f64, f64)> = Vec::new();
+    let n = samples.len();
+    for (i, p) in samples.iter().enumerate() {
+        let far = pts
+            .last()
+            .is_none_or(|q| ((p.x - q.0).powi(2) + (p.y - q.1).powi(2)).sqrt() >= spacing_m);
+        if far || i + 1 == n {
+            pts.push((p.x, p.y, p.z));
+        }
+    }
+    pts
+}
+
+/// The flown track of the whole mission (local x, y, depth): every leg's [`leg_track`], a
+/// leg's first point dropped where it repeats the previous leg's last.
+pub fn flown_track(log: &MissionLog, spacing_m: f64) -> Vec<(f64, f64, f64)> {
     let mut points: Vec<(f64, f64, f64)> = Vec::new();
     for l in &log.legs {
-        let n = l.execution.samples.len();
-        let mut last: Option<(f64, f64)> = None;
-        for (i, p) in l.execution.samples.iter().enumerate() {
-            let far = last
-                .is_none_or(|(x, y)| ((p.x - x).powi(2) + (p.y - y).powi(2)).sqrt() >= spacing_m);
-            if far || i + 1 == n {
-                // A leg's first sample is the previous leg's last: not repeated.
-                let repeat = points.last().is_some_and(|q| {
-                    (q.0 - p.x).abs() < 1e-9 && (q.1 - p.y).abs() < 1e-9 && (q.2 - p.z).abs() < 1e-9
-                });
-                if !repeat {
-                    points.push((p.x, p.y, p.z));
-                }
-                last = Some((p.x, p.y));
+        for p in leg_track(&l.execution.samples, spacing_m) {
+            let repeat = points.last().is_some_and(|q| {
+                (q.0 - p.0).abs() < 1e-9 && (q.1 - p.1).abs() < 1e-9 && (q.2 - p.2).abs() < 1e-9
+            });
+            if !repeat {
+                points.push(p);
             }
         }
     }
-    qgc_document(&points, geo, speed_mps)
+    points
 }
 
 /// The QGC plan document of `points` (local x, y, depth), home at the first.
@@ -177,6 +192,140 @@ fn qgc_document(points: &[(f64, f64, f64)], geo: &GeoReference, speed_mps: f64) 
     })
 }
 
+/// Longest timeout an IMC `Goto` can carry (`uint16_t` seconds).
+const IMC_TIMEOUT_MAX_S: f64 = 65_535.0;
+
+/// An IMC `PlanSpecification` of the flown track, in the JSON form of IMC messages (each
+/// message an object with its `abbrev` and its fields; inline messages nested, message lists
+/// as arrays, enumerations by their IMC names), as LSTS Neptus and DUNE exchange plans.
+///
+/// One `Goto` per point of [`flown_track`] (latitude and longitude in radians, WGS-84; `z` the
+/// depth with `z_units = DEPTH`; `speed` in `METERS_PS`; roll, pitch and yaw −1, not
+/// controlled), chained by `ManeuverIsDone` transitions. Each `Goto`'s `timeout` is three
+/// times the straight-line time to its point at `speed_mps` plus 60 s, capped at the field's
+/// 65 535 s. The message header (source, destination, time stamp) is the sender's to fill.
+pub fn imc_plan(log: &MissionLog, geo: &GeoReference, speed_mps: f64, spacing_m: f64) -> Value {
+    let points = flown_track(log, spacing_m);
+    let width = points.len().max(1).to_string().len();
+    let id = |k: usize| format!("goto{:0width$}", k + 1);
+    let maneuvers: Vec<Value> = points
+        .iter()
+        .enumerate()
+        .map(|(k, &(x, y, z))| {
+            let g = geo.to_latlon(x, y);
+            let from = if k == 0 { (x, y, z) } else { points[k - 1] };
+            let dist = ((x - from.0).powi(2) + (y - from.1).powi(2) + (z - from.2).powi(2)).sqrt();
+            let timeout = (3.0 * dist / speed_mps.max(1e-9) + 60.0)
+                .ceil()
+                .min(IMC_TIMEOUT_MAX_S);
+            json!({
+                "abbrev": "PlanManeuver",
+                "maneuver_id": id(k),
+                "data": {
+                    "abbrev": "Goto",
+                    "timeout": timeout as u64,
+                    "lat": g.lat.to_radians(),
+                    "lon": g.lon.to_radians(),
+                    "z": round_to(z, 3),
+                    "z_units": "DEPTH",
+                    "speed": speed_mps,
+                    "speed_units": "METERS_PS",
+                    "roll": -1.0,
+                    "pitch": -1.0,
+                    "yaw": -1.0,
+                    "custom": ""
+                },
+                "start_actions": [],
+                "end_actions": []
+            })
+        })
+        .collect();
+    let transitions: Vec<Value> = (1..points.len())
+        .map(|k| {
+            json!({
+                "abbrev": "PlanTransition",
+                "source_man": id(k - 1),
+                "dest_man": id(k),
+                "conditions": "ManeuverIsDone",
+                "actions": []
+            })
+        })
+        .collect();
+    json!({
+        "abbrev": "PlanSpecification",
+        "plan_id": format!("armsp-{}-{}-seed{}", log.tar, log.orpp, log.seed),
+        "description": format!(
+            "ARMSP-rs mission: TAR {}, ORPP {}, seed {}; the flown track every {spacing_m} m",
+            log.tar, log.orpp, log.seed
+        ),
+        "vnamespace": "",
+        "variables": [],
+        "start_man_id": if points.is_empty() { String::new() } else { id(0) },
+        "maneuvers": maneuvers,
+        "transitions": transitions,
+        "start_actions": [],
+        "end_actions": []
+    })
+}
+
+/// The MOOS-IvP `WPT_UPDATE` of every mission route the Synchron planned, as a `uTimerScript`
+/// block that posts each at its mission time: `points=` the route's waypoints from the one
+/// where it was planned to the destination (local x, y, metres; the frame of
+/// [`moos_snippet`]), `speed=` the vehicle's. They are meant for a `BHV_Waypoint` with
+/// `updates = WPT_UPDATE` (the block's header shows one, starting on the first route).
+pub fn moos_wpt_updates(log: &MissionLog, net: &Network, speed_mps: f64) -> String {
+    let points = |route: &[i64]| -> String {
+        route
+            .iter()
+            .filter_map(|id| net.index_of(*id))
+            .map(|i| {
+                let p = net.node(i).position;
+                format!("{:.1},{:.1}", p.x, p.y)
+            })
+            .collect::<Vec<_>>()
+            .join(":")
+    };
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "// ARMSP-rs mission: TAR {} / ORPP {}, seed {}. The WPT_UPDATE of each mission route,\n\
+         // posted at its mission time (s from launch). For a waypoint behaviour such as:\n\
+         //\n\
+         //   Behavior = BHV_Waypoint\n\
+         //   {{\n\
+         //     name    = route\n\
+         //     updates = WPT_UPDATE\n\
+         //     speed   = {speed_mps}\n\
+         //     points  = {}\n\
+         //   }}\n",
+        log.tar,
+        log.orpp,
+        log.seed,
+        log.routes
+            .first()
+            .map(|r| points(&r.route))
+            .unwrap_or_default()
+    );
+    let _ = writeln!(
+        s,
+        "ProcessConfig = uTimerScript\n{{\n  AppTick = 4\n  CommsTick = 4"
+    );
+    for r in &log.routes {
+        let _ = writeln!(
+            s,
+            "  // {:.1} s: {} (planned {:.0} s, weight {:.1})\n  event = var=WPT_UPDATE, val=\"points={} # speed={speed_mps}\", time={:.1}",
+            r.t_s,
+            r.reason,
+            r.planned_time_s,
+            r.weight,
+            points(&r.route),
+            r.t_s
+        );
+    }
+    let _ = writeln!(s, "}}");
+    s
+}
+
 /// A MOOS-IvP behaviour file: one `BHV_Waypoint` per leg (the executed path in local x, y,
 /// decimated to about `spacing_m`) chained by the `ARMSP_LEG` variable, with a
 /// `BHV_ConstantDepth` holding the leg's target depth.
@@ -195,23 +344,14 @@ pub fn moos_bhv(log: &MissionLog, speed_mps: f64, spacing_m: f64) -> String {
     );
     let _ = writeln!(s, "initialize DEPLOY = false\ninitialize ARMSP_LEG = 0\n");
     for (k, l) in log.legs.iter().enumerate() {
-        let mut pts: Vec<(f64, f64)> = Vec::new();
-        let mut last: Option<(f64, f64)> = None;
-        let n = l.execution.samples.len();
-        for (i, p) in l.execution.samples.iter().enumerate() {
-            let keep = last
-                .is_none_or(|(x, y)| ((p.x - x).powi(2) + (p.y - y).powi(2)).sqrt() >= spacing_m)
-                || i + 1 == n;
-            if keep {
-                pts.push((p.x, p.y));
-                last = Some((p.x, p.y));
-            }
-        }
-        if pts.is_empty() {
+        let pts = leg_track(&l.execution.samples, spacing_m);
+        let Some(&(_, _, depth)) = pts.last() else {
             continue;
-        }
-        let depth = l.execution.samples.last().map_or(0.0, |p| p.z);
-        let points: Vec<String> = pts.iter().map(|(x, y)| format!("{x:.1},{y:.1}")).collect();
+        };
+        let points: Vec<String> = pts
+            .iter()
+            .map(|(x, y, _)| format!("{x:.1},{y:.1}"))
+            .collect();
         let tag = moos_leg_tag(k, legs);
         let _ = writeln!(
             s,

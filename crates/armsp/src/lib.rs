@@ -7,7 +7,6 @@ pub mod error;
 pub mod exports;
 pub mod mission;
 pub mod montecarlo;
-pub mod output;
 pub mod outputs;
 pub mod progress;
 pub mod render;

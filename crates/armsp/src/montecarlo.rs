@@ -234,7 +234,7 @@ impl McResult {
         s
     }
 
-    /// Box plots per pair (thesis Figures 5.14–5.17): `(file name, figure)`.
+    /// Box plots per pair (thesis Figures 5.14–5.17): `(file stem, figure)`.
     pub fn box_plots(&self) -> Vec<(String, armsp_viz::Figure)> {
         type Metric = (&'static str, &'static str, fn(&RunRow) -> f64);
         let metrics: [Metric; 7] = [
@@ -269,7 +269,7 @@ impl McResult {
                     groups,
                 };
                 let w = (120 + 60 * self.pairs().len()).clamp(480, 1400);
-                (format!("box_{name}.png"), plot.figure(w, 420))
+                (format!("box_{name}"), plot.figure(w, 420))
             })
             .collect()
     }

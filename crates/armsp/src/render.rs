@@ -1,7 +1,7 @@
 //! Pictures of the environment and of plans laid over it: the map (chart colours or the
 //! classified raster), the current, obstacles with their uncertainty circles, the network with
-//! tasked edges, paths and routes. Shared by `armsp env render`, `armsp tar --plot`,
-//! `armsp orpp --plot` and the mission picture.
+//! tasked edges, paths and routes. Shared by `armsp env render` and the pictures
+//! of `armsp tar`, `armsp orpp` and `armsp run` (`--out DIR`).
 
 use std::sync::Arc;
 

@@ -122,14 +122,14 @@ pub const QGC_PATH_SPACING_M: f64 = 50.0;
 /// both fail, the text outputs' error is the one reported.
 pub fn write_outputs(dir: &OutDir, p: &Prepared, log: &MissionLog) -> Result<(), ArmspError> {
     let figure = || -> Result<(), ArmspError> {
-        let chart = match p.config.map.source {
-            armsp_environment::MapSource::Chart => p.config.map.open_chart(None).ok(),
-            armsp_environment::MapSource::Synthetic => None,
-        };
-        dir.figure(
-            "mission.png",
-            &render::mission_figure(&p.env, chart.as_ref(), log),
-        )
+        dir.figure("mission", || {
+            let chart = match p.config.map.source {
+                armsp_environment::MapSource::Chart => p.config.map.open_chart(None).ok(),
+                armsp_environment::MapSource::Synthetic => None,
+            };
+            render::mission_figure(&p.env, chart.as_ref(), log)
+        })
+        .map(drop)
     };
     let (texts, figure) = rayon::join(|| write_texts(dir, p, log), figure);
     texts.and(figure)
@@ -165,7 +165,15 @@ fn write_texts(dir: &OutDir, p: &Prepared, log: &MissionLog) -> Result<(), Armsp
                 .as_bytes(),
         )?;
         let speed = p.config.orpp.vehicle.speed_mps;
+        dir.write(
+            "mission.wpt",
+            exports::moos_wpt_updates(log, &p.env.network, speed).as_bytes(),
+        )?;
         for (name, plan) in [
+            (
+                "mission.imc.json",
+                exports::imc_plan(log, geo, speed, QGC_PATH_SPACING_M),
+            ),
             (
                 "mission.plan",
                 exports::qgc_plan(log, &p.env.network, geo, speed),

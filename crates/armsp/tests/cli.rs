@@ -54,8 +54,16 @@ fn config_prints_the_default_that_loads_back() {
 #[test]
 fn env_network_writes_a_file_that_validate_accepts_and_a_broken_one_is_named() {
     let dir = tempfile::tempdir().unwrap();
-    let net = dir.path().join("net.json");
-    let out = ok(&cli(&["env", "network", "--seed", "3", "--out", s(&net)]));
+    let out_dir = dir.path().join("net");
+    let out = ok(&cli(&[
+        "env",
+        "network",
+        "--seed",
+        "3",
+        "--out",
+        s(&out_dir),
+    ]));
+    let net = out_dir.join("network.json");
     assert!(out.contains(s(&net)), "{out}");
     let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&net).unwrap()).unwrap();
     let nodes = v["nodes"].as_array().unwrap();
@@ -81,9 +89,9 @@ fn env_network_draws_the_world_of_armsp_run_by_default() {
     // One default seed and world: `armsp env network` without options writes the network that
     // `armsp run` without options flies.
     let dir = tempfile::tempdir().unwrap();
-    let f = dir.path().join("net.json");
-    ok(&cli(&["env", "network", "--out", s(&f)]));
-    let written = armsp_environment::network::Network::read(&f).unwrap();
+    ok(&cli(&["env", "network", "--out", s(dir.path())]));
+    let written =
+        armsp_environment::network::Network::read(&dir.path().join("network.json")).unwrap();
     let p = armsp::runner::prepare(armsp::ArmspConfig::mission_default(), None).unwrap();
     let flown = &p.env.network;
     assert_eq!(written.node_count(), flown.node_count());
@@ -102,15 +110,16 @@ fn env_network_draws_the_world_of_armsp_run_by_default() {
 #[test]
 fn env_current_writes_its_grid_and_refuses_sizes_it_cannot_hold() {
     let dir = tempfile::tempdir().unwrap();
-    let f = dir.path().join("cur.json");
+    let f = dir.path().join("cur");
     let out = ok(&cli(&["env", "current", "--step", "500", "--out", s(&f)]));
     assert!(out.contains("21 × 21 samples"), "{out}");
-    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&f).unwrap()).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(f.join("current.json")).unwrap()).unwrap();
     assert_eq!(v["u"].as_array().unwrap().len(), 21 * 21);
     assert_eq!(v["vortices"].as_array().unwrap().len(), 50);
     // A step too small for memory, one so small that the count overflows, a negative one, NaN.
     for step in ["0.001", "1e-300"] {
-        let g = dir.path().join(format!("g{step}.json"));
+        let g = dir.path().join(format!("g{step}"));
         let r = cli(&["env", "current", "--step", step, "--out", s(&g)]);
         fails_with(
             &r,
@@ -144,7 +153,7 @@ fn env_current_writes_its_grid_and_refuses_sizes_it_cannot_hold() {
 #[test]
 fn env_classify_writes_the_chart_and_names_the_built_in_charts() {
     let dir = tempfile::tempdir().unwrap();
-    let f = dir.path().join("map.png");
+    let f = dir.path().join("map");
     ok(&cli(&[
         "env",
         "classify",
@@ -153,11 +162,20 @@ fn env_classify_writes_the_chart_and_names_the_built_in_charts() {
         "--out",
         s(&f),
     ]));
-    let dec = png::Decoder::new(std::io::Cursor::new(std::fs::read(&f).unwrap()));
+    let png_file = f.join("classified.png");
+    let dec = png::Decoder::new(std::io::Cursor::new(std::fs::read(&png_file).unwrap()));
     let info = dec.read_info().unwrap().info().clone();
     assert_eq!((info.width, info.height), (1000, 1000));
     assert_eq!(info.color_type, png::ColorType::Grayscale);
-    let r = cli(&["env", "classify", "--chart", "builtin:nope", "--out", s(&f)]);
+    let nope = dir.path().join("nope");
+    let r = cli(&[
+        "env",
+        "classify",
+        "--chart",
+        "builtin:nope",
+        "--out",
+        s(&nope),
+    ]);
     fails_with(
         &r,
         &[
@@ -167,13 +185,22 @@ fn env_classify_writes_the_chart_and_names_the_built_in_charts() {
             "whitsundays-40km",
         ],
     );
+    assert!(!nope.exists(), "a failed run leaves no directory");
 }
 
 #[test]
 fn env_render_draws_the_default_world_and_refuses_bad_times_and_formats() {
     let dir = tempfile::tempdir().unwrap();
-    let f = dir.path().join("world.png");
-    let out = ok(&cli(&["env", "render", "--time", "600", "--out", s(&f)]));
+    let world = dir.path().join("world");
+    let out = ok(&cli(&[
+        "env",
+        "render",
+        "--time",
+        "600",
+        "--out",
+        s(&world),
+    ]));
+    let f = world.join("render.png");
     assert!(out.contains(s(&f)), "{out}");
     let dec = png::Decoder::new(std::io::Cursor::new(std::fs::read(&f).unwrap()));
     let info = dec.read_info().unwrap().info().clone();
@@ -184,24 +211,41 @@ fn env_render_draws_the_default_world_and_refuses_bad_times_and_formats() {
         info.width,
         info.height
     );
-    let svg = dir.path().join("world.svg");
-    ok(&cli(&["env", "render", "--out", s(&svg)]));
-    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+    let vector = dir.path().join("vector");
+    ok(&cli(&[
+        "env",
+        "render",
+        "--pictures",
+        "svg",
+        "--out",
+        s(&vector),
+    ]));
+    let svg = std::fs::read_to_string(vector.join("render.svg")).unwrap();
+    assert!(svg.starts_with("<svg"));
     for (flag, value, says) in [
         ("--time", "-1", "--time -1: must be a non-negative"),
         ("--time", "NaN", "--time NaN"),
         ("--depth", "150", "--depth 150: must be within [0, 100]"),
     ] {
-        let g = dir.path().join("bad.png");
+        let g = dir.path().join("bad");
         fails_with(
             &cli(&["env", "render", flag, value, "--out", s(&g)]),
             &[says],
         );
         assert!(!g.exists());
     }
+    let none = dir.path().join("none");
     fails_with(
-        &cli(&["env", "render", "--out", s(&dir.path().join("w.txt"))]),
-        &["figures are written as .png or .svg"],
+        &cli(&["env", "render", "--pictures", "none", "--out", s(&none)]),
+        &["--pictures none", "writes only a picture"],
+    );
+    assert!(!none.exists());
+    // `--out` names a directory: an existing file there is refused before any work.
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, b"x").unwrap();
+    fails_with(
+        &cli(&["env", "render", "--out", s(&file)]),
+        &["a-file", "exists and is not a directory"],
     );
 }
 
@@ -272,6 +316,8 @@ fn optimize_reports_its_run_and_names_bad_parameters() {
 
 #[test]
 fn orpp_flies_a_scenario_leg_and_refuses_an_unknown_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = dir.path().join("leg");
     let out = ok(&cli(&[
         "orpp",
         "--scenario",
@@ -281,8 +327,22 @@ fn orpp_flies_a_scenario_leg_and_refuses_an_unknown_one() {
         "--seed",
         "2",
         "--json",
+        "--out",
+        s(&o),
+        "--pictures",
+        "svg",
     ]));
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // `--out DIR` holds what `--json` printed, and the picture in the form asked for.
+    let written: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(o.join("orpp.json")).unwrap()).unwrap();
+    assert_eq!(written, v);
+    assert!(
+        std::fs::read_to_string(o.join("orpp.svg"))
+            .unwrap()
+            .starts_with("<svg")
+    );
+    assert!(!o.join("orpp.png").exists());
     let r = &v[0];
     assert_eq!(r["algorithm"], "de");
     assert_eq!(r["feasible"], true, "{}", r["reason"]);

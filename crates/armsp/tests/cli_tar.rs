@@ -55,6 +55,59 @@ fn all_runs_the_four_metaheuristics_and_reports_what_the_file_says() {
     }
 }
 
+#[test]
+fn out_is_a_directory_with_the_results_and_the_picture() {
+    let net = instance("tsiligirides_problem_2_budget_30");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("routes");
+    let out_s = out.to_str().unwrap();
+    let r = json(&cli(&[
+        "tar",
+        "--network",
+        &net,
+        "--algorithm",
+        "pso",
+        "--json",
+        "--out",
+        out_s,
+    ]));
+    let written: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("tar.json")).unwrap()).unwrap();
+    assert_eq!(written, r);
+    assert!(
+        std::fs::read(out.join("tar.png"))
+            .unwrap()
+            .starts_with(b"\x89PNG")
+    );
+    // No pictures: the results alone.
+    let bare = dir.path().join("bare");
+    json(&cli(&[
+        "tar",
+        "--network",
+        &net,
+        "--algorithm",
+        "pso",
+        "--json",
+        "--out",
+        bare.to_str().unwrap(),
+        "--pictures",
+        "none",
+    ]));
+    let names: Vec<String> = std::fs::read_dir(&bare)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, ["tar.json"]);
+    // A missing parent is refused before any work, and names the directory.
+    let o = cli(&["tar", "--network", &net, "--out", "/nonexistent/dir/x"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("/nonexistent/dir/x") && err.contains("does not exist"),
+        "{err}"
+    );
+}
+
 #[cfg(not(feature = "exact"))]
 #[test]
 fn exact_says_it_is_not_in_this_build_and_how_to_enable_it() {

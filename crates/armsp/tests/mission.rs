@@ -253,8 +253,12 @@ fn cli_outputs_are_identical_across_thread_settings_and_exports_parse() {
     );
     for (out, args, env) in [
         (&o1, vec!["--threads", "1"], vec![]),
-        (&o2, vec!["--threads", "2"], vec![]),
-        (&o3, vec![], vec![("RAYON_NUM_THREADS", "2")]),
+        (&o2, vec!["--threads", "2", "--pictures", "svg"], vec![]),
+        (
+            &o3,
+            vec!["--pictures", "none"],
+            vec![("RAYON_NUM_THREADS", "2")],
+        ),
     ] {
         let mut a = vec![
             "run",
@@ -276,6 +280,11 @@ fn cli_outputs_are_identical_across_thread_settings_and_exports_parse() {
     };
     assert_eq!(read(&o1), read(&o2));
     assert_eq!(read(&o1), read(&o3));
+    // `--pictures`: png by default, svg when asked for, none at all.
+    let has = |d: &std::path::Path, f: &str| d.join(f).exists();
+    assert!(has(&o1, "mission.png") && !has(&o1, "mission.svg"));
+    assert!(has(&o2, "mission.svg") && !has(&o2, "mission.png"));
+    assert!(!has(&o3, "mission.png") && !has(&o3, "mission.svg") && has(&o3, "samples.csv"));
     let mission = read(&o1);
     assert!(mission["summary"]["success"].is_boolean());
     for k in [
@@ -487,6 +496,84 @@ fn exports_round_trip(out: &std::path::Path, mission: &Value) {
             last["x"],
             last["y"]
         );
+    }
+    // mission.imc.json: the same track as mission-path.plan, as chained IMC Gotos.
+    let imc: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("mission.imc.json")).unwrap())
+            .unwrap();
+    assert_eq!(imc["abbrev"], "PlanSpecification");
+    let mans = imc["maneuvers"].as_array().unwrap();
+    assert_eq!(mans.len(), items.len(), "one Goto per QGC item");
+    assert_eq!(imc["start_man_id"], mans[0]["maneuver_id"]);
+    for (m, it) in mans.iter().zip(items) {
+        let g = &m["data"];
+        assert_eq!(g["abbrev"], "Goto");
+        assert_eq!(
+            (&g["z_units"], &g["speed_units"]),
+            (&"DEPTH".into(), &"METERS_PS".into())
+        );
+        let ll = armsp_environment::geo::LatLon {
+            lat: g["lat"].as_f64().unwrap().to_degrees(),
+            lon: g["lon"].as_f64().unwrap().to_degrees(),
+        };
+        let p = it["params"].as_array().unwrap();
+        let (x, y) = geo.to_local(ll);
+        let (qx, qy) = geo.to_local(armsp_environment::geo::LatLon {
+            lat: p[4].as_f64().unwrap(),
+            lon: p[5].as_f64().unwrap(),
+        });
+        assert!(
+            ((x - qx).powi(2) + (y - qy).powi(2)).sqrt() < 0.01,
+            "({x}, {y}) against ({qx}, {qy})"
+        );
+        assert!((g["z"].as_f64().unwrap() + p[6].as_f64().unwrap()).abs() < 1e-3);
+        let timeout = g["timeout"].as_u64().unwrap();
+        assert!((60..=65_535).contains(&timeout), "timeout {timeout}");
+    }
+    let trans = imc["transitions"].as_array().unwrap();
+    assert_eq!(trans.len(), mans.len() - 1);
+    for (k, t) in trans.iter().enumerate() {
+        assert_eq!(t["source_man"], mans[k]["maneuver_id"]);
+        assert_eq!(t["dest_man"], mans[k + 1]["maneuver_id"]);
+        assert_eq!(t["conditions"], "ManeuverIsDone");
+    }
+    // mission.wpt: one WPT_UPDATE per mission route, at its time, through its waypoints.
+    let wpt = std::fs::read_to_string(out.join("mission.wpt")).unwrap();
+    let events: Vec<&str> = wpt
+        .lines()
+        .filter_map(|l| {
+            l.trim()
+                .strip_prefix("event = var=WPT_UPDATE, val=\"points=")
+        })
+        .collect();
+    let routes = mission["routes"].as_array().unwrap();
+    assert_eq!(events.len(), routes.len());
+    let node_xy = |id: &Value| {
+        let n = mission["network"]["nodes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|n| &n["id"] == id)
+            .unwrap();
+        (n["x"].as_f64().unwrap(), n["y"].as_f64().unwrap())
+    };
+    for (e, r) in events.iter().zip(routes) {
+        let (pts, rest) = e.split_once(" # speed=").unwrap();
+        let time: f64 = rest.split("time=").nth(1).unwrap().parse().unwrap();
+        assert!((time - r["t_s"].as_f64().unwrap()).abs() < 0.05 + 1e-9);
+        let ids = r["route"].as_array().unwrap();
+        let xy: Vec<(f64, f64)> = pts
+            .split(':')
+            .map(|p| {
+                let (x, y) = p.split_once(',').unwrap();
+                (x.parse().unwrap(), y.parse().unwrap())
+            })
+            .collect();
+        assert_eq!(xy.len(), ids.len());
+        for ((x, y), id) in xy.iter().zip(ids) {
+            let (nx, ny) = node_xy(id);
+            assert!((x - nx).abs() <= 0.05 + 1e-9 && (y - ny).abs() <= 0.05 + 1e-9);
+        }
     }
     // mission.moos
     let moos = std::fs::read_to_string(out.join("mission.moos")).unwrap();

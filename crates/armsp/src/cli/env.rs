@@ -16,7 +16,8 @@ use armsp_environment::{Environment, MapSource, builtin};
 use armsp_viz::{Anchor, Color};
 
 use super::ConfigArgs;
-use crate::output::{gray_png, write_atomic, write_figure, write_json};
+use crate::outputs::gray_png;
+use crate::outputs::{OutDir, Pictures};
 use crate::render::{self, MapView};
 
 #[derive(Debug, Subcommand)]
@@ -27,8 +28,8 @@ pub enum EnvCommand {
         /// Chart image (PNG/JPEG with an optional JSON sidecar), or a built-in chart name.
         #[arg(long, value_name = "FILE")]
         chart: String,
-        /// Output PNG.
-        #[arg(long, value_name = "FILE.png")]
+        /// Output directory: classified.png.
+        #[arg(long, value_name = "DIR")]
         out: PathBuf,
         /// Number of colour clusters.
         #[arg(long, default_value_t = ClassifyConfig::default().clusters)]
@@ -50,16 +51,16 @@ pub enum EnvCommand {
         /// Grid spacing of the samples, metres.
         #[arg(long, default_value_t = 100.0)]
         step: f64,
-        /// Output JSON.
-        #[arg(long, value_name = "FILE.json")]
+        /// Output directory: current.json.
+        #[arg(long, value_name = "DIR")]
         out: PathBuf,
     },
     /// Generate a waypoint/task network file (SPEC §6).
     Network {
         #[command(flatten)]
         config: ConfigArgs,
-        /// Output JSON.
-        #[arg(long, value_name = "FILE.json")]
+        /// Output directory: network.json.
+        #[arg(long, value_name = "DIR")]
         out: PathBuf,
     },
     /// Draw the map, current, obstacles and network.
@@ -78,9 +79,12 @@ pub enum EnvCommand {
         /// Background: the chart's own colours or the classified map.
         #[arg(long, value_enum, default_value_t = Background::Chart)]
         background: Background,
-        /// Output picture (.png or .svg).
-        #[arg(long, value_name = "FILE")]
+        /// Output directory: the picture render.png.
+        #[arg(long, value_name = "DIR")]
         out: PathBuf,
+        /// Picture format: png or svg.
+        #[arg(long, value_enum, default_value_t, value_name = "FORMAT")]
+        pictures: Pictures,
     },
     /// Check a network file, against the configured map too.
     Validate {
@@ -123,7 +127,15 @@ pub fn run(cmd: EnvCommand) -> anyhow::Result<()> {
             depth,
             background,
             out,
-        } => render_cmd(&config, network.as_deref(), time, depth, background, &out),
+            pictures,
+        } => render_cmd(
+            &config,
+            network.as_deref(),
+            RenderAt { t: time, depth },
+            background,
+            &out,
+            pictures,
+        ),
         EnvCommand::Validate { config, network } => validate_cmd(&config, &network),
     }
 }
@@ -143,6 +155,7 @@ fn classify_cmd(
     clusters: usize,
     cell_m: Option<f64>,
 ) -> anyhow::Result<()> {
+    let dir = OutDir::prepare(out)?;
     let chart = open_chart(chart)?;
     let cfg = ClassifyConfig {
         clusters,
@@ -161,8 +174,13 @@ fn classify_cmd(
             grey[row * w + col] = (f64::from(v) * 255.0).round().clamp(0.0, 255.0) as u8;
         }
     }
-    write_atomic(out, &gray_png(w, h, &grey)?)?;
-    outln!("{}: {w} × {h} px → {}", chart.name, out.display());
+    dir.write("classified.png", &gray_png(w, h, &grey)?)?;
+    let d = dir.commit()?;
+    outln!(
+        "{}: {w} × {h} px → {}",
+        chart.name,
+        d.join("classified.png").display()
+    );
     for k in &c.clusters {
         outln!(
             "  cluster ({:>3.0}, {:>3.0}, {:>3.0})  {:>6.2} %  {:<9} value {:.3}",
@@ -229,6 +247,7 @@ fn current_cmd(args: &ConfigArgs, t: f64, depth: f64, step: f64, out: &Path) -> 
     if !(step.is_finite() && step > 0.0) {
         bail!("--step {step}: must be positive");
     }
+    let outdir = OutDir::prepare(out)?;
     let map = cfg.map.load(cfg.seed, dir.as_deref())?;
     let model = CurrentModel::new(
         &cfg.current,
@@ -296,21 +315,27 @@ fn current_cmd(args: &ConfigArgs, t: f64, depth: f64, step: f64, out: &Path) -> 
         v,
         w,
     };
-    write_json(out, &export)?;
+    outdir.write(
+        "current.json",
+        serde_json::to_string_pretty(&export)?.as_bytes(),
+    )?;
+    let d = outdir.commit()?;
     outln!(
         "current at t = {t} s (update step {}), depth {depth} m: {} vortices, {nx} × {ny} samples → {}",
         snap.step,
         snap.layers[layer].len(),
-        out.display()
+        d.join("current.json").display()
     );
     Ok(())
 }
 
 fn network_cmd(args: &ConfigArgs, out: &Path) -> anyhow::Result<()> {
     let (cfg, dir) = args.load()?;
+    let outdir = OutDir::prepare(out)?;
     let map = cfg.map.load(cfg.seed, dir.as_deref())?;
     let net = network::generate(&cfg.network, &map, derive_seed(cfg.seed, "network", 0))?;
-    write_atomic(out, net.to_json().as_bytes())?;
+    outdir.write("network.json", net.to_json().as_bytes())?;
+    let d = outdir.commit()?;
     outln!(
         "network: {} waypoints, {} edges, {} tasks, start {} → destination {}, budget {} s, shortest route {:.0} s → {}",
         net.node_count(),
@@ -320,19 +345,26 @@ fn network_cmd(args: &ConfigArgs, out: &Path) -> anyhow::Result<()> {
         net.node(net.destination).id,
         net.budget_s,
         net.shortest_route_time(),
-        out.display()
+        d.join("network.json").display()
     );
     Ok(())
+}
+
+/// The moment and layer `armsp env render` draws.
+struct RenderAt {
+    t: f64,
+    depth: f64,
 }
 
 fn render_cmd(
     args: &ConfigArgs,
     network_file: Option<&Path>,
-    t: f64,
-    depth: f64,
+    at: RenderAt,
     bg: Background,
     out: &Path,
+    pictures: Pictures,
 ) -> anyhow::Result<()> {
+    let RenderAt { t, depth } = at;
     let (cfg, dir) = args.load()?;
     if !(t.is_finite() && t >= 0.0) {
         bail!("--time {t}: must be a non-negative number of seconds");
@@ -341,6 +373,10 @@ fn render_cmd(
     if !(depth.is_finite() && (0.0..=depth_max).contains(&depth)) {
         bail!("--depth {depth}: must be within [0, {depth_max}] m (current.depth_max_m)");
     }
+    if pictures == Pictures::None {
+        bail!("--pictures none: `armsp env render` writes only a picture (png or svg)");
+    }
+    let outdir = OutDir::with_pictures(out, pictures)?;
     let env = Environment::build(&cfg.environment(), cfg.seed, dir.as_deref())?;
     let net = match network_file {
         Some(p) => {
@@ -402,8 +438,9 @@ fn render_cmd(
             ("boundary r+2s", Color::rgb(150, 20, 150), true),
         ],
     );
-    write_figure(out, &fig)?;
-    outln!("picture → {}", out.display());
+    let name = outdir.figure("render", || fig)?.unwrap_or_default();
+    let d = outdir.commit()?;
+    outln!("picture → {}", d.join(name).display());
     Ok(())
 }
 

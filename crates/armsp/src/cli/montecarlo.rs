@@ -6,7 +6,7 @@ use anyhow::{Context as _, bail};
 
 use crate::config::ArmspConfig;
 use crate::montecarlo::{self, McMeta, McResult};
-use crate::outputs::OutDir;
+use crate::outputs::{OutDir, Pictures};
 use crate::progress::Progress;
 
 /// Arguments of `armsp montecarlo`.
@@ -27,9 +27,12 @@ pub struct McArgs {
     /// Base configuration (default: chapter-5 Monte Carlo, budget 10800 s).
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
-    /// Output directory (runs.csv, runs.json, summary.md, box plots).
+    /// Output directory: runs.csv, runs.json, summary.md and the box plots box_*.png.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// Pictures in --out: png, svg or none.
+    #[arg(long, value_enum, default_value_t, value_name = "FORMAT")]
+    pictures: Pictures,
     /// Run one slice `I/K` (I from 0 to K−1).
     #[arg(long, value_name = "I/K", conflicts_with = "shards")]
     shard: Option<String>,
@@ -47,9 +50,12 @@ pub struct MergeArgs {
     /// Shard output directories.
     #[arg(required = true, value_name = "DIR")]
     dirs: Vec<PathBuf>,
-    /// Merged output directory.
+    /// Merged output directory (the files of `armsp montecarlo --out`).
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
+    /// Pictures in --out: png, svg or none.
+    #[arg(long, value_enum, default_value_t, value_name = "FORMAT")]
+    pictures: Pictures,
 }
 
 /// The default base of the Monte Carlo: thesis §5.5.3 — 30–50 waypoints, 15 tasks, budget
@@ -144,13 +150,15 @@ fn slurm_shard(
     Ok((i, k))
 }
 
-fn write(out: &Path, res: &McResult) -> anyhow::Result<PathBuf> {
-    let dir = OutDir::prepare(out)?;
+fn write(out: &Path, pictures: Pictures, res: &McResult) -> anyhow::Result<PathBuf> {
+    let dir = OutDir::with_pictures(out, pictures)?;
     dir.write("runs.csv", res.csv().as_bytes())?;
     dir.write("runs.json", serde_json::to_string_pretty(res)?.as_bytes())?;
     dir.write("summary.md", res.summary_md().as_bytes())?;
-    for (name, fig) in res.box_plots() {
-        dir.figure(&name, &fig)?;
+    if pictures != Pictures::None {
+        for (stem, fig) in res.box_plots() {
+            dir.figure(&stem, || fig)?;
+        }
     }
     Ok(dir.commit()?)
 }
@@ -180,7 +188,7 @@ pub fn run(a: McArgs) -> anyhow::Result<()> {
     let res = pool.install(|| montecarlo::run(&base, &meta, &progress))?;
     outln!("{}", res.summary_md());
     if let Some(o) = &a.out {
-        let d = write(o, &res)?;
+        let d = write(o, a.pictures, &res)?;
         outln!("outputs → {}", d.display());
     }
     Ok(())
@@ -196,7 +204,7 @@ pub fn merge(a: MergeArgs) -> anyhow::Result<()> {
         );
     }
     let merged = montecarlo::merge(parts)?;
-    let d = write(&a.out, &merged)?;
+    let d = write(&a.out, a.pictures, &merged)?;
     outln!("{}", merged.summary_md());
     outln!("merged {} shards → {}", a.dirs.len(), d.display());
     Ok(())

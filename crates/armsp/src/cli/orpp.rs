@@ -1,7 +1,7 @@
 //! `armsp orpp`: one leg of thesis §4.5's scenarios (or a scenario file) planned, executed and
 //! re-planned by each algorithm.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::Context as _;
 use serde::Serialize;
@@ -12,7 +12,7 @@ use armsp_orpp::{ExecutedLeg, LegRequest, OrppAlgorithm, PathSample, Violations,
 use armsp_viz::plot::{LineChart, PALETTE, Region, Series};
 use armsp_viz::{Anchor, Color, Figure, Stroke};
 
-use crate::output::write_figure;
+use crate::outputs::{OutDir, Pictures};
 use crate::render::{self, MapView};
 use crate::scenarios::ORPP_SCENARIOS as SCENARIOS;
 
@@ -63,9 +63,13 @@ pub struct OrppArgs {
     /// Print a JSON array of results.
     #[arg(long)]
     json: bool,
-    /// Draw the leg: map, current, obstacles, paths, and the state histories.
-    #[arg(long, value_name = "FILE")]
-    plot: Option<PathBuf>,
+    /// Output directory: orpp.json (the results of --json) and the picture orpp.png (map,
+    /// current, obstacles, paths and the state histories).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Pictures in --out: png, svg or none.
+    #[arg(long, value_enum, default_value_t, value_name = "FORMAT")]
+    pictures: Pictures,
     /// Worker threads (default: RAYON_NUM_THREADS, else every core).
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
@@ -167,6 +171,11 @@ fn run_in_pool(a: OrppArgs) -> anyhow::Result<()> {
         file.orpp = file.orpp.thesis();
     }
     let world = ScenarioWorld::build(&file, a.seed)?;
+    let outdir = a
+        .out
+        .as_deref()
+        .map(|d| OutDir::with_pictures(d, a.pictures))
+        .transpose()?;
     let algs: Vec<OrppAlgorithm> = match a.algorithm {
         AlgArg::Pso => vec![OrppAlgorithm::Pso],
         AlgArg::Bbo => vec![OrppAlgorithm::Bbo],
@@ -261,8 +270,9 @@ fn run_in_pool(a: OrppArgs) -> anyhow::Result<()> {
                 .collect(),
         })
         .collect();
+    let json = serde_json::to_string(&out)?;
     if a.json {
-        outln!("{}", serde_json::to_string(&out)?);
+        outln!("{json}");
     } else {
         outln!(
             "{} — seed {}, leg {:.0} m straight, reference time {}",
@@ -300,10 +310,15 @@ fn run_in_pool(a: OrppArgs) -> anyhow::Result<()> {
             outln!("expected time of the leg T_ε = {t} s");
         }
     }
-    if let Some(p) = &a.plot {
-        plot(&world, &results, reference, p)?;
+    if let Some(dir) = outdir {
+        dir.write("orpp.json", json.as_bytes())?;
+        if dir.pictures() != Pictures::None {
+            let fig = plot(&world, &results, reference)?;
+            dir.figure("orpp", || fig)?;
+        }
+        let d = dir.commit()?;
         if !a.json {
-            outln!("picture → {}", p.display());
+            outln!("outputs → {}", d.display());
         }
     }
     Ok(())
@@ -345,8 +360,7 @@ fn plot(
     world: &ScenarioWorld,
     results: &[(OrppAlgorithm, ExecutedLeg)],
     reference: Option<f64>,
-    path: &Path,
-) -> anyhow::Result<()> {
+) -> anyhow::Result<Figure> {
     let spec = &world.file.scenario;
     let side = 640.0;
     let view = MapView::new(&world.map, side, 20.0, 40.0);
@@ -566,6 +580,5 @@ fn plot(
             },
         );
     }
-    write_figure(path, &fig)?;
-    Ok(())
+    Ok(fig)
 }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::Context as _;
 
 use crate::config::ArmspConfig;
-use crate::outputs::OutDir;
+use crate::outputs::{OutDir, Pictures};
 use crate::runner;
 
 /// Arguments of `armsp run`.
@@ -23,10 +23,13 @@ pub struct RunArgs {
     /// ORPP algorithm (pso, bbo, de, fa).
     #[arg(long)]
     orpp: Option<String>,
-    /// Write mission.json, mission.png, mission.geojson, mission.plan, mission.bhv and
-    /// samples.csv here.
+    /// Output directory: mission.json, the picture mission.png, mission.geojson,
+    /// mission.plan, mission-path.plan, mission.bhv, mission.moos and samples.csv.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// Pictures in --out: png, svg or none.
+    #[arg(long, value_enum, default_value_t, value_name = "FORMAT")]
+    pictures: Pictures,
     /// Worker threads (default: RAYON_NUM_THREADS, else every core).
     #[arg(long)]
     threads: Option<usize>,
@@ -61,7 +64,11 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
     if let Some(o) = &a.orpp {
         cfg.mission.orpp = o.clone();
     }
-    let out = a.out.as_deref().map(OutDir::prepare).transpose()?;
+    let out = a
+        .out
+        .as_deref()
+        .map(|d| OutDir::with_pictures(d, a.pictures))
+        .transpose()?;
     let pool = pool(a.threads)?;
     let (prepared, log) = pool.install(|| -> anyhow::Result<_> {
         let p = runner::prepare(cfg, dir.as_deref())?;

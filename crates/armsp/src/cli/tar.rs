@@ -9,7 +9,7 @@ use armsp_environment::network::Network;
 use armsp_tar::{Algorithm, Decoder, ObjectiveKind, Planner, TarConfig, TarResult};
 use armsp_viz::{Anchor, Color, Stroke};
 
-use crate::output::{write_figure, write_json};
+use crate::outputs::{OutDir, Pictures};
 use crate::progress::Progress;
 use crate::render::{self, MapView};
 
@@ -78,12 +78,13 @@ pub struct TarArgs {
     /// Print a JSON array of results (SPEC §6).
     #[arg(long)]
     json: bool,
-    /// Also write the results as JSON to this file.
-    #[arg(long, value_name = "FILE")]
+    /// Output directory: tar.json (the results of --json) and the picture tar.png (the
+    /// routes drawn on the network).
+    #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
-    /// Draw the routes on the network (.png or .svg).
-    #[arg(long, value_name = "FILE")]
-    plot: Option<PathBuf>,
+    /// Pictures in --out: png, svg or none.
+    #[arg(long, value_enum, default_value_t, value_name = "FORMAT")]
+    pictures: Pictures,
     /// Worker threads (default: RAYON_NUM_THREADS, else every core).
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
@@ -158,6 +159,11 @@ fn run_in_pool(a: TarArgs) -> anyhow::Result<()> {
         );
     }
     let planner = Planner::new(&net, cfg).with_context(|| a.network.display().to_string())?;
+    let out = a
+        .out
+        .as_deref()
+        .map(|d| OutDir::with_pictures(d, a.pictures))
+        .transpose()?;
     let algorithms: Vec<Algorithm> = match a.algorithm {
         AlgorithmArg::Aco => vec![Algorithm::Aco],
         AlgorithmArg::Ga => vec![Algorithm::Ga],
@@ -220,20 +226,20 @@ fn run_in_pool(a: TarArgs) -> anyhow::Result<()> {
             );
         }
     }
-    if let Some(p) = &a.out {
-        write_json(p, &json)?;
-    }
-    if let Some(p) = &a.plot {
-        plot(&net, &results, p)?;
+    if let Some(dir) = out {
+        let text = serde_json::to_string_pretty(&json)?;
+        dir.write("tar.json", text.as_bytes())?;
+        dir.figure("tar", || plot(&net, &results))?;
+        let d = dir.commit()?;
         if !a.json {
-            outln!("picture → {}", p.display());
+            outln!("outputs → {}", d.display());
         }
     }
     Ok(())
 }
 
 /// Draws the network and each result's route.
-pub fn plot(net: &Network, results: &[TarResult], path: &Path) -> anyhow::Result<()> {
+pub fn plot(net: &Network, results: &[TarResult]) -> armsp_viz::Figure {
     let (mut x0, mut y0, mut x1, mut y1) = (
         f64::INFINITY,
         f64::INFINITY,
@@ -312,8 +318,7 @@ pub fn plot(net: &Network, results: &[TarResult], path: &Path) -> anyhow::Result
         render::INK,
         Anchor::Start,
     );
-    write_figure(path, &fig)?;
-    Ok(())
+    fig
 }
 
 fn shift(net: &Network, dx: f64, dy: f64) -> Network {
