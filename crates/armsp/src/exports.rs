@@ -135,8 +135,9 @@ fn leg_track(samples: &[armsp_orpp::PathSample], spacing_m: f64) -> Vec<(f64, f6
     pts
 }
 
-/// The flown track of the whole mission (local x, y, depth): every leg's [`leg_track`], a
-/// leg's first point dropped where it repeats the previous leg's last.
+/// The flown track of the whole mission (local x, y, depth): every leg's samples decimated to
+/// about `spacing_m` (its first and last kept), a leg's first point dropped where it repeats
+/// the previous leg's last.
 pub fn flown_track(log: &MissionLog, spacing_m: f64) -> Vec<(f64, f64, f64)> {
     let mut points: Vec<(f64, f64, f64)> = Vec::new();
     for l in &log.legs {
