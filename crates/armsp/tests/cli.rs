@@ -186,6 +186,21 @@ fn env_classify_writes_the_chart_and_names_the_built_in_charts() {
         ],
     );
     assert!(!nope.exists(), "a failed run leaves no directory");
+    for bad in ["NaN", "-3", "0"] {
+        fails_with(
+            &cli(&[
+                "env",
+                "classify",
+                "--chart",
+                "builtin:hook-passage-10km",
+                "--cell-m",
+                bad,
+                "--out",
+                s(&nope),
+            ]),
+            &[&format!("--cell-m {bad}: must be a positive number")],
+        );
+    }
 }
 
 #[test]

@@ -155,6 +155,11 @@ fn classify_cmd(
     clusters: usize,
     cell_m: Option<f64>,
 ) -> anyhow::Result<()> {
+    if let Some(c) = cell_m {
+        if !(c.is_finite() && c > 0.0) {
+            bail!("--cell-m {c}: must be a positive number of metres per pixel");
+        }
+    }
     let dir = OutDir::prepare(out)?;
     let chart = open_chart(chart)?;
     let cfg = ClassifyConfig {
