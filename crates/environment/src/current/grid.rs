@@ -147,23 +147,25 @@ impl CurrentGrid {
             let mut v = vec![[0.0f32; 4]; side * side];
             // The tile's columns inside the grid (the last tile repeats its edge node).
             let cols = (self.nx - tx * TILE).min(side);
-            let (mut u, mut vv, mut w) =
-                (vec![0.0f32; cols], vec![0.0f32; cols], vec![0.0f32; cols]);
+            // The tile's rows inside the grid (the last tile repeats its edge node too).
+            let rows = (self.ny - ty * TILE).min(side);
+            let n = cols * rows;
+            let (mut u, mut vv, mut w) = (vec![0.0f32; n], vec![0.0f32; n], vec![0.0f32; n]);
+            self.snapshot.layer_tile_f32(
+                self.layer_lo + l,
+                self.x0 + (tx * TILE) as f64 * self.spacing,
+                self.y0 + (ty * TILE) as f64 * self.spacing,
+                self.spacing,
+                cols,
+                rows,
+                &mut u,
+                &mut vv,
+                &mut w,
+            );
             for ly in 0..side {
-                let gy = (ty * TILE + ly).min(self.ny - 1);
-                let y = self.y0 + gy as f64 * self.spacing;
-                self.snapshot.layer_row3_f32(
-                    self.layer_lo + l,
-                    self.x0,
-                    tx * TILE,
-                    self.spacing,
-                    y,
-                    &mut u,
-                    &mut vv,
-                    &mut w,
-                );
+                let j0 = ly.min(rows - 1) * cols;
                 for lx in 0..side {
-                    let j = lx.min(cols - 1);
+                    let j = j0 + lx.min(cols - 1);
                     v[ly * side + lx] = [u[j], vv[j], w[j], 0.0];
                 }
             }

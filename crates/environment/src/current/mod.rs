@@ -30,6 +30,18 @@ use crate::seeding::stream;
 /// `r²/l²` beyond which `exp(−r²/l²)` is below `f64` resolution next to 1 and is skipped.
 const FAR_FIELD_R2_OVER_L2: f64 = 36.0;
 
+/// How far (in tile half-diagonals) from a tile's centre a vortex must be for
+/// [`CurrentSnapshot::layer_tile_f32`] to take it into the tile's local expansion: the
+/// expansion converges like `(1/3)^p` at the tile's corners.
+pub const TILE_EXPANSION_SEPARATION: f64 = 3.0;
+
+/// Bound on the truncation error of a tile's local expansion, m/s (the single-precision sums
+/// themselves are good to about 1e-6 of the peak speed).
+pub const TILE_EXPANSION_TOL: f64 = 1e-7;
+
+/// Most terms of a tile's local expansion.
+pub const TILE_EXPANSION_MAX_TERMS: usize = 32;
+
 /// One Lamb vortex: centre, core radius `l` and (signed) strength `Γ` in m²/s.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Vortex {
@@ -695,61 +707,168 @@ impl CurrentSnapshot {
         v: &mut [f32],
         w: &mut [f32],
     ) {
-        let n = u.len().min(v.len()).min(w.len());
         u.fill(0.0);
         v.fill(0.0);
         w.fill(0.0);
-        let c0 = 0.5 * std::f64::consts::FRAC_1_PI;
-        let dxf = dx as f32;
-        for vx in &self.layers[k] {
-            let l2 = vx.radius_m * vx.radius_m;
-            let c = (vx.strength * c0) as f32;
-            let inv_l2 = (1.0 / l2) as f32;
-            let cw = (self.gamma * vx.strength * c0 / l2) as f32;
-            let ddy = (y - vx.y) as f32;
-            let ddy2 = ddy * ddy;
-            // Offset of point 0 from the vortex, in single precision from here on.
-            let base = (x0 + i0 as f64 * dx - vx.x) as f32;
-            let reach2 = FAR_FIELD_R2_OVER_L2 * l2 - f64::from(ddy2);
-            let (near_lo, near_hi) = if reach2 < 0.0 {
-                (n, n)
-            } else {
-                let reach = reach2.sqrt();
-                let at = |x: f64| (x - x0) / dx - i0 as f64;
-                let lo = at(vx.x - reach).ceil().max(0.0);
-                let hi = (at(vx.x + reach).floor() + 1.0).max(lo);
-                (lo.min(n as f64) as usize, hi.min(n as f64) as usize)
-            };
-            for range in [0..near_lo, near_hi..n] {
-                for i in range {
-                    let ddx = base + i as f32 * dxf;
-                    let f = c / (ddx * ddx + ddy2);
-                    u[i] -= ddy * f;
-                    v[i] += ddx * f;
+        let row = Row { x0, i0, dx, y };
+        add_row3_f32(&self.layers[k], self.gamma, &row, u, v, w);
+    }
+
+    /// The field of layer `k` on a tile of `cols × rows` nodes with spacing `dx` from
+    /// `(x0, y0)`, in single precision, row-major into `u`, `v`, `w` (each `cols · rows`).
+    ///
+    /// Vortices near the tile are summed point by point as in
+    /// [`layer_row3_f32`](Self::layer_row3_f32). The others — every tile node beyond their
+    /// near field (`r² > 36 l²`, where the Lamb vortex is a point vortex to within `e^{−36}`)
+    /// and at least [`TILE_EXPANSION_SEPARATION`] tile half-diagonals from the tile's centre —
+    /// are summed once into a local (Taylor) expansion about the centre: with `z = x + i y`,
+    /// their `u − i v = Σ_k −i c_k / (z − z_k) = Σ_n a_n (z − z_c)^n`,
+    /// `a_n = Σ_k i c_k / (z_k − z_c)^{n+1}` (`c_k = Γ_k / 2π`), truncated where the remainder
+    /// bound `Σ_k |c_k| / R_k · (ρ/R_k)^p / (1 − ρ/R_k)` (ρ the half-diagonal, `R_k` the
+    /// vortex's distance from the centre) falls below [`TILE_EXPANSION_TOL`] m/s. Each node
+    /// then costs `p` complex multiply-adds instead of a division per far vortex.
+    #[allow(clippy::too_many_arguments)]
+    pub fn layer_tile_f32(
+        &self,
+        k: usize,
+        x0: f64,
+        y0: f64,
+        dx: f64,
+        cols: usize,
+        rows: usize,
+        u: &mut [f32],
+        v: &mut [f32],
+        w: &mut [f32],
+    ) {
+        let n = cols * rows;
+        u[..n].fill(0.0);
+        v[..n].fill(0.0);
+        w[..n].fill(0.0);
+        let TileExpansion {
+            near,
+            b,
+            terms,
+            xc,
+            yc,
+            rho,
+        } = self.tile_expansion(k, x0, y0, dx, cols, rows);
+        let bf: Vec<(f32, f32)> = b[..terms]
+            .iter()
+            .map(|&(r, i)| (r as f32, i as f32))
+            .collect();
+        let inv_rho = 1.0 / rho;
+        for j in 0..rows {
+            let y = y0 + j as f64 * dx;
+            let (ur, vr, wr) = (
+                &mut u[j * cols..(j + 1) * cols],
+                &mut v[j * cols..(j + 1) * cols],
+                &mut w[j * cols..(j + 1) * cols],
+            );
+            if !near.is_empty() {
+                let row = Row { x0, i0: 0, dx, y };
+                add_row3_f32(&near, self.gamma, &row, ur, vr, wr);
+            }
+            if terms > 0 {
+                let si = ((y - yc) * inv_rho) as f32;
+                let s0 = ((x0 - xc) * inv_rho) as f32;
+                let ds = (dx * inv_rho) as f32;
+                for i in 0..cols {
+                    let sr = s0 + i as f32 * ds;
+                    // Horner: W = Σ b_n s^n.
+                    let (mut wr_, mut wi_) = bf[terms - 1];
+                    for &(br, bi) in bf[..terms - 1].iter().rev() {
+                        let nr = wr_ * sr - wi_ * si + br;
+                        let ni = wr_ * si + wi_ * sr + bi;
+                        wr_ = nr;
+                        wi_ = ni;
+                    }
+                    // W = u − i v.
+                    ur[i] += wr_;
+                    vr[i] -= wi_;
                 }
             }
-            for i in near_lo..near_hi {
-                let ddx = base + i as f32 * dxf;
-                let r2 = ddx * ddx + ddy2;
-                let q = r2 * inv_l2;
-                let half = exp_neg_f32(-0.5 * q);
-                // (1 − e^{−q}) / r² = (1/l²)(1 − e^{−q})/q, with its series for small q (no
-                // cancellation, and the limit 1/l² at the centre).
-                let one_minus = if q < 0.05 {
-                    q * (1.0 - q * (0.5 - q * (1.0 / 6.0 - q * (1.0 / 24.0))))
-                } else {
-                    1.0 - half * half
-                };
-                let f = if q < 0.05 {
-                    c * inv_l2 * (one_minus / q.max(f32::MIN_POSITIVE))
-                } else {
-                    c * one_minus / r2
-                };
-                let f = if q < 1e-12 { c * inv_l2 } else { f };
-                u[i] -= ddy * f;
-                v[i] += ddx * f;
-                w[i] += cw * half;
+        }
+    }
+
+    /// The number of terms of the local expansion [`layer_tile_f32`](Self::layer_tile_f32)
+    /// uses on this tile (0: every vortex is summed point by point).
+    pub fn tile_expansion_terms(
+        &self,
+        k: usize,
+        x0: f64,
+        y0: f64,
+        dx: f64,
+        cols: usize,
+        rows: usize,
+    ) -> usize {
+        self.tile_expansion(k, x0, y0, dx, cols, rows).terms
+    }
+
+    /// Splits layer `k`'s vortices for a tile into those summed point by point and the local
+    /// expansion of the others (see [`layer_tile_f32`](Self::layer_tile_f32)).
+    fn tile_expansion(
+        &self,
+        k: usize,
+        x0: f64,
+        y0: f64,
+        dx: f64,
+        cols: usize,
+        rows: usize,
+    ) -> TileExpansion {
+        let half_w = 0.5 * (cols.max(1) - 1) as f64 * dx;
+        let half_h = 0.5 * (rows.max(1) - 1) as f64 * dx;
+        let (xc, yc) = (x0 + half_w, y0 + half_h);
+        let rho = half_w.hypot(half_h).max(1e-9);
+        let c0 = 0.5 * std::f64::consts::FRAC_1_PI;
+        let mut near: Vec<Vortex> = Vec::new();
+        let mut far: Vec<(f64, f64, f64)> = Vec::new(); // (x, y) of z_k − z_c, and c_k
+        let (mut bound_scale, mut ratio_max) = (0.0f64, 0.0f64);
+        for vx in &self.layers[k] {
+            let (ex, ey) = (vx.x - xc, vx.y - yc);
+            let r = ex.hypot(ey);
+            let reach = FAR_FIELD_R2_OVER_L2.sqrt() * vx.radius_m;
+            if r >= TILE_EXPANSION_SEPARATION * rho && r - rho > reach {
+                let c = vx.strength * c0;
+                far.push((ex, ey, c));
+                let ratio = rho / r;
+                bound_scale += c.abs() / r / (1.0 - ratio);
+                ratio_max = ratio_max.max(ratio);
+            } else {
+                near.push(*vx);
             }
+        }
+        // The smallest p with bound_scale · ratio_max^p ≤ tol.
+        let terms = if far.is_empty() {
+            0
+        } else if bound_scale <= TILE_EXPANSION_TOL {
+            1
+        } else {
+            let p = (TILE_EXPANSION_TOL / bound_scale).ln() / ratio_max.ln();
+            (p.ceil() as usize).clamp(1, TILE_EXPANSION_MAX_TERMS)
+        };
+        // b_n = a_n ρ^n: the polynomial is in s = (z − z_c)/ρ, |s| ≤ 1 on the tile.
+        let mut b = [(0.0f64, 0.0f64); TILE_EXPANSION_MAX_TERMS];
+        for &(ex, ey, c) in &far {
+            // 1/(z_k − z_c).
+            let d2 = ex * ex + ey * ey;
+            let (ir, ii) = (ex / d2, -ey / d2);
+            // i c / (z_k − z_c) = (0 + i c)(ir + i ii) = (−c ii, c ir), then × ρ/(z_k − z_c).
+            let (mut tr, mut ti) = (-c * ii, c * ir);
+            for bn in b.iter_mut().take(terms) {
+                bn.0 += tr;
+                bn.1 += ti;
+                let (nr, ni) = (tr * ir - ti * ii, tr * ii + ti * ir);
+                tr = nr * rho;
+                ti = ni * rho;
+            }
+        }
+        TileExpansion {
+            near,
+            b,
+            terms,
+            xc,
+            yc,
+            rho,
         }
     }
 
@@ -763,6 +882,91 @@ impl CurrentSnapshot {
     /// The index of the layer at exactly depth `z`, if there is one.
     pub fn layer_index(&self, z: f64) -> Option<usize> {
         self.depths.iter().position(|d| (d - z).abs() < 1e-9)
+    }
+}
+
+/// A tile's split of a layer's vortices: those summed point by point, and the coefficients
+/// `b_n` (`n < terms`) of the others' local expansion about `(xc, yc)` in `s = (z − z_c)/ρ`.
+struct TileExpansion {
+    near: Vec<Vortex>,
+    b: [(f64, f64); TILE_EXPANSION_MAX_TERMS],
+    terms: usize,
+    xc: f64,
+    yc: f64,
+    rho: f64,
+}
+
+/// A row of grid nodes: `x0 + (i0 + i)·dx` for `i` in the row, at north `y`.
+struct Row {
+    x0: f64,
+    i0: usize,
+    dx: f64,
+    y: f64,
+}
+
+/// Adds the single-precision field of `vortices` (vertical factor `gamma`) on `row` to `u`,
+/// `v`, `w` (equal lengths): the body of [`CurrentSnapshot::layer_row3_f32`].
+fn add_row3_f32(
+    vortices: &[Vortex],
+    gamma: f64,
+    row: &Row,
+    u: &mut [f32],
+    v: &mut [f32],
+    w: &mut [f32],
+) {
+    let Row { x0, i0, dx, y } = *row;
+    let n = u.len().min(v.len()).min(w.len());
+    let c0 = 0.5 * std::f64::consts::FRAC_1_PI;
+    let dxf = dx as f32;
+    for vx in vortices {
+        let l2 = vx.radius_m * vx.radius_m;
+        let c = (vx.strength * c0) as f32;
+        let inv_l2 = (1.0 / l2) as f32;
+        let cw = (gamma * vx.strength * c0 / l2) as f32;
+        let ddy = (y - vx.y) as f32;
+        let ddy2 = ddy * ddy;
+        // Offset of point 0 from the vortex, in single precision from here on.
+        let base = (x0 + i0 as f64 * dx - vx.x) as f32;
+        let reach2 = FAR_FIELD_R2_OVER_L2 * l2 - f64::from(ddy2);
+        let (near_lo, near_hi) = if reach2 < 0.0 {
+            (n, n)
+        } else {
+            let reach = reach2.sqrt();
+            let at = |x: f64| (x - x0) / dx - i0 as f64;
+            let lo = at(vx.x - reach).ceil().max(0.0);
+            let hi = (at(vx.x + reach).floor() + 1.0).max(lo);
+            (lo.min(n as f64) as usize, hi.min(n as f64) as usize)
+        };
+        for range in [0..near_lo, near_hi..n] {
+            for i in range {
+                let ddx = base + i as f32 * dxf;
+                let f = c / (ddx * ddx + ddy2);
+                u[i] -= ddy * f;
+                v[i] += ddx * f;
+            }
+        }
+        for i in near_lo..near_hi {
+            let ddx = base + i as f32 * dxf;
+            let r2 = ddx * ddx + ddy2;
+            let q = r2 * inv_l2;
+            let half = exp_neg_f32(-0.5 * q);
+            // (1 − e^{−q}) / r² = (1/l²)(1 − e^{−q})/q, with its series for small q (no
+            // cancellation, and the limit 1/l² at the centre).
+            let one_minus = if q < 0.05 {
+                q * (1.0 - q * (0.5 - q * (1.0 / 6.0 - q * (1.0 / 24.0))))
+            } else {
+                1.0 - half * half
+            };
+            let f = if q < 0.05 {
+                c * inv_l2 * (one_minus / q.max(f32::MIN_POSITIVE))
+            } else {
+                c * one_minus / r2
+            };
+            let f = if q < 1e-12 { c * inv_l2 } else { f };
+            u[i] -= ddy * f;
+            v[i] += ddx * f;
+            w[i] += cw * half;
+        }
     }
 }
 

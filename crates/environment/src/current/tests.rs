@@ -176,6 +176,45 @@ fn the_single_precision_rows_match_the_point_sums() {
 }
 
 #[test]
+fn tiles_with_a_local_expansion_match_the_point_sums() {
+    // The grid's tiles: near vortices summed point by point, far ones by a local expansion
+    // about the tile's centre. Each component within 2e-6 m/s of the double-precision sum
+    // (peak 1 m/s), on tiles over the whole chart, including those a vortex sits in, and the
+    // expansion in use on most of them.
+    let m = model(12);
+    let snap = m.snapshot(600.0);
+    let (cols, rows, dx) = (33, 33, 20.0);
+    let mut worst: f64 = 0.0;
+    let (mut expanded, mut tiles) = (0, 0);
+    for k in 0..snap.layers.len() {
+        for (x0, y0) in [
+            (0.0, 0.0),
+            (4321.0, 1234.5),
+            (9300.0, 9300.0),
+            (snap.layers[k][0].x - 300.0, snap.layers[k][0].y - 300.0),
+            (snap.layers[k][7].x - 10.0, snap.layers[k][7].y - 630.0),
+        ] {
+            let n = cols * rows;
+            let (mut u, mut v, mut w) = (vec![0.0f32; n], vec![0.0f32; n], vec![0.0f32; n]);
+            snap.layer_tile_f32(k, x0, y0, dx, cols, rows, &mut u, &mut v, &mut w);
+            for j in 0..rows {
+                for i in 0..cols {
+                    let p = snap.layer_velocity3(k, x0 + i as f64 * dx, y0 + j as f64 * dx);
+                    let q = j * cols + i;
+                    for (a, b) in [(u[q], p[0]), (v[q], p[1]), (w[q], p[2])] {
+                        worst = worst.max((f64::from(a) - b).abs());
+                    }
+                }
+            }
+            tiles += 1;
+            expanded += usize::from(snap.tile_expansion_terms(k, x0, y0, dx, cols, rows) > 0);
+        }
+    }
+    assert!(worst < 2e-6, "worst {worst:e} m/s");
+    assert!(expanded * 2 > tiles, "{expanded} of {tiles} tiles expanded");
+}
+
+#[test]
 fn exp_neg_matches_exp() {
     let mut x: f32 = 0.0;
     while x > -87.0 {
