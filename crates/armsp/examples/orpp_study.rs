@@ -8,7 +8,8 @@
 //! the thesis and the commits before SPEC §4's fidelity decision ran them), `--set KEY=VALUE`
 //! (any key of the scenario files' `[orpp]` table, repeatable, e.g. `--set
 //! plan_population=40`), `--seeds N` (1..=N, default 20), `--no-speedup` (skip the re-planning
-//! speed-up table), `--out FILE` (default `docs/orpp_study.md`).
+//! speed-up table), `--no-oracle` (skip the oracle's columns), `--out FILE` (default
+//! `docs/orpp_study.md`).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stdout)]
 
 use std::fmt::Write as _;
@@ -28,6 +29,8 @@ struct Row {
     feasible: bool,
     time: f64,
     reference: Option<f64>,
+    /// The leg's oracle (time, bias) in the true world.
+    oracle: Option<(f64, f64)>,
     replans: usize,
     cpu: f64,
     /// CPU of the first plan.
@@ -75,6 +78,7 @@ struct Options {
     sets: Vec<String>,
     seeds: u64,
     speedup: bool,
+    oracle: bool,
     out: std::path::PathBuf,
 }
 
@@ -84,6 +88,7 @@ fn options(root: &std::path::Path) -> Options {
         sets: Vec::new(),
         seeds: 20,
         speedup: true,
+        oracle: true,
         out: root.join("docs/orpp_study.md"),
     };
     let mut args = std::env::args().skip(1);
@@ -97,6 +102,7 @@ fn options(root: &std::path::Path) -> Options {
             "--set" => o.sets.push(args.next().expect("--set KEY=VALUE")),
             "--seeds" => o.seeds = args.next().and_then(|v| v.parse().ok()).expect("--seeds N"),
             "--no-speedup" => o.speedup = false,
+            "--no-oracle" => o.oracle = false,
             "--out" => o.out = args.next().expect("--out FILE").into(),
             other => panic!("unknown option {other}"),
         }
@@ -145,13 +151,37 @@ fn main() {
         opts.seeds,
         if opts.sets.is_empty() { String::new() } else { format!(", with {}", opts.sets.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", ")) },
     ).unwrap();
-    writeln!(md, "| scenario | algorithm | feasible | median time / reference | worst time / reference | median re-plans | median CPU s | median first-plan CPU s | fidelity p99 | failures |\n|---|---|---|---|---|---|---|---|---|---|").unwrap();
+    writeln!(md, "*Oracle*: the leg's minimum time in the true, time-varying world with perfect foresight (`armsp_orpp::oracle`: any-angle label setting on \
+        a 20 m grid with depth levels every 25 m, the field of each update, the obstacles' true tracks, holding station allowed; docs/MODEL.md). *Bias* is how much its time \
+        changed from the 40 m grid to the 20 m one, relative; *below oracle* lists the seeds whose executed leg was faster than the oracle by more than that.\n").unwrap();
+    writeln!(md, "| scenario | algorithm | feasible | median time / reference | worst time / reference | median time / oracle | best time / oracle | median oracle bias | below oracle | median re-plans | median CPU s | median first-plan CPU s | fidelity p99 | failures |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|").unwrap();
     for (si, text) in SCENARIOS.iter().enumerate() {
         let file = scenario_file(text, &opts);
+        // The oracle of each seed's leg: one true world per seed, whichever algorithm flies it.
+        let oracles: Vec<Option<(f64, f64)>> = if opts.oracle {
+            seeds
+                .par_iter()
+                .map(|&seed| {
+                    let world = ScenarioWorld::build(&file, seed).unwrap();
+                    armsp_orpp::oracle::estimate(
+                        &world.world(),
+                        &file.orpp,
+                        world.start,
+                        world.target,
+                        file.scenario.t0_s,
+                        &armsp_orpp::oracle::OracleSettings::default(),
+                    )
+                    .map(|o| (o.time_s, o.bias_s))
+                })
+                .collect()
+        } else {
+            vec![None; seeds.len()]
+        };
         for alg in OrppAlgorithm::ALL {
             let rows: Vec<Row> = seeds
                 .par_iter()
-                .map(|&seed| {
+                .zip(&oracles)
+                .map(|(&seed, &oracle)| {
                     let world = ScenarioWorld::build(&file, seed).unwrap();
                     let t0 = file.scenario.t0_s;
                     let snap = world.current.snapshot(t0);
@@ -181,6 +211,7 @@ fn main() {
                         seed,
                         time: leg.time_s,
                         reference,
+                        oracle,
                         replans: leg.replans,
                         cpu: leg.cpu_s,
                         first_cpu: leg.plans.first().map_or(0.0, |p| p.cpu_s),
@@ -199,6 +230,25 @@ fn main() {
                 .filter_map(|r| r.reference.map(|t| r.time / t))
                 .collect();
             let worst = ratios.iter().copied().fold(f64::NAN, f64::max);
+            let mut over_oracle: Vec<f64> = rows
+                .iter()
+                .filter(|r| r.feasible)
+                .filter_map(|r| r.oracle.map(|(t, _)| r.time / t))
+                .collect();
+            let best_over_oracle = over_oracle.iter().copied().fold(f64::NAN, f64::min);
+            // Legs flown faster than the oracle by more than its stated bias (a bug in one of
+            // the two, were there any).
+            let below: Vec<String> = rows
+                .iter()
+                .filter(|r| r.feasible)
+                .filter_map(|r| r.oracle.map(|(t, b)| (r, t, b)))
+                .filter(|(r, t, b)| r.time < t - b.abs() - 1e-6)
+                .map(|(r, _, _)| r.seed.to_string())
+                .collect();
+            let mut bias: Vec<f64> = rows
+                .iter()
+                .filter_map(|r| r.oracle.map(|(t, b)| b / t))
+                .collect();
             let mut replans: Vec<f64> = rows.iter().map(|r| r.replans as f64).collect();
             let mut cpu: Vec<f64> = rows.iter().map(|r| r.cpu).collect();
             let mut first: Vec<f64> = rows.iter().map(|r| r.first_cpu).collect();
@@ -213,12 +263,23 @@ fn main() {
                 .unwrap_or(f64::NAN);
             writeln!(
                 md,
-                "| {} | {} | {ok} / {} | {:.3} | {:.3} | {:.0} | {:.2} | {:.3} | {:.1e} | {} |",
+                "| {} | {} | {ok} / {} | {:.3} | {:.3} | {} | {:.0} | {:.2} | {:.3} | {:.1e} | {} |",
                 si + 1,
                 alg.name(),
                 rows.len(),
                 median(&mut ratios),
                 worst,
+                if opts.oracle {
+                    format!(
+                        "{:.3} | {:.3} | {:.2} % | {}",
+                        median(&mut over_oracle),
+                        best_over_oracle,
+                        100.0 * median(&mut bias),
+                        if below.is_empty() { "none".to_string() } else { below.join(", ") }
+                    )
+                } else {
+                    "— | — | — | —".to_string()
+                },
                 median(&mut replans),
                 median(&mut cpu),
                 median(&mut first),

@@ -381,3 +381,180 @@ fn orpp_flies_a_scenario_leg_and_refuses_an_unknown_one() {
         &["invalid value 'ga'"],
     );
 }
+
+#[test]
+fn env_exports_the_world_of_an_orpp_scenario() {
+    // `--scenario N --seed S` is the world `armsp orpp --scenario N --seed S` flies: its
+    // current on the window, its obstacles' true tracks, its picture.
+    let dir = tempfile::tempdir().unwrap();
+    let file: armsp_orpp::scenario::ScenarioFile =
+        toml::from_str(armsp::scenarios::ORPP_SCENARIOS[3]).unwrap();
+    let world = armsp_orpp::scenario::ScenarioWorld::build(&file, 2).unwrap();
+    let c = dir.path().join("c");
+    ok(&cli(&[
+        "env",
+        "current",
+        "--scenario",
+        "4",
+        "--seed",
+        "2",
+        "--time",
+        "120",
+        "--step",
+        "100",
+        "--out",
+        s(&c),
+    ]));
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(c.join("current.json")).unwrap()).unwrap();
+    let nx = v["grid"]["nx"].as_u64().unwrap() as usize;
+    assert_eq!(nx, (world.map.width_m() / 100.0).floor() as usize + 1);
+    let snap = world.current.snapshot(120.0);
+    for (ix, iy) in [(0, 0), (7, 11), (nx - 1, 20)] {
+        let p = snap.layer_velocity3(0, ix as f64 * 100.0, iy as f64 * 100.0);
+        let k = iy * nx + ix;
+        assert!((v["u"][k].as_f64().unwrap() - p[0]).abs() < 1e-12);
+        assert!((v["v"][k].as_f64().unwrap() - p[1]).abs() < 1e-12);
+    }
+    let o = dir.path().join("o");
+    ok(&cli(&[
+        "env",
+        "obstacles",
+        "--scenario",
+        "4",
+        "--seed",
+        "2",
+        "--step",
+        "30",
+        "--until",
+        "900",
+        "--out",
+        s(&o),
+    ]));
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(o.join("obstacles.json")).unwrap()).unwrap();
+    let obs = v["obstacles"].as_array().unwrap();
+    assert_eq!(obs.len(), world.obstacles.len());
+    for ob in obs {
+        let id = ob["id"].as_u64().unwrap() as usize;
+        let track = ob["track"].as_array().unwrap();
+        assert_eq!(track.len(), 31);
+        let p = &track[17];
+        let s = world.obstacles.true_state(id, p["t_s"].as_f64().unwrap());
+        assert!((p["x"].as_f64().unwrap() - s.centre.x).abs() < 1e-9);
+        assert!((p["y"].as_f64().unwrap() - s.centre.y).abs() < 1e-9);
+        assert!((ob["radius_m"].as_f64().unwrap() - s.radius_m).abs() < 1e-9);
+    }
+    let r = dir.path().join("r");
+    ok(&cli(&["env", "render", "--scenario", "4", "--out", s(&r)]));
+    assert!(r.join("render.png").exists());
+    // A scenario file works as well as a number; a bad number and a mixed request do not.
+    let f = dir.path().join("s.toml");
+    std::fs::write(&f, armsp::scenarios::ORPP_SCENARIOS[0]).unwrap();
+    ok(&cli(&[
+        "env",
+        "obstacles",
+        "--scenario",
+        s(&f),
+        "--out",
+        s(&dir.path().join("f")),
+    ]));
+    fails_with(
+        &cli(&[
+            "env",
+            "current",
+            "--scenario",
+            "7",
+            "--out",
+            s(&dir.path().join("x")),
+        ]),
+        &["--scenario 7", "1 to 4"],
+    );
+    fails_with(
+        &cli(&[
+            "env",
+            "current",
+            "--scenario",
+            "4",
+            "--config",
+            s(&f),
+            "--out",
+            s(&dir.path().join("x")),
+        ]),
+        &["cannot be used with"],
+    );
+    fails_with(
+        &cli(&[
+            "env",
+            "obstacles",
+            "--step",
+            "0.0001",
+            "--out",
+            s(&dir.path().join("x")),
+        ]),
+        &["track points", "at most"],
+    );
+}
+
+#[test]
+fn orpp_reports_the_oracle_of_its_leg_when_asked() {
+    // Scenario 1's world with a short leg (1 km), so that the oracle takes a moment.
+    let dir = tempfile::tempdir().unwrap();
+    let mut t: toml::Table = toml::from_str(armsp::scenarios::ORPP_SCENARIOS[0]).unwrap();
+    let sc = t.get_mut("scenario").unwrap().as_table_mut().unwrap();
+    sc.insert(
+        "start".into(),
+        toml::Value::try_from([1000.0, 1000.0, 20.0]).unwrap(),
+    );
+    sc.insert(
+        "target".into(),
+        toml::Value::try_from([1900.0, 1400.0, 30.0]).unwrap(),
+    );
+    let f = dir.path().join("short.toml");
+    std::fs::write(&f, toml::to_string(&t).unwrap()).unwrap();
+    let out = ok(&cli(&[
+        "orpp",
+        "--config",
+        s(&f),
+        "--algorithm",
+        "de",
+        "--oracle",
+        "--json",
+    ]));
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let r = &v[0];
+    let oracle = r["oracle_time_s"].as_f64().unwrap();
+    let bias = r["oracle_bias_s"].as_f64().unwrap();
+    let flown = r["path_time_s"].as_f64().unwrap();
+    let straight = (900.0f64.powi(2) + 400.0f64.powi(2) + 100.0).sqrt();
+    // Above what the fastest conceivable vehicle would need (speed plus twice the peak
+    // current straight along), and no flown leg beats it by more than its stated bias.
+    assert!(oracle > straight / (2.5 + 2.0), "oracle {oracle} s");
+    assert!(
+        flown >= oracle - bias.abs() - 1e-6,
+        "flown {flown} s, oracle {oracle} ± {bias} s"
+    );
+    // Without --oracle the field is there and null.
+    let out = ok(&cli(&[
+        "orpp",
+        "--config",
+        s(&f),
+        "--algorithm",
+        "de",
+        "--json",
+    ]));
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v[0]["oracle_time_s"].is_null());
+    let text = ok(&cli(&[
+        "orpp",
+        "--config",
+        s(&f),
+        "--algorithm",
+        "de",
+        "--oracle",
+    ]));
+    assert!(
+        text.contains("oracle (true world, perfect foresight)"),
+        "{text}"
+    );
+}

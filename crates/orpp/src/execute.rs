@@ -221,7 +221,9 @@ fn sensed_grid(world: &World<'_>, t: f64, region: [f64; 4]) -> CurrentGrid {
     CurrentGrid::lazy(snap, region, world.current.config().grid_spacing_m)
 }
 
-fn leg_region(cfg: &OrppConfig, map: &TerrainMap, a: Vec3, b: Vec3) -> [f64; 4] {
+/// The region a leg `a → b` is flown and gridded in: its bounding box grown by the planner's
+/// margin, within the map.
+pub(crate) fn leg_region(cfg: &OrppConfig, map: &TerrainMap, a: Vec3, b: Vec3) -> [f64; 4] {
     let m = (cfg.margin_frac * (b - a).norm()).max(cfg.margin_min_m) + 50.0;
     [
         (a.x.min(b.x) - m).max(0.0),

@@ -17,6 +17,7 @@ pub mod eval;
 pub mod execute;
 pub mod kinematics;
 pub mod leg;
+pub mod oracle;
 pub mod planner;
 pub mod reference;
 pub mod scenario;

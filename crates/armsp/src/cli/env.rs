@@ -41,7 +41,7 @@ pub enum EnvCommand {
     /// The analytic current at a time and layer depth, as JSON on a regular grid.
     Current {
         #[command(flatten)]
-        config: ConfigArgs,
+        world: WorldArgs,
         /// Mission time, seconds.
         #[arg(long, default_value_t = 0.0)]
         time: f64,
@@ -66,7 +66,7 @@ pub enum EnvCommand {
     /// Draw the map, current, obstacles and network.
     Render {
         #[command(flatten)]
-        config: ConfigArgs,
+        world: WorldArgs,
         /// Draw this network file instead of a generated one.
         #[arg(long, value_name = "FILE")]
         network: Option<PathBuf>,
@@ -86,6 +86,20 @@ pub enum EnvCommand {
         #[arg(long, value_enum, default_value_t, value_name = "FORMAT")]
         pictures: Pictures,
     },
+    /// The obstacles' true tracks (centre, radius and uncertainty over time), as JSON.
+    Obstacles {
+        #[command(flatten)]
+        world: WorldArgs,
+        /// Sampling interval of the tracks, seconds.
+        #[arg(long, default_value_t = 10.0)]
+        step: f64,
+        /// Last time sampled, seconds (default: the obstacles' horizon).
+        #[arg(long)]
+        until: Option<f64>,
+        /// Output directory: obstacles.json.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
     /// Check a network file, against the configured map too.
     Validate {
         #[command(flatten)]
@@ -94,6 +108,103 @@ pub enum EnvCommand {
         #[arg(long, value_name = "FILE")]
         network: PathBuf,
     },
+}
+
+/// The world an `env` command exports: a mission configuration (the default) or an ORPP
+/// scenario of `armsp orpp`, so that a leg's world can be checked with other tools.
+#[derive(Debug, Clone, clap::Args)]
+pub struct WorldArgs {
+    #[command(flatten)]
+    config: ConfigArgs,
+    /// An ORPP scenario instead of a mission configuration: 1–4 (the built-in ones of
+    /// `armsp orpp --scenario`) or a scenario file; with `--seed` as `armsp orpp`'s (default 1).
+    #[arg(long, value_name = "N|FILE", conflicts_with = "config")]
+    scenario: Option<String>,
+}
+
+/// A loaded world: its map, true current and obstacles, and what else its source has.
+struct EnvWorld {
+    map: armsp_environment::map::TerrainMap,
+    current: CurrentModel,
+    obstacles: armsp_environment::obstacles::ObstacleField,
+    seed: u64,
+    /// The network (mission worlds).
+    network: Option<Network>,
+    /// The chart backdrop of the map, when it has one.
+    chart: Option<Chart>,
+    /// A scenario's leg, start and target.
+    leg: Option<(armsp_environment::Vec3, armsp_environment::Vec3)>,
+    /// Peak current speed of the configuration, m/s.
+    max_speed: f64,
+    /// Depth of the deepest layer, metres.
+    depth_max: f64,
+    /// What the world is, for titles and messages.
+    source: String,
+}
+
+impl WorldArgs {
+    /// The world, built with `background` deciding whether a chart image is opened.
+    fn load(&self, want_chart: bool) -> anyhow::Result<EnvWorld> {
+        let Some(sc) = &self.scenario else {
+            let (cfg, dir) = self.config.load()?;
+            let env = Environment::build(&cfg.environment(), cfg.seed, dir.as_deref())?;
+            let chart = match (want_chart, cfg.map.source) {
+                (true, MapSource::Chart) => Some(cfg.map.open_chart(dir.as_deref())?),
+                _ => None,
+            };
+            return Ok(EnvWorld {
+                source: env.map.source().to_string(),
+                map: env.map,
+                current: env.current,
+                obstacles: env.obstacles,
+                seed: cfg.seed,
+                network: Some(env.network),
+                chart,
+                leg: None,
+                max_speed: cfg.current.max_speed_mps,
+                depth_max: cfg.current.depth_max_m,
+            });
+        };
+        let (text, origin) = match sc.parse::<usize>() {
+            Ok(n) if (1..=crate::scenarios::ORPP_SCENARIOS.len()).contains(&n) => (
+                crate::scenarios::ORPP_SCENARIOS[n - 1].to_string(),
+                format!("built-in scenario {n}"),
+            ),
+            Ok(n) => {
+                bail!("--scenario {n}: the built-in scenarios are 1 to 4 (or give a scenario file)")
+            }
+            Err(_) => (
+                std::fs::read_to_string(sc).with_context(|| format!("--scenario {sc}"))?,
+                sc.clone(),
+            ),
+        };
+        let file: armsp_orpp::scenario::ScenarioFile =
+            toml::from_str(&text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+        let seed = self.config.seed.unwrap_or(1);
+        let w = armsp_orpp::scenario::ScenarioWorld::build(&file, seed)
+            .with_context(|| origin.clone())?;
+        let chart = if want_chart && file.scenario.coast {
+            Some(builtin::chart(&file.scenario.chart)?)
+        } else {
+            None
+        };
+        Ok(EnvWorld {
+            source: if origin.starts_with("built-in") {
+                file.scenario.name.clone()
+            } else {
+                format!("{origin}: {}", file.scenario.name)
+            },
+            max_speed: file.current.max_speed_mps,
+            depth_max: file.current.depth_max_m,
+            map: w.map,
+            current: w.current,
+            obstacles: w.obstacles,
+            seed,
+            network: None,
+            chart,
+            leg: Some((w.start, w.target)),
+        })
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -113,15 +224,21 @@ pub fn run(cmd: EnvCommand) -> anyhow::Result<()> {
             cell_m,
         } => classify_cmd(&chart, &out, clusters, cell_m),
         EnvCommand::Current {
-            config,
+            world,
             time,
             depth,
             step,
             out,
-        } => current_cmd(&config, time, depth, step, &out),
+        } => current_cmd(&world, time, depth, step, &out),
+        EnvCommand::Obstacles {
+            world,
+            step,
+            until,
+            out,
+        } => obstacles_cmd(&world, step, until, &out),
         EnvCommand::Network { config, out } => network_cmd(&config, &out),
         EnvCommand::Render {
-            config,
+            world,
             network,
             time,
             depth,
@@ -129,7 +246,7 @@ pub fn run(cmd: EnvCommand) -> anyhow::Result<()> {
             out,
             pictures,
         } => render_cmd(
-            &config,
+            &world,
             network.as_deref(),
             RenderAt { t: time, depth },
             background,
@@ -244,8 +361,7 @@ fn readable(x: f64) -> String {
 /// Most samples `armsp env current` writes (three numbers each; about 60 MB of JSON).
 const MAX_CURRENT_SAMPLES: usize = 1_000_000;
 
-fn current_cmd(args: &ConfigArgs, t: f64, depth: f64, step: f64, out: &Path) -> anyhow::Result<()> {
-    let (cfg, dir) = args.load()?;
+fn current_cmd(args: &WorldArgs, t: f64, depth: f64, step: f64, out: &Path) -> anyhow::Result<()> {
     if !(t.is_finite() && t >= 0.0) {
         bail!("--time {t}: must be a non-negative number of seconds");
     }
@@ -253,13 +369,8 @@ fn current_cmd(args: &ConfigArgs, t: f64, depth: f64, step: f64, out: &Path) -> 
         bail!("--step {step}: must be positive");
     }
     let outdir = OutDir::prepare(out)?;
-    let map = cfg.map.load(cfg.seed, dir.as_deref())?;
-    let model = CurrentModel::new(
-        &cfg.current,
-        map.width_m(),
-        map.height_m(),
-        derive_seed(cfg.seed, "current", 0),
-    )?;
+    let world = args.load(false)?;
+    let (map, model) = (&world.map, &world.current);
     let snap = model.snapshot(t);
     let Some(layer) = snap.layer_index(depth) else {
         let depths: Vec<String> = snap.depths.iter().map(|d| format!("{d}")).collect();
@@ -303,7 +414,7 @@ fn current_cmd(args: &ConfigArgs, t: f64, depth: f64, step: f64, out: &Path) -> 
     let export = CurrentExport {
         t_s: t,
         depth_m: depth,
-        seed: cfg.seed,
+        seed: world.seed,
         update_step: snap.step,
         vertical_gamma: snap.gamma,
         formula: "u = -S (y - y0) / (2 pi r^2) (1 - exp(-r^2/l^2)); v = S (x - x0) / (2 pi r^2) (1 - exp(-r^2/l^2)); w = gamma S / (2 pi l^2) exp(-r^2 / (2 l^2)); summed over vortices (S = strength, l = radius_m)",
@@ -362,7 +473,7 @@ struct RenderAt {
 }
 
 fn render_cmd(
-    args: &ConfigArgs,
+    args: &WorldArgs,
     network_file: Option<&Path>,
     at: RenderAt,
     bg: Background,
@@ -370,57 +481,61 @@ fn render_cmd(
     pictures: Pictures,
 ) -> anyhow::Result<()> {
     let RenderAt { t, depth } = at;
-    let (cfg, dir) = args.load()?;
     if !(t.is_finite() && t >= 0.0) {
         bail!("--time {t}: must be a non-negative number of seconds");
-    }
-    let depth_max = cfg.current.depth_max_m;
-    if !(depth.is_finite() && (0.0..=depth_max).contains(&depth)) {
-        bail!("--depth {depth}: must be within [0, {depth_max}] m (current.depth_max_m)");
     }
     if pictures == Pictures::None {
         bail!("--pictures none: `armsp env render` writes only a picture (png or svg)");
     }
     let outdir = OutDir::with_pictures(out, pictures)?;
-    let env = Environment::build(&cfg.environment(), cfg.seed, dir.as_deref())?;
+    let world = args.load(bg == Background::Chart)?;
+    let depth_max = world.depth_max;
+    if !(depth.is_finite() && (0.0..=depth_max).contains(&depth)) {
+        bail!("--depth {depth}: must be within [0, {depth_max}] m (current.depth_max_m)");
+    }
     let net = match network_file {
         Some(p) => {
             let n = Network::read(p)?;
-            n.check_on_map(&env.map, &env.map.coast_mask(0.0))
+            n.check_on_map(&world.map, &world.map.coast_mask(0.0))
                 .with_context(|| format!("{} on the configured map", p.display()))?;
-            n
+            Some(n)
         }
-        None => env.network.clone(),
+        None => world.network.clone(),
     };
-    let (mut fig, view) = MapView::figure(&env.map, 900.0);
-    let raster = match (bg, cfg.map.source) {
-        (Background::Chart, MapSource::Chart) => {
-            render::chart_raster(&cfg.map.open_chart(dir.as_deref())?, &env.map)
-        }
-        _ => render::classified_raster(&env.map),
+    let (mut fig, view) = MapView::figure(&world.map, 900.0);
+    let raster = match &world.chart {
+        Some(chart) => render::chart_raster(chart, &world.map),
+        None => render::classified_raster(&world.map),
     };
     render::draw_map(&mut fig, &view, raster, 0.35);
-    let snap = Arc::new(env.current.snapshot(t));
-    let max = cfg.current.max_speed_mps.max(1e-9);
+    let snap = Arc::new(world.current.snapshot(t));
+    let max = world.max_speed.max(1e-9);
     render::draw_current(
         &mut fig,
         &view,
-        Some(&env.map),
+        Some(&world.map),
         snap.as_ref() as &dyn CurrentSampler,
         depth,
         30,
         max,
     );
-    render::draw_network(&mut fig, &view, &net);
-    let states = env.obstacles.true_states(t);
+    if let Some(net) = &net {
+        render::draw_network(&mut fig, &view, net);
+    }
+    if let Some((a, b)) = world.leg {
+        render::mark_start_destination(&mut fig, &view, a, b);
+    }
+    let states = world.obstacles.true_states(t);
     render::draw_obstacle_states(&mut fig, &view, &states, Color::rgb(150, 20, 150));
     render::scale_bar(&mut fig, &view);
+    let what = match &net {
+        Some(n) => format!("{} waypoints, {} tasks", n.node_count(), n.task_count()),
+        None => "one leg".to_string(),
+    };
     let title = format!(
-        "{}  |  seed {}  |  t = {t:.0} s, depth {depth:.0} m  |  {} waypoints, {} tasks, {} obstacles",
-        env.map.source(),
-        cfg.seed,
-        net.node_count(),
-        net.task_count(),
+        "{}  |  seed {}  |  t = {t:.0} s, depth {depth:.0} m  |  {what}, {} obstacles",
+        world.source,
+        world.seed,
         states.len()
     );
     fig.text(view.left, 24.0, title, 11.0, render::INK, Anchor::Start);
@@ -432,20 +547,123 @@ fn render_cmd(
         max,
         "current m/s",
     );
-    render::legend(
-        &mut fig,
-        &view,
-        view.top + 270.0,
+    let network_items: &[(&str, Color, bool)] = if net.is_some() {
         &[
             ("edge", Color::rgb(90, 90, 110), false),
             ("tasked edge", Color::rgb(235, 120, 20), false),
-            ("obstacle", Color::rgb(150, 20, 150), false),
-            ("boundary r+2s", Color::rgb(150, 20, 150), true),
-        ],
-    );
+        ]
+    } else {
+        &[]
+    };
+    let mut items = network_items.to_vec();
+    items.extend([
+        ("obstacle", Color::rgb(150, 20, 150), false),
+        ("boundary r+2s", Color::rgb(150, 20, 150), true),
+    ]);
+    render::legend(&mut fig, &view, view.top + 270.0, &items);
+
     let name = outdir.figure("render", || fig)?.unwrap_or_default();
     let d = outdir.commit()?;
     outln!("picture → {}", d.join(name).display());
+    Ok(())
+}
+
+#[derive(Serialize)]
+struct TrackPoint {
+    t_s: f64,
+    x: f64,
+    y: f64,
+    z: f64,
+    sigma_m: f64,
+}
+
+#[derive(Serialize)]
+struct ObstacleTrack {
+    id: usize,
+    kind: armsp_environment::obstacles::ObstacleKind,
+    radius_m: f64,
+    track: Vec<TrackPoint>,
+}
+
+#[derive(Serialize)]
+struct ObstaclesExport {
+    world: String,
+    seed: u64,
+    /// Positions are true centres in the map's frame (metres, `z` depth positive down),
+    /// linear between the samples' times as the model's own tracks are between their steps.
+    step_s: f64,
+    obstacles: Vec<ObstacleTrack>,
+}
+
+/// Most track points `armsp env obstacles` writes.
+const MAX_TRACK_POINTS: f64 = 2_000_000.0;
+
+fn obstacles_cmd(
+    args: &WorldArgs,
+    step: f64,
+    until: Option<f64>,
+    out: &Path,
+) -> anyhow::Result<()> {
+    if !(step.is_finite() && step > 0.0) {
+        bail!("--step {step}: must be a positive number of seconds");
+    }
+    if let Some(u) = until {
+        if !(u.is_finite() && u >= 0.0) {
+            bail!("--until {u}: must be a non-negative number of seconds");
+        }
+    }
+    let outdir = OutDir::prepare(out)?;
+    let world = args.load(false)?;
+    let field = &world.obstacles;
+    let until = until.unwrap_or(field.config().horizon_s);
+    let n = (until / step).floor() + 1.0;
+    if n * field.len() as f64 > MAX_TRACK_POINTS {
+        bail!(
+            "--step {step} over {until} s: {} track points for {} obstacles; at most {MAX_TRACK_POINTS} (a longer --step or a shorter --until)",
+            readable(n),
+            field.len()
+        );
+    }
+    let n = n as usize;
+    let obstacles = field
+        .obstacles()
+        .iter()
+        .map(|o| ObstacleTrack {
+            id: o.id,
+            kind: o.kind,
+            radius_m: o.radius_m,
+            track: (0..n)
+                .map(|k| {
+                    let t = k as f64 * step;
+                    let s = field.true_state(o.id, t);
+                    TrackPoint {
+                        t_s: t,
+                        x: s.centre.x,
+                        y: s.centre.y,
+                        z: s.centre.z,
+                        sigma_m: s.sigma_m,
+                    }
+                })
+                .collect(),
+        })
+        .collect();
+    let export = ObstaclesExport {
+        world: world.source.clone(),
+        seed: world.seed,
+        step_s: step,
+        obstacles,
+    };
+    outdir.write(
+        "obstacles.json",
+        serde_json::to_string_pretty(&export)?.as_bytes(),
+    )?;
+    let d = outdir.commit()?;
+    outln!(
+        "{}: {} obstacles, tracks every {step} s to {until} s → {}",
+        world.source,
+        field.len(),
+        d.join("obstacles.json").display()
+    );
     Ok(())
 }
 

@@ -60,6 +60,11 @@ pub struct OrppArgs {
     /// candidate at the reference fidelity, as thesis §4.5).
     #[arg(long, value_enum)]
     preset: Option<PresetArg>,
+    /// Also compute the leg's oracle: the minimum time in the true, time-varying world with
+    /// perfect foresight (`oracle_time_s`, and `oracle_bias_s`, its change when the grid is
+    /// halved). Seconds of CPU per leg.
+    #[arg(long)]
+    oracle: bool,
     /// Print a JSON array of results.
     #[arg(long)]
     json: bool,
@@ -118,6 +123,10 @@ struct ResultOut {
     replan_attempts: usize,
     cpu_s: f64,
     reference_time_s: Option<f64>,
+    /// The oracle's time (with `--oracle`; `null` without, or where it finds no path).
+    oracle_time_s: Option<f64>,
+    /// How much the oracle's time changed when its grid was halved.
+    oracle_bias_s: Option<f64>,
     seed: u64,
     start: P3,
     target: P3,
@@ -185,6 +194,18 @@ fn run_in_pool(a: OrppArgs) -> anyhow::Result<()> {
     };
     let reference = reference_time(&world);
     let spec = &file.scenario;
+    let oracle = if a.oracle {
+        armsp_orpp::oracle::estimate(
+            &world.world(),
+            &file.orpp,
+            world.start,
+            world.target,
+            spec.t0_s,
+            &armsp_orpp::oracle::OracleSettings::default(),
+        )
+    } else {
+        None
+    };
     let mut results = Vec::new();
     for alg in &algs {
         let cfg = &file.orpp;
@@ -220,6 +241,8 @@ fn run_in_pool(a: OrppArgs) -> anyhow::Result<()> {
             replan_attempts: l.replan_attempts,
             cpu_s: l.cpu_s,
             reference_time_s: reference,
+            oracle_time_s: oracle.as_ref().map(|o| o.time_s),
+            oracle_bias_s: oracle.as_ref().map(|o| o.bias_s),
             seed: a.seed,
             plans: l
                 .plans
@@ -308,6 +331,17 @@ fn run_in_pool(a: OrppArgs) -> anyhow::Result<()> {
         }
         if let Some(t) = spec.expected_time_s {
             outln!("expected time of the leg T_ε = {t} s");
+        }
+        if a.oracle {
+            match &oracle {
+                Some(o) => outln!(
+                    "oracle (true world, perfect foresight): {:.1} s ({:.1} s on the grid twice as coarse; held station {:.0} s)",
+                    o.time_s,
+                    o.coarse_time_s,
+                    o.path.wait_s
+                ),
+                None => outln!("oracle: no path to the target in the true world"),
+            }
         }
     }
     if let Some(dir) = outdir {
