@@ -48,6 +48,10 @@ pub struct MissionConfig {
     /// Fraction of the remaining budget the TAR keeps in reserve when it plans, for legs that
     /// take longer than their straight-line, still-water estimate.
     pub reserve_fraction: f64,
+    /// Compute each flown leg's oracle (`oracle_time_s` of the leg records): the minimum time
+    /// in the true world with perfect foresight, at the oracle's default 40 m grid (a few
+    /// seconds of CPU per leg, so off by default).
+    pub oracle: bool,
 }
 
 impl Default for MissionConfig {
@@ -59,6 +63,7 @@ impl Default for MissionConfig {
             slow_legs: Vec::new(),
             blocked_edges: Vec::new(),
             reserve_fraction: 0.1,
+            oracle: false,
         }
     }
 }
@@ -135,6 +140,9 @@ pub struct LegRecord {
     pub preplanned: bool,
     /// The executed leg (samples, plans, re-plans, violations).
     pub execution: ExecutedLeg,
+    /// The leg's oracle time (with `mission.oracle`): the minimum from its start to its end,
+    /// entered when it was, in the true world with perfect foresight; `None` otherwise.
+    pub oracle_time_s: Option<f64>,
 }
 
 /// The broad cause of a mission's failure, for grouping failures over many missions.
@@ -559,7 +567,21 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
             tasks += usize::from(net0.node(j).task.is_some());
             visited.push(j);
         }
+        let oracle_time_s = (setup.mission.oracle && exec.reached)
+            .then(|| {
+                armsp_orpp::oracle::oracle(
+                    &world,
+                    setup.orpp,
+                    a,
+                    b,
+                    elapsed - actual,
+                    &armsp_orpp::oracle::OracleSettings::default(),
+                )
+                .map(|o| o.time_s)
+            })
+            .flatten();
         legs.push(LegRecord {
+            oracle_time_s,
             from: net0.node(i).id,
             to: net0.node(j).id,
             t_start_s: elapsed - actual,

@@ -46,11 +46,17 @@ fn all_runs_the_four_metaheuristics_and_reports_what_the_file_says() {
         ["aco", "ga", "bbo", "pso"],
         "`all` is the thesis's four, never exact"
     );
+    // The instance's own proven optimum and budget, from its file.
+    let file: serde_json::Value = serde_json::from_slice(&std::fs::read(&net).unwrap()).unwrap();
+    let (optimum, budget) = (
+        file["proven_optimum"].as_f64().unwrap(),
+        file["budget_s"].as_f64().unwrap(),
+    );
     for o in r.as_array().unwrap() {
-        // Weight and time are the route's under the file's own numbers (a proven optimum of
-        // 265 within the budget of 30).
-        assert!(o["weight"].as_f64().unwrap() <= 265.0 + 1e-9);
-        assert!(o["route_time_s"].as_f64().unwrap() <= 30.0 + 1e-9);
+        // Weight and time are the route's under the file's own numbers: never above the
+        // proven optimum, within the budget.
+        assert!(o["weight"].as_f64().unwrap() <= optimum + 1e-9);
+        assert!(o["route_time_s"].as_f64().unwrap() <= budget + 1e-9);
         assert_eq!(o["seed"], 1);
     }
 }
@@ -143,7 +149,12 @@ fn exact_proves_the_instances_optimum() {
     ]));
     let o = &r.as_array().unwrap()[0];
     assert_eq!(o["algorithm"], "exact");
-    assert!((o["weight"].as_f64().unwrap() - 65.0).abs() < 1e-9, "{o}");
+    let file: serde_json::Value = serde_json::from_slice(&std::fs::read(&net).unwrap()).unwrap();
+    let optimum = file["proven_optimum"].as_f64().unwrap();
+    assert!(
+        (o["weight"].as_f64().unwrap() - optimum).abs() < 1e-9,
+        "{o} against {optimum}"
+    );
 }
 
 #[test]

@@ -48,6 +48,39 @@ fn small() -> ArmspConfig {
 }
 
 #[test]
+fn with_mission_oracle_every_flown_leg_carries_its_physical_limit() {
+    let mut c = small();
+    c.mission.oracle = true;
+    let p = runner::prepare(c, None).unwrap();
+    let log = runner::fly(&p).unwrap();
+    let mut n = 0;
+    for l in log.legs.iter().filter(|l| l.execution.reached) {
+        let o = l
+            .oracle_time_s
+            .unwrap_or_else(|| panic!("leg {} – {}: no oracle", l.from, l.to));
+        let straight = (l.execution.samples.last().map_or(0.0, |s| {
+            let f = l.execution.samples[0];
+            ((s.x - f.x).powi(2) + (s.y - f.y).powi(2) + (s.z - f.z).powi(2)).sqrt()
+        })) / (2.5 + 2.0);
+        assert!(o > straight, "leg {} – {}: oracle {o} s", l.from, l.to);
+        // No flown leg beats the 40 m oracle by more than a grid's bias (1 %, generous).
+        assert!(
+            l.execution.time_s >= 0.99 * o,
+            "leg {} – {}: flown {} s, oracle {o} s",
+            l.from,
+            l.to,
+            l.execution.time_s
+        );
+        n += 1;
+    }
+    assert!(n >= 2, "{n} legs flown");
+    // Off by default: no oracle.
+    let p = runner::prepare(small(), None).unwrap();
+    let log = runner::fly(&p).unwrap();
+    assert!(log.legs.iter().all(|l| l.oracle_time_s.is_none()));
+}
+
+#[test]
 fn a_small_mission_reaches_the_destination_in_time() {
     let p = runner::prepare(small(), None).unwrap();
     let log = runner::fly(&p).unwrap();

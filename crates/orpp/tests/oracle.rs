@@ -114,6 +114,11 @@ fn a_uniform_current_gives_the_straight_line_and_its_exact_time() {
         )
         .unwrap();
         let err = (o.time_s - exact).abs() / exact;
+        eprintln!(
+            "uniform, to {target:?}: {} s, exact {exact} s, error {:.4} %",
+            o.time_s,
+            100.0 * err
+        );
         assert!(
             err <= 0.005,
             "to {target:?}: {} s against {exact} s ({:.3} %)",
@@ -182,6 +187,12 @@ fn a_steady_vortex_agrees_with_a_four_times_finer_search() {
     )
     .unwrap();
     let rel = (coarse.time_s - fine.time_s).abs() / fine.time_s;
+    eprintln!(
+        "vortex: {} s at 40 m, {} s at 5 m ({:.4} %)",
+        coarse.time_s,
+        fine.time_s,
+        100.0 * rel
+    );
     assert!(
         rel <= 0.005,
         "{} s against {} s",
@@ -229,6 +240,10 @@ fn a_field_that_switches_is_waited_out_only_where_it_pays() {
     )
     .unwrap();
     let expected = 400.0 + 560.0 / speed;
+    eprintln!(
+        "switch at 400 s: {} s (expected {expected} s), held {} s",
+        o.time_s, o.wait_s
+    );
     assert!(
         (o.time_s - expected).abs() / expected <= 0.005,
         "{} s against {expected} s",
