@@ -103,8 +103,10 @@ impl MissionConfig {
 pub struct RouteRecord {
     /// Mission time of the plan, seconds.
     pub t_s: f64,
-    /// Why it was planned: `initial`, `slower than expected`, `blocked edge`, `over budget`.
+    /// Why it was planned, in words (the `Display` of [`cause`](Self::cause)).
     pub reason: String,
+    /// Why it was planned.
+    pub cause: RouteReason,
     /// Node ids from the waypoint where it was planned to the destination.
     pub route: Vec<i64>,
     /// Its planned time, seconds.
@@ -358,95 +360,268 @@ fn ids(net: &Network, route: &[usize]) -> Vec<i64> {
     route.iter().map(|&v| net.node(v).id).collect()
 }
 
-/// Runs one mission.
+/// Runs one mission: the Synchron (thesis §5.3) flies the TAR's route leg by leg and re-plans
+/// the route when a leg took longer than expected or an edge turned out blocked.
 pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, ArmspError> {
     let started = Instant::now();
     setup.mission.validate()?;
-    let env = setup.env;
-    let net0 = &env.network;
-    let tar_alg =
-        Algorithm::parse(&setup.mission.tar).map_err(|e| ArmspError::Config(e.to_string()))?;
-    let orpp_alg =
-        OrppAlgorithm::parse(&setup.mission.orpp).map_err(|e| ArmspError::Config(e.to_string()))?;
-    let budget = net0.budget_s;
-    let world = World {
-        map: &env.map,
-        mask: setup.mask,
-        current: &env.current,
-        obstacles: &env.obstacles,
-    };
-    let make = armsp_orpp::planner::factory(orpp_alg, setup.orpp);
-    let blocked: Vec<usize> = setup
-        .mission
-        .blocked_edges
-        .iter()
-        .filter_map(|[a, b]| Some((net0.index_of(*a)?, net0.index_of(*b)?)))
-        .filter_map(|(a, b)| net0.edge_between(a, b))
-        .collect();
+    let mut synchron = Synchron::new(setup, seed)?;
+    synchron.run()?;
+    Ok(synchron.finish(started))
+}
 
-    // The TAR plans within the budget less the reserve; when even the shortest route does
-    // not fit that, it may use the reserve.
-    let reserve = setup.mission.reserve_fraction;
-    let plan_route = |net: &Network, k: u64| -> Result<armsp_tar::TarResult, ArmspError> {
+/// Why the Synchron planned a route.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum RouteReason {
+    /// The mission's first route.
+    Initial,
+    /// A leg took longer than the TAR expected (thesis Figure 5.3): the budget shrinks.
+    SlowLeg {
+        /// The leg's node ids.
+        from: i64,
+        /// The leg's node ids.
+        to: i64,
+        /// Its actual time, seconds.
+        actual_s: f64,
+        /// The TAR's expectation, seconds.
+        expected_s: f64,
+    },
+    /// The ORPP found no feasible path for an edge: routed around it with tasks.
+    BlockedEdge {
+        /// The edge's node ids.
+        from: i64,
+        /// The edge's node ids.
+        to: i64,
+        /// Why the ORPP found no path.
+        detail: String,
+    },
+    /// An edge blocked while already heading home: the fastest way round.
+    BlockedHeadingHome {
+        /// The edge's node ids.
+        from: i64,
+        /// The edge's node ids.
+        to: i64,
+    },
+    /// An edge blocked and no task route fits around it: the fastest way to the destination.
+    BlockedNoTaskRoute {
+        /// The edge's node ids.
+        from: i64,
+        /// The edge's node ids.
+        to: i64,
+    },
+    /// No task route fits the remaining budget: the fastest route to the destination.
+    OverBudget,
+}
+
+impl std::fmt::Display for RouteReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RouteReason::Initial => write!(f, "initial"),
+            RouteReason::SlowLeg {
+                from,
+                to,
+                actual_s,
+                expected_s,
+            } => write!(
+                f,
+                "leg {from} – {to} took {actual_s:.0} s, expected {expected_s:.0} s"
+            ),
+            RouteReason::BlockedEdge { from, to, detail } => {
+                write!(f, "blocked edge {from} – {to} ({detail})")
+            }
+            RouteReason::BlockedHeadingHome { from, to } => write!(
+                f,
+                "blocked edge {from} – {to} while over budget: fastest way round"
+            ),
+            RouteReason::BlockedNoTaskRoute { from, to } => write!(
+                f,
+                "blocked edge {from} – {to} and no task route fits: fastest way to the destination"
+            ),
+            RouteReason::OverBudget => write!(f, "over budget: fastest route to the destination"),
+        }
+    }
+}
+
+/// What the Synchron does after a step.
+enum Flow {
+    /// Fly the next leg of the route.
+    Continue,
+    /// The mission is over (reached, or failed: see `Synchron::failure`).
+    Stop,
+}
+
+/// The Synchron: the mission's route state, and the steps that change it — fly a leg,
+/// re-plan the route with a reason, head home.
+struct Synchron<'a> {
+    setup: &'a MissionSetup<'a>,
+    net0: &'a Network,
+    world: World<'a>,
+    tar_alg: Algorithm,
+    orpp_alg: OrppAlgorithm,
+    seed: u64,
+    /// Edges the ORPP is told it cannot fly.
+    blocked: Vec<usize>,
+    /// The route being flown (node indices) and the position of the vehicle on it.
+    route: Vec<usize>,
+    pos_in_route: usize,
+    /// Mission time, seconds.
+    elapsed: f64,
+    /// Edges flown, and edges found blocked.
+    traversed: Vec<usize>,
+    removed: Vec<usize>,
+    visited: Vec<usize>,
+    /// Heading for the destination by the fastest route: no task route fits any more.
+    heading_home: bool,
+    /// The next leg's plan made while the current one was flown: `(from, to, x)`.
+    preplan: Option<(usize, usize, Vec<f64>)>,
+    routes: Vec<RouteRecord>,
+    legs: Vec<LegRecord>,
+    weight: f64,
+    tasks: usize,
+    mission_replans: usize,
+    tar_cost: f64,
+    planned_route_time: f64,
+    cpu_tar: f64,
+    cpu_tar_replans: f64,
+    failure: Option<MissionFailure>,
+}
+
+impl<'a> Synchron<'a> {
+    /// The Synchron with the mission's first route planned.
+    fn new(setup: &'a MissionSetup<'a>, seed: u64) -> Result<Self, ArmspError> {
+        let env = setup.env;
+        let net0 = &env.network;
+        let tar_alg =
+            Algorithm::parse(&setup.mission.tar).map_err(|e| ArmspError::Config(e.to_string()))?;
+        let orpp_alg = OrppAlgorithm::parse(&setup.mission.orpp)
+            .map_err(|e| ArmspError::Config(e.to_string()))?;
+        let blocked: Vec<usize> = setup
+            .mission
+            .blocked_edges
+            .iter()
+            .filter_map(|[a, b]| Some((net0.index_of(*a)?, net0.index_of(*b)?)))
+            .filter_map(|(a, b)| net0.edge_between(a, b))
+            .collect();
+        let mut s = Synchron {
+            setup,
+            net0,
+            world: World {
+                map: &env.map,
+                mask: setup.mask,
+                current: &env.current,
+                obstacles: &env.obstacles,
+            },
+            tar_alg,
+            orpp_alg,
+            seed,
+            blocked,
+            route: Vec::new(),
+            pos_in_route: 0,
+            elapsed: 0.0,
+            traversed: Vec::new(),
+            removed: Vec::new(),
+            visited: vec![net0.start],
+            heading_home: false,
+            preplan: None,
+            routes: Vec::new(),
+            legs: Vec::new(),
+            weight: net0.node_weight(net0.start),
+            tasks: usize::from(net0.node(net0.start).task.is_some()),
+            mission_replans: 0,
+            tar_cost: 0.0,
+            planned_route_time: 0.0,
+            cpu_tar: 0.0,
+            cpu_tar_replans: 0.0,
+            failure: None,
+        };
+        let first = s
+            .plan_route(net0, 0)
+            .map_err(|e| ArmspError::Mission(format!("no route at all: {e}")))?;
+        s.routes.push(task_record(
+            net0,
+            0.0,
+            RouteReason::Initial,
+            &first,
+            net0.budget_s,
+        ));
+        s.tar_cost = first.cost;
+        s.planned_route_time = first.metrics.time_s;
+        s.cpu_tar = first.cpu_s;
+        s.route = first.route;
+        Ok(s)
+    }
+
+    /// The TAR's route on `net` (run `k` of the mission), within the budget less the reserve;
+    /// when even the shortest route does not fit that, it may use the reserve.
+    fn plan_route(&self, net: &Network, k: u64) -> Result<armsp_tar::TarResult, ArmspError> {
+        let reserve = self.setup.mission.reserve_fraction;
         let shortest = net.shortest_route_time();
         let b = (net.budget_s * (1.0 - reserve)).max(shortest.min(net.budget_s));
         let planning = net.with_start_budget_removed(net.start, b, &[]);
-        let planner = Planner::new(&planning, setup.tar.clone())
+        let planner = Planner::new(&planning, self.setup.tar.clone())
             .map_err(|e| ArmspError::Mission(e.to_string()))?;
         planner
-            .plan(tar_alg, derive_seed(seed, "tar", k))
+            .plan(self.tar_alg, derive_seed(self.seed, "tar", k))
             .map_err(|e| ArmspError::Mission(e.to_string()))
-    };
-    let first =
-        plan_route(net0, 0).map_err(|e| ArmspError::Mission(format!("no route at all: {e}")))?;
-    let mut routes = vec![task_record(net0, 0.0, "initial".into(), &first, budget)];
-    let tar_cost = first.cost;
-    let planned_route_time = first.metrics.time_s;
-    let mut cpu_tar = first.cpu_s;
-    let mut cpu_tar_replans = 0.0;
-    let mut route = first.route;
-    let mut pos_in_route = 0usize;
-    let mut elapsed = 0.0;
-    let mut traversed: Vec<usize> = Vec::new();
-    let mut removed: Vec<usize> = Vec::new();
-    let mut visited: Vec<usize> = vec![net0.start];
-    let mut legs: Vec<LegRecord> = Vec::new();
-    let mut failure: Option<MissionFailure> = None;
-    // Heading for the destination by the fastest route: no task route fits any more.
-    let mut heading_home = false;
-    let mut weight = net0.node_weight(net0.start);
-    let mut tasks = usize::from(net0.node(net0.start).task.is_some());
-    let mut mission_replans = 0;
-    let mut preplan: Option<(usize, usize, Vec<f64>)> = None;
-    let dest = net0.destination;
-    let mut guard = 0;
-    while route[pos_in_route] != dest
-        || (net0.is_closed_tour() && pos_in_route == 0 && route.len() > 1)
-    {
-        guard += 1;
-        if guard > 4 * net0.node_count() + 8 {
-            failure = Some(MissionFailure::Looped);
-            break;
+    }
+
+    /// Adopts a new route from the vehicle's waypoint.
+    fn adopt(&mut self, record: RouteRecord, route: Vec<usize>) {
+        self.routes.push(record);
+        self.route = route;
+        self.pos_in_route = 0;
+    }
+
+    /// Flies legs until the mission is over.
+    fn run(&mut self) -> Result<(), ArmspError> {
+        let net0 = self.net0;
+        let dest = net0.destination;
+        let mut guard = 0;
+        while self.route[self.pos_in_route] != dest
+            || (net0.is_closed_tour() && self.pos_in_route == 0 && self.route.len() > 1)
+        {
+            guard += 1;
+            if guard > 4 * net0.node_count() + 8 {
+                self.failure = Some(MissionFailure::Looped);
+                return Ok(());
+            }
+            let (i, j) = (
+                self.route[self.pos_in_route],
+                self.route[self.pos_in_route + 1],
+            );
+            let Some(k) = net0.edge_between(i, j) else {
+                self.failure = Some(MissionFailure::MissingEdge {
+                    from: net0.node(i).id,
+                    to: net0.node(j).id,
+                });
+                return Ok(());
+            };
+            if let Flow::Stop = self.fly_leg(i, j, k)? {
+                return Ok(());
+            }
         }
-        let (i, j) = (route[pos_in_route], route[pos_in_route + 1]);
-        let Some(k) = net0.edge_between(i, j) else {
-            failure = Some(MissionFailure::MissingEdge {
-                from: net0.node(i).id,
-                to: net0.node(j).id,
-            });
-            break;
-        };
-        let leg_index = legs.len();
-        let leg_seed = derive_seed(seed, "leg", leg_index as u64);
+        Ok(())
+    }
+
+    /// Flies leg `i → j` (edge `k`) while planning the next one for the expected arrival time,
+    /// then re-plans the route if the edge was blocked or the leg slower than expected.
+    fn fly_leg(&mut self, i: usize, j: usize, k: usize) -> Result<Flow, ArmspError> {
+        let net0 = self.net0;
+        let setup = self.setup;
+        let leg_index = self.legs.len();
+        let leg_seed = derive_seed(self.seed, "leg", leg_index as u64);
         let (a, b) = (net0.node(i).position, net0.node(j).position);
-        // Execute this leg; concurrently plan the next one for the expected arrival time.
-        let next = route.get(pos_in_route + 2).map(|&n| (j, n));
+        let next = self.route.get(self.pos_in_route + 2).map(|&n| (j, n));
         let expected = net0.edge(k).time_s + net0.node_time(j);
-        let reuse = preplan
+        let reuse = self
+            .preplan
             .take()
             .filter(|(pi, pj, _)| (*pi, *pj) == (i, j))
             .map(|(_, _, x)| x);
         let preplanned = reuse.is_some();
+        let make = armsp_orpp::planner::factory(self.orpp_alg, setup.orpp);
+        let (world, blocked, elapsed) = (&self.world, &self.blocked, self.elapsed);
         let exec_now = || -> Result<ExecutedLeg, ArmspError> {
             if blocked.contains(&k) {
                 return Ok(blocked_leg());
@@ -458,7 +633,7 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
                 seed: leg_seed,
                 initial: reuse,
             };
-            armsp_orpp::execute_leg(&world, setup.orpp, request, &make).map_err(|e| {
+            armsp_orpp::execute_leg(world, setup.orpp, request, &make).map_err(|e| {
                 ArmspError::Mission(format!(
                     "leg {} – {}: {e}",
                     net0.node(i).id,
@@ -468,6 +643,7 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
         };
         // The next leg, planned for the expected arrival time while this one is flown.
         let t_next = elapsed + expected;
+        let seed = self.seed;
         let plan_next = || -> Option<(usize, usize, Vec<f64>)> {
             let (ni, nj) = next?;
             let nk = net0.edge_between(ni, nj)?;
@@ -483,7 +659,7 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
                 seed: s,
                 initial: None,
             };
-            armsp_orpp::plan_at(&world, setup.orpp, &request, &make)
+            armsp_orpp::plan_at(world, setup.orpp, &request, &make)
                 .ok()
                 .filter(|p| p.eval.feasible)
                 .map(|p| (ni, nj, p.x))
@@ -491,229 +667,257 @@ pub fn run_mission(setup: &MissionSetup<'_>, seed: u64) -> Result<MissionLog, Ar
         let (exec, pre) = rayon::join(exec_now, plan_next);
         let exec = exec?;
         if !exec.feasible {
-            // A blocked edge: route around it from here.
-            removed.push(k);
-            mission_replans += 1;
-            let edge = format!("{} – {}", net0.node(i).id, net0.node(j).id);
-            // Re-route with tasks around the blocked edge, unless already heading home late;
-            // `no_task_route` says why none was planned.
-            let no_task_route = if heading_home {
-                None
-            } else {
-                let cut = [traversed.clone(), removed.clone()].concat();
-                let sub = reroute_network(net0, i, budget - elapsed, &cut, &visited);
-                match plan_route(&sub, mission_replans as u64) {
-                    Ok(r) => {
-                        cpu_tar += r.cpu_s;
-                        cpu_tar_replans += r.cpu_s;
-                        let why = format!(
-                            "blocked edge {edge} ({})",
-                            exec.reason.clone().unwrap_or_default()
-                        );
-                        routes.push(task_record(net0, elapsed, why, &r, budget - elapsed));
-                        route = r.route;
-                        pos_in_route = 0;
-                        continue;
-                    }
-                    Err(e) => Some(e.to_string()),
-                }
-            };
-            // No task route fits around the blocked edge (often the destination is cut off once
-            // the traversed edges are gone), or the vehicle is already heading home late: head
-            // for the destination by the fastest way round, over traversed edges if it must.
-            let Some(r) = route_home(net0, i, &traversed, &removed, &visited) else {
-                failure = Some(MissionFailure::DestinationCutOff {
-                    edge: [net0.node(i).id, net0.node(j).id],
-                    no_route: no_task_route.clone(),
-                });
-                break;
-            };
-            let why = match &no_task_route {
-                None => format!("blocked edge {edge} while over budget: fastest way round"),
-                Some(_) => format!(
-                    "blocked edge {edge} and no task route fits: fastest way to the destination"
-                ),
-            };
-            heading_home = true;
-            routes.push(home_record(net0, elapsed, why, &r, budget - elapsed));
-            route = r;
-            pos_in_route = 0;
-            continue;
+            return Ok(self.route_around_blocked(i, j, k, &exec));
         }
-        // The leg was flown.
-        let slow = setup
+        let actual = self.record_leg(i, j, k, exec, expected, preplanned);
+        self.pos_in_route += 1;
+        self.preplan = pre;
+        if j == net0.destination && (!net0.is_closed_tour() || self.pos_in_route > 0) {
+            return Ok(Flow::Stop);
+        }
+        if self.heading_home || actual <= expected * (1.0 + 1e-9) {
+            return Ok(Flow::Continue);
+        }
+        Ok(self.replan_slow_leg(i, j, actual, expected))
+    }
+
+    /// Books a flown leg: time, weight and tasks, its record; returns its actual time.
+    fn record_leg(
+        &mut self,
+        i: usize,
+        j: usize,
+        k: usize,
+        exec: ExecutedLeg,
+        expected: f64,
+        preplanned: bool,
+    ) -> f64 {
+        let net0 = self.net0;
+        let slow = self
+            .setup
             .mission
             .slow_legs
             .iter()
-            .filter(|s| s.leg == leg_index)
+            .filter(|s| s.leg == self.legs.len())
             .map(|s| s.factor)
             .product::<f64>();
         let task_time = net0.edge(k).task.as_ref().map_or(0.0, |t| t.duration_s)
-            + if visited.contains(&j) {
+            + if self.visited.contains(&j) {
                 0.0
             } else {
                 net0.node_time(j)
             };
         let path_time = exec.time_s * slow;
         let actual = path_time + task_time;
-        elapsed += actual;
-        traversed.push(k);
-        if !traversed[..traversed.len() - 1].contains(&k) {
-            weight += net0.edge(k).weight;
-            tasks += usize::from(net0.edge(k).task.is_some());
+        let t_start = self.elapsed;
+        self.elapsed += actual;
+        self.traversed.push(k);
+        if !self.traversed[..self.traversed.len() - 1].contains(&k) {
+            self.weight += net0.edge(k).weight;
+            self.tasks += usize::from(net0.edge(k).task.is_some());
         }
-        if !visited.contains(&j) {
-            weight += net0.node_weight(j);
-            tasks += usize::from(net0.node(j).task.is_some());
-            visited.push(j);
+        if !self.visited.contains(&j) {
+            self.weight += net0.node_weight(j);
+            self.tasks += usize::from(net0.node(j).task.is_some());
+            self.visited.push(j);
         }
-        let oracle_time_s = (setup.mission.oracle && exec.reached)
+        let (a, b) = (net0.node(i).position, net0.node(j).position);
+        let oracle_time_s = (self.setup.mission.oracle && exec.reached)
             .then(|| {
                 armsp_orpp::oracle::oracle(
-                    &world,
-                    setup.orpp,
+                    &self.world,
+                    self.setup.orpp,
                     a,
                     b,
-                    elapsed - actual,
+                    t_start,
                     &armsp_orpp::oracle::OracleSettings::default(),
                 )
                 .map(|o| o.time_s)
             })
             .flatten();
-        legs.push(LegRecord {
-            oracle_time_s,
+        self.legs.push(LegRecord {
             from: net0.node(i).id,
             to: net0.node(j).id,
-            t_start_s: elapsed - actual,
+            t_start_s: t_start,
             path_time_s: path_time,
             task_time_s: task_time,
             actual_time_s: actual,
             expected_time_s: expected,
             preplanned,
             execution: exec,
+            oracle_time_s,
         });
-        pos_in_route += 1;
-        preplan = pre;
-        if j == dest && (!net0.is_closed_tour() || pos_in_route > 0) {
-            break;
-        }
-        if heading_home {
-            continue; // heading home by the fastest route already
-        }
-        if actual > expected * (1.0 + 1e-9) {
-            // Slower than the TAR expected: shrink the budget, drop the traversed edges and
-            // plan again from here (thesis Figure 5.3).
-            mission_replans += 1;
-            let remaining = budget - elapsed;
+        actual
+    }
+
+    /// Edge `k` (`i → j`) has no feasible path: route around it with tasks from here, or, when
+    /// none fits (often the destination is cut off once the traversed edges are gone) or the
+    /// vehicle is already heading home, by the fastest way to the destination, over traversed
+    /// edges if it must.
+    fn route_around_blocked(&mut self, i: usize, j: usize, k: usize, exec: &ExecutedLeg) -> Flow {
+        let net0 = self.net0;
+        self.removed.push(k);
+        self.mission_replans += 1;
+        let (from, to) = (net0.node(i).id, net0.node(j).id);
+        // `no_task_route` says why no task route was planned.
+        let no_task_route = if self.heading_home {
+            None
+        } else {
+            let remaining = net0.budget_s - self.elapsed;
             let sub = reroute_network(
                 net0,
-                j,
+                i,
                 remaining.max(1e-3),
-                &[traversed.clone(), removed.clone()].concat(),
-                &visited,
+                &[self.traversed.clone(), self.removed.clone()].concat(),
+                &self.visited,
             );
-            match plan_route(&sub, mission_replans as u64) {
+            match self.plan_route(&sub, self.mission_replans as u64) {
                 Ok(r) => {
-                    cpu_tar += r.cpu_s;
-                    cpu_tar_replans += r.cpu_s;
-                    let why = format!(
-                        "leg {} – {} took {:.0} s, expected {:.0} s",
-                        net0.node(i).id,
-                        net0.node(j).id,
-                        actual,
-                        expected
-                    );
-                    routes.push(task_record(net0, elapsed, why, &r, remaining));
-                    route = r.route;
-                    pos_in_route = 0;
+                    self.cpu_tar += r.cpu_s;
+                    self.cpu_tar_replans += r.cpu_s;
+                    let why = RouteReason::BlockedEdge {
+                        from,
+                        to,
+                        detail: exec.reason.clone().unwrap_or_default(),
+                    };
+                    let rec = task_record(net0, self.elapsed, why, &r, remaining);
+                    self.adopt(rec, r.route);
+                    return Flow::Continue;
                 }
-                Err(_) => {
-                    // Nothing fits the budget any more: head for the destination by the fastest
-                    // route (the mission will be reported late).
-                    heading_home = true;
-                    match route_home(net0, j, &traversed, &removed, &visited) {
-                        Some(r) => {
-                            routes.push(home_record(
-                                net0,
-                                elapsed,
-                                "over budget: fastest route to the destination".into(),
-                                &r,
-                                remaining,
-                            ));
-                            route = r;
-                            pos_in_route = 0;
-                        }
-                        None => {
-                            failure = Some(MissionFailure::NoRouteLeft);
-                            break;
-                        }
+                Err(e) => Some(e.to_string()),
+            }
+        };
+        let Some(r) = route_home(net0, i, &self.traversed, &self.removed, &self.visited) else {
+            self.failure = Some(MissionFailure::DestinationCutOff {
+                edge: [from, to],
+                no_route: no_task_route,
+            });
+            return Flow::Stop;
+        };
+        let why = match &no_task_route {
+            None => RouteReason::BlockedHeadingHome { from, to },
+            Some(_) => RouteReason::BlockedNoTaskRoute { from, to },
+        };
+        self.heading_home = true;
+        let rec = home_record(net0, self.elapsed, why, &r, net0.budget_s - self.elapsed);
+        self.adopt(rec, r);
+        Flow::Continue
+    }
+
+    /// Leg `i → j` was slower than the TAR expected: shrink the budget, drop the traversed
+    /// edges and plan again from `j` (thesis Figure 5.3); when nothing fits the budget any
+    /// more, head for the destination by the fastest route (the mission will be late).
+    fn replan_slow_leg(&mut self, i: usize, j: usize, actual: f64, expected: f64) -> Flow {
+        let net0 = self.net0;
+        self.mission_replans += 1;
+        let remaining = net0.budget_s - self.elapsed;
+        let sub = reroute_network(
+            net0,
+            j,
+            remaining.max(1e-3),
+            &[self.traversed.clone(), self.removed.clone()].concat(),
+            &self.visited,
+        );
+        match self.plan_route(&sub, self.mission_replans as u64) {
+            Ok(r) => {
+                self.cpu_tar += r.cpu_s;
+                self.cpu_tar_replans += r.cpu_s;
+                let why = RouteReason::SlowLeg {
+                    from: net0.node(i).id,
+                    to: net0.node(j).id,
+                    actual_s: actual,
+                    expected_s: expected,
+                };
+                let rec = task_record(net0, self.elapsed, why, &r, remaining);
+                self.adopt(rec, r.route);
+                Flow::Continue
+            }
+            Err(_) => {
+                self.heading_home = true;
+                match route_home(net0, j, &self.traversed, &self.removed, &self.visited) {
+                    Some(r) => {
+                        let rec =
+                            home_record(net0, self.elapsed, RouteReason::OverBudget, &r, remaining);
+                        self.adopt(rec, r);
+                        Flow::Continue
+                    }
+                    None => {
+                        self.failure = Some(MissionFailure::NoRouteLeft);
+                        Flow::Stop
                     }
                 }
             }
         }
     }
-    let residual = budget - elapsed;
-    let collisions: usize = legs.iter().map(|l| l.execution.collisions).sum();
-    let violation: f64 = legs
-        .iter()
-        .map(|l| l.execution.true_violations.total())
-        .sum();
-    let path_replans: usize = legs.iter().map(|l| l.execution.replans).sum();
-    let cpu_orpp: f64 = legs.iter().map(|l| l.execution.cpu_s).sum();
-    let reached = failure.is_none()
-        && legs
-            .last()
-            .is_some_and(|l| net0.index_of(l.to) == Some(dest))
-        || (net0.is_closed_tour() && legs.is_empty() && failure.is_none());
-    if failure.is_none() {
-        if !reached {
-            failure = Some(MissionFailure::NotReached);
-        } else if residual <= 0.0 {
-            failure = Some(MissionFailure::Late { by_s: -residual });
-        } else if collisions > 0 {
-            failure = Some(MissionFailure::Collisions { count: collisions });
-        } else if violation > 1e-9 {
-            failure = Some(MissionFailure::LimitsBroken { total: violation });
+
+    /// The mission's log: its outcome from what happened, and the summary.
+    fn finish(self, started: Instant) -> MissionLog {
+        let net0 = self.net0;
+        let legs = self.legs;
+        let budget = net0.budget_s;
+        let mut failure = self.failure;
+        let residual = budget - self.elapsed;
+        let collisions: usize = legs.iter().map(|l| l.execution.collisions).sum();
+        let violation: f64 = legs
+            .iter()
+            .map(|l| l.execution.true_violations.total())
+            .sum();
+        let path_replans: usize = legs.iter().map(|l| l.execution.replans).sum();
+        let cpu_orpp: f64 = legs.iter().map(|l| l.execution.cpu_s).sum();
+        let reached = failure.is_none()
+            && legs
+                .last()
+                .is_some_and(|l| net0.index_of(l.to) == Some(net0.destination))
+            || (net0.is_closed_tour() && legs.is_empty() && failure.is_none());
+        if failure.is_none() {
+            if !reached {
+                failure = Some(MissionFailure::NotReached);
+            } else if residual <= 0.0 {
+                failure = Some(MissionFailure::Late { by_s: -residual });
+            } else if collisions > 0 {
+                failure = Some(MissionFailure::Collisions { count: collisions });
+            } else if violation > 1e-9 {
+                failure = Some(MissionFailure::LimitsBroken { total: violation });
+            }
+        }
+        let path_cost_ratio = if legs.is_empty() {
+            1.0
+        } else {
+            legs.iter()
+                .map(|l| l.actual_time_s / l.expected_time_s.max(1e-9))
+                .sum::<f64>()
+                / legs.len() as f64
+        };
+        let summary = MissionSummary {
+            success: failure.is_none(),
+            failure_message: failure.as_ref().map(ToString::to_string),
+            failure,
+            budget_s: budget,
+            residual_time_s: residual,
+            route_time_s: self.elapsed,
+            planned_route_time_s: self.planned_route_time,
+            weight: self.weight,
+            tasks_completed: self.tasks,
+            mission_replans: self.mission_replans,
+            path_replans,
+            collisions,
+            legs: legs.len(),
+            tar_cost: self.tar_cost,
+            path_cost_ratio,
+            cost_total: self.tar_cost * path_cost_ratio + cpu_orpp + self.cpu_tar_replans,
+            violation,
+            cpu_tar_s: self.cpu_tar,
+            cpu_orpp_s: cpu_orpp,
+            wall_s: started.elapsed().as_secs_f64(),
+        };
+        MissionLog {
+            summary,
+            tar: self.tar_alg.name().into(),
+            orpp: self.orpp_alg.name().into(),
+            seed: self.seed,
+            routes: self.routes,
+            legs,
         }
     }
-    let path_cost_ratio = if legs.is_empty() {
-        1.0
-    } else {
-        legs.iter()
-            .map(|l| l.actual_time_s / l.expected_time_s.max(1e-9))
-            .sum::<f64>()
-            / legs.len() as f64
-    };
-    let summary = MissionSummary {
-        success: failure.is_none(),
-        failure_message: failure.as_ref().map(ToString::to_string),
-        failure,
-        budget_s: budget,
-        residual_time_s: residual,
-        route_time_s: elapsed,
-        planned_route_time_s: planned_route_time,
-        weight,
-        tasks_completed: tasks,
-        mission_replans,
-        path_replans,
-        collisions,
-        legs: legs.len(),
-        tar_cost,
-        path_cost_ratio,
-        cost_total: tar_cost * path_cost_ratio + cpu_orpp + cpu_tar_replans,
-        violation,
-        cpu_tar_s: cpu_tar,
-        cpu_orpp_s: cpu_orpp,
-        wall_s: started.elapsed().as_secs_f64(),
-    };
-    Ok(MissionLog {
-        summary,
-        tar: tar_alg.name().into(),
-        orpp: orpp_alg.name().into(),
-        seed,
-        routes,
-        legs,
-    })
 }
 
 /// The fastest way from `from` to the destination without budget: over untraversed edges if
@@ -742,13 +946,14 @@ fn route_home(
 fn task_record(
     net0: &Network,
     t_s: f64,
-    reason: String,
+    cause: RouteReason,
     plan: &armsp_tar::TarResult,
     budget_s: f64,
 ) -> RouteRecord {
     RouteRecord {
         t_s,
-        reason,
+        reason: cause.to_string(),
+        cause,
         route: ids(net0, &plan.route),
         planned_time_s: plan.metrics.time_s,
         weight: plan.metrics.weight,
@@ -762,13 +967,14 @@ fn task_record(
 fn home_record(
     net0: &Network,
     t_s: f64,
-    reason: String,
+    cause: RouteReason,
     route: &[usize],
     budget_s: f64,
 ) -> RouteRecord {
     RouteRecord {
         t_s,
-        reason,
+        reason: cause.to_string(),
+        cause,
         route: ids(net0, route),
         planned_time_s: 0.0,
         weight: 0.0,

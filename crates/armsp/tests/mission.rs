@@ -5,7 +5,7 @@
 use std::process::Command;
 
 use armsp::config::ArmspConfig;
-use armsp::mission::{FailureCause, MissionFailure, SlowLeg};
+use armsp::mission::{FailureCause, MissionFailure, RouteReason, SlowLeg};
 use armsp::runner;
 use serde_json::Value;
 
@@ -142,10 +142,13 @@ fn a_slowed_leg_triggers_a_mission_replan_within_budget() {
     let p = runner::prepare(c, None).unwrap();
     let log = runner::fly(&p).unwrap();
     assert!(log.summary.mission_replans >= 1);
+    let (first_leg, cause) = (&log.legs[0], &log.routes[1].cause);
     assert!(
-        log.routes[1].reason.contains("took"),
-        "{}",
-        log.routes[1].reason
+        matches!(cause, RouteReason::SlowLeg { from, to, actual_s, expected_s }
+            if (*from, *to) == (first_leg.from, first_leg.to)
+                && *actual_s > *expected_s
+                && (*actual_s - first_leg.actual_time_s).abs() < 1e-9),
+        "{cause:?}"
     );
     assert!(log.legs[0].actual_time_s > log.legs[0].expected_time_s);
     assert!(log.summary.success, "{:?}", log.summary.failure);
@@ -166,11 +169,10 @@ fn a_blocked_edge_is_routed_around() {
     let p2 = runner::prepare(c2, None).unwrap();
     let log = runner::fly(&p2).unwrap();
     assert!(
-        log.routes
-            .iter()
-            .any(|r| r.reason.starts_with("blocked edge")),
+        log.routes.iter().any(|r| matches!(&r.cause,
+            RouteReason::BlockedEdge { from, to, .. } if (*from, *to) == (a, b))),
         "{:?}",
-        log.routes.iter().map(|r| &r.reason).collect::<Vec<_>>()
+        log.routes.iter().map(|r| &r.cause).collect::<Vec<_>>()
     );
     for l in &log.legs {
         assert!(
@@ -206,13 +208,14 @@ fn a_waypoint_cut_off_by_blocked_edges_heads_home_over_traversed_ones() {
     c2.mission.blocked_edges = blocked.clone();
     let p2 = runner::prepare(c2, None).unwrap();
     let log = runner::fly(&p2).unwrap();
-    let reasons: Vec<&String> = log.routes.iter().map(|r| &r.reason).collect();
+    let causes: Vec<&RouteReason> = log.routes.iter().map(|r| &r.cause).collect();
     assert!(
-        reasons
+        causes
             .iter()
-            .any(|r| r.contains("no task route fits: fastest way to the destination")),
-        "{reasons:?}"
+            .any(|c| matches!(c, RouteReason::BlockedNoTaskRoute { from, .. } if *from == x)),
+        "{causes:?}"
     );
+    assert_eq!(log.routes[0].cause, RouteReason::Initial);
     for l in &log.legs {
         assert!(
             !blocked.contains(&[l.from, l.to]) && !blocked.contains(&[l.to, l.from]),
