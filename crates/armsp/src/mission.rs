@@ -566,6 +566,24 @@ impl<'a> Synchron<'a> {
             .map_err(|e| ArmspError::Mission(e.to_string()))
     }
 
+    /// A task route from waypoint `from` within what is left of the budget, over the edges
+    /// neither flown nor found blocked (its CPU booked as a re-plan's).
+    fn task_route_from(&mut self, from: usize) -> Result<armsp_tar::TarResult, ArmspError> {
+        let net0 = self.net0;
+        let remaining = net0.budget_s - self.elapsed;
+        let sub = reroute_network(
+            net0,
+            from,
+            remaining.max(1e-3),
+            &[self.traversed.clone(), self.removed.clone()].concat(),
+            &self.visited,
+        );
+        let r = self.plan_route(&sub, self.mission_replans as u64)?;
+        self.cpu_tar += r.cpu_s;
+        self.cpu_tar_replans += r.cpu_s;
+        Ok(r)
+    }
+
     /// Adopts a new route from the vehicle's waypoint.
     fn adopt(&mut self, record: RouteRecord, route: Vec<usize>) {
         self.routes.push(record);
@@ -763,17 +781,8 @@ impl<'a> Synchron<'a> {
             None
         } else {
             let remaining = net0.budget_s - self.elapsed;
-            let sub = reroute_network(
-                net0,
-                i,
-                remaining.max(1e-3),
-                &[self.traversed.clone(), self.removed.clone()].concat(),
-                &self.visited,
-            );
-            match self.plan_route(&sub, self.mission_replans as u64) {
+            match self.task_route_from(i) {
                 Ok(r) => {
-                    self.cpu_tar += r.cpu_s;
-                    self.cpu_tar_replans += r.cpu_s;
                     let why = RouteReason::BlockedEdge {
                         from,
                         to,
@@ -810,17 +819,8 @@ impl<'a> Synchron<'a> {
         let net0 = self.net0;
         self.mission_replans += 1;
         let remaining = net0.budget_s - self.elapsed;
-        let sub = reroute_network(
-            net0,
-            j,
-            remaining.max(1e-3),
-            &[self.traversed.clone(), self.removed.clone()].concat(),
-            &self.visited,
-        );
-        match self.plan_route(&sub, self.mission_replans as u64) {
+        match self.task_route_from(j) {
             Ok(r) => {
-                self.cpu_tar += r.cpu_s;
-                self.cpu_tar_replans += r.cpu_s;
                 let why = RouteReason::SlowLeg {
                     from: net0.node(i).id,
                     to: net0.node(j).id,

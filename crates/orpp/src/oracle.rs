@@ -26,7 +26,6 @@
 //! limits can fly: the yaw-rate limit (turns are free) and the field's change *during* an edge
 //! (each edge sees the field it was entered in; edges are at most a few hundred metres).
 
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::sync::{Arc, OnceLock};
 
@@ -40,7 +39,7 @@ use serde::Serialize;
 use crate::config::OrppConfig;
 use crate::execute::World;
 use crate::kinematics::{SegmentMotion, seg_point_distance};
-use crate::reference::stencil;
+use crate::reference::{Item, stencil};
 
 /// Longest piece of an edge flown in one sample of the field, metres (a tenth of the smallest
 /// default vortex radius over two; 24 s at 2.5 m/s, well inside an update period).
@@ -103,20 +102,6 @@ pub struct OracleEstimate {
     pub bias_s: f64,
     /// The finer path.
     pub path: OraclePath,
-}
-
-#[derive(PartialEq)]
-struct Item(f64, usize);
-impl Eq for Item {}
-impl PartialOrd for Item {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Item {
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.0.total_cmp(&self.0).then_with(|| o.1.cmp(&self.1))
-    }
 }
 
 /// A current that changes only at update times: what the oracle needs of the true field.

@@ -25,8 +25,10 @@ pub struct ReferencePath {
     pub settled: usize,
 }
 
+/// A heap entry of a label-setting search: key and state, the least key first (ties by the
+/// lower state, so that the order is deterministic).
 #[derive(PartialEq)]
-struct Item(f64, usize);
+pub(crate) struct Item(pub(crate) f64, pub(crate) usize);
 impl Eq for Item {}
 impl PartialOrd for Item {
     fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
