@@ -106,3 +106,67 @@ fn missing_and_mismatched_sidecars() {
     let e = Chart::from_bytes("x.png", bytes, Some("{\"width_m\": 1}")).unwrap_err();
     assert!(e.to_string().contains("missing field"), "{e}");
 }
+
+#[test]
+fn generated_networks_have_a_second_way_round_every_bridge_the_chart_allows() {
+    // Without the augmentation most k-nearest-neighbour networks on the Hook Passage chart hang
+    // some waypoint (sometimes the destination) on a single edge; with it, a bridge is left only
+    // where no other pair across it has a line of sight over water.
+    use armsp_environment::network::{NetworkConfig, generate};
+    let chart = builtin::chart("hook-passage-10km").unwrap();
+    let map = armsp_environment::map::chart::classify(
+        &chart,
+        &Default::default(),
+        chart.metres_per_pixel(),
+    )
+    .unwrap()
+    .map;
+    let plain = NetworkConfig {
+        two_edge_connected: false,
+        ..NetworkConfig::default()
+    };
+    let cfg = NetworkConfig::default();
+    let mask = map.coast_mask(cfg.edge_clearance_m);
+    let (mut before, mut after) = (0, 0);
+    for seed in 1..=20u64 {
+        before += usize::from(!generate(&plain, &map, seed).unwrap().bridges().is_empty());
+        let net = generate(&cfg, &map, seed).unwrap();
+        let bridges = net.bridges();
+        after += usize::from(!bridges.is_empty());
+        for k in bridges {
+            // The two sides of the bridge, by a search over the other edges.
+            let e = net.edge(k);
+            let mut side = vec![false; net.node_count()];
+            let mut stack = vec![e.a];
+            side[e.a] = true;
+            while let Some(x) = stack.pop() {
+                for &(y, kk) in net.neighbours(x) {
+                    if kk != k && !side[y] {
+                        side[y] = true;
+                        stack.push(y);
+                    }
+                }
+            }
+            for a in (0..net.node_count()).filter(|&a| side[a]) {
+                for b in (0..net.node_count()).filter(|&b| !side[b]) {
+                    let (p, q) = (net.node(a).position, net.node(b).position);
+                    assert!(
+                        (a, b) == (e.a, e.b)
+                            || (b, a) == (e.a, e.b)
+                            || !mask.segment_clear((p.x, p.y), (q.x, q.y)),
+                        "seed {seed}: bridge {} – {} has a way round by {} – {}",
+                        net.node(e.a).id,
+                        net.node(e.b).id,
+                        net.node(a).id,
+                        net.node(b).id
+                    );
+                }
+            }
+        }
+    }
+    assert!(before >= 10, "{before} of 20 plain networks had a bridge");
+    assert!(
+        after * 4 <= before,
+        "{after} of 20 kept one, against {before}"
+    );
+}

@@ -21,6 +21,10 @@ pub struct NetworkConfig {
     pub neighbours: usize,
     /// Connect every pair with line of sight instead.
     pub complete: bool,
+    /// Give every bridge (an edge whose loss would split the network, e.g. the only way to
+    /// the destination) a second way round where the chart allows: the shortest
+    /// line-of-sight pair joining its two sides is added as an edge.
+    pub two_edge_connected: bool,
     /// Number of edge tasks (thesis: 30 in chapter 3, 15 in chapter 5).
     pub tasks: usize,
     /// Number of node tasks ("sample at this point").
@@ -65,6 +69,7 @@ impl Default for NetworkConfig {
             waypoints_max: 50,
             neighbours: 4,
             complete: false,
+            two_edge_connected: true,
             tasks: 15,
             node_tasks: 0,
             priority: [1.0, 10.0],
@@ -383,7 +388,105 @@ fn build_edges(
             }
         }
     }
+    if config.two_edge_connected && !config.complete {
+        augment_bridges(points, &mut set, los);
+    }
     set.into_iter().collect()
+}
+
+/// Adds, for each bridge of the connected graph `set` in turn, the shortest line-of-sight pair
+/// joining the two sides it separates, until no bridge has such a pair (the chart's water
+/// allows no second way round it).
+fn augment_bridges(
+    points: &[[f64; 3]],
+    set: &mut std::collections::BTreeSet<(usize, usize)>,
+    los: &impl Fn(&[f64; 3], &[f64; 3]) -> bool,
+) {
+    let n = points.len();
+    let d2 = |a: usize, b: usize| {
+        (points[a][0] - points[b][0]).powi(2) + (points[a][1] - points[b][1]).powi(2)
+    };
+    // Bridges no pair can duplicate are remembered, so that each is tried once.
+    let mut hopeless: std::collections::BTreeSet<(usize, usize)> = Default::default();
+    loop {
+        let edges: Vec<(usize, usize)> = set.iter().copied().collect();
+        let Some(&(u, v)) = bridges(n, &edges).iter().find(|b| !hopeless.contains(b)) else {
+            return;
+        };
+        let rest: Vec<(usize, usize)> = edges.iter().copied().filter(|&e| e != (u, v)).collect();
+        let side = components(n, &rest);
+        let mut pairs: Vec<(usize, usize)> = (0..n)
+            .filter(|&a| side[a] == side[u])
+            .flat_map(|a| {
+                (0..n)
+                    .filter(|&b| side[b] == side[v])
+                    .map(move |b| (a.min(b), a.max(b)))
+            })
+            .filter(|p| *p != (u, v) && !set.contains(p))
+            .collect();
+        pairs.sort_by(|&(a, b), &(c, d)| d2(a, b).total_cmp(&d2(c, d)).then((a, b).cmp(&(c, d))));
+        match pairs
+            .into_iter()
+            .find(|&(a, b)| los(&points[a], &points[b]))
+        {
+            Some(p) => {
+                set.insert(p);
+            }
+            None => {
+                hopeless.insert((u, v));
+            }
+        }
+    }
+}
+
+/// The bridges of the undirected graph on `n` nodes with `edges` (each `(a, b)`, `a < b`),
+/// in increasing order: an iterative depth-first search with low links.
+pub(super) fn bridges(n: usize, edges: &[(usize, usize)]) -> Vec<(usize, usize)> {
+    let mut adj: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n];
+    for (k, &(a, b)) in edges.iter().enumerate() {
+        adj[a].push((b, k));
+        adj[b].push((a, k));
+    }
+    let (mut disc, mut low) = (vec![usize::MAX; n], vec![0usize; n]);
+    let mut out = Vec::new();
+    let mut time = 0;
+    for root in 0..n {
+        if disc[root] != usize::MAX {
+            continue;
+        }
+        // (node, edge it was entered by, next adjacency index)
+        let mut stack: Vec<(usize, usize, usize)> = vec![(root, usize::MAX, 0)];
+        disc[root] = time;
+        low[root] = time;
+        time += 1;
+        while let Some(&mut (x, via, ref mut next)) = stack.last_mut() {
+            if *next < adj[x].len() {
+                let (y, k) = adj[x][*next];
+                *next += 1;
+                if k == via {
+                    continue;
+                }
+                if disc[y] == usize::MAX {
+                    disc[y] = time;
+                    low[y] = time;
+                    time += 1;
+                    stack.push((y, k, 0));
+                } else {
+                    low[x] = low[x].min(disc[y]);
+                }
+            } else {
+                stack.pop();
+                if let Some(&(p, _, _)) = stack.last() {
+                    low[p] = low[p].min(low[x]);
+                    if low[x] > disc[p] {
+                        out.push(edges[via]);
+                    }
+                }
+            }
+        }
+    }
+    out.sort_unstable();
+    out
 }
 
 /// Component label (smallest member index) of every node.

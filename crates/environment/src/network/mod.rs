@@ -522,6 +522,22 @@ impl Network {
         self.removed[k]
     }
 
+    /// The bridges among the active edges (edge indices, increasing): the edges whose loss
+    /// would split the network, e.g. the only way to the destination.
+    pub fn bridges(&self) -> Vec<usize> {
+        let active: Vec<(usize, (usize, usize))> = self
+            .active_edges()
+            .map(|(k, e)| (k, (e.a.min(e.b), e.a.max(e.b))))
+            .collect();
+        let pairs: Vec<(usize, usize)> = active.iter().map(|(_, p)| *p).collect();
+        let mut out: Vec<usize> = generate::bridges(self.node_count(), &pairs)
+            .into_iter()
+            .filter_map(|p| active.iter().find(|(_, q)| *q == p).map(|(k, _)| *k))
+            .collect();
+        out.sort_unstable();
+        out
+    }
+
     /// The edges that are still usable, with their indices.
     pub fn active_edges(&self) -> impl Iterator<Item = (usize, &Edge)> {
         self.edges

@@ -261,3 +261,29 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn bridges_are_the_edges_whose_loss_splits_the_graph() {
+    use super::generate::bridges;
+    // A path: every edge.
+    assert_eq!(
+        bridges(4, &[(0, 1), (1, 2), (2, 3)]),
+        vec![(0, 1), (1, 2), (2, 3)]
+    );
+    // A cycle: none.
+    assert!(bridges(4, &[(0, 1), (1, 2), (2, 3), (0, 3)]).is_empty());
+    // Two triangles joined by one edge, and a pendant node: the joint and the pendant edge.
+    let e = [
+        (0, 1),
+        (1, 2),
+        (0, 2),
+        (2, 3),
+        (3, 4),
+        (4, 5),
+        (3, 5),
+        (5, 6),
+    ];
+    assert_eq!(bridges(7, &e), vec![(2, 3), (5, 6)]);
+    // Two components, one a path.
+    assert_eq!(bridges(5, &[(0, 1), (2, 3), (3, 4), (2, 4)]), vec![(0, 1)]);
+}
