@@ -10,9 +10,30 @@ use armsp_environment::obstacles::ObstacleField;
 use armsp_orpp::OrppConfig;
 use armsp_orpp::oracle::{OracleSettings, OracleWorld, TimeField, oracle_in};
 
-/// Open water, 3 km square, 10 m cells.
-fn water() -> TerrainMap {
-    TerrainMap::from_values(300, 300, 10.0, vec![1.0; 300 * 300]).unwrap()
+/// Open water, 3 km square, 10 m cells, without obstacles.
+struct OpenWater {
+    map: TerrainMap,
+    mask: armsp_environment::map::CellMask,
+    obstacles: ObstacleField,
+}
+
+impl OpenWater {
+    fn new() -> Self {
+        let map = TerrainMap::from_values(300, 300, 10.0, vec![1.0; 300 * 300]).unwrap();
+        OpenWater {
+            mask: map.coast_mask(0.0),
+            map,
+            obstacles: ObstacleField::empty(),
+        }
+    }
+
+    fn view(&self) -> OracleWorld<'_> {
+        OracleWorld {
+            map: &self.map,
+            mask: &self.mask,
+            obstacles: &self.obstacles,
+        }
+    }
 }
 
 /// A steady field given by `f`.
@@ -82,14 +103,8 @@ fn config(free_body: bool) -> OrppConfig {
 
 #[test]
 fn a_uniform_current_gives_the_straight_line_and_its_exact_time() {
-    let map = water();
-    let mask = map.coast_mask(0.0);
-    let obstacles = ObstacleField::empty();
-    let w = OracleWorld {
-        map: &map,
-        mask: &mask,
-        obstacles: &obstacles,
-    };
+    let world = OpenWater::new();
+    let w = world.view();
     // Sway is the crabbing a uniform current forces, surge what a following one adds; the
     // limits are lifted so that the exact time is the unconstrained one.
     let cfg = config(true);
@@ -135,14 +150,8 @@ fn a_uniform_current_gives_the_straight_line_and_its_exact_time() {
 
 #[test]
 fn a_steady_vortex_agrees_with_a_four_times_finer_search() {
-    let map = water();
-    let mask = map.coast_mask(0.0);
-    let obstacles = ObstacleField::empty();
-    let w = OracleWorld {
-        map: &map,
-        mask: &mask,
-        obstacles: &obstacles,
-    };
+    let world = OpenWater::new();
+    let w = world.view();
     let cfg = config(true);
     // A counter-clockwise Lamb vortex between start and target (peak about 1.3 m/s): eastward,
     // the fastest path rides its southern flank.
@@ -211,14 +220,8 @@ fn a_steady_vortex_agrees_with_a_four_times_finer_search() {
 
 #[test]
 fn a_field_that_switches_is_waited_out_only_where_it_pays() {
-    let map = water();
-    let mask = map.coast_mask(0.0);
-    let obstacles = ObstacleField::empty();
-    let w = OracleWorld {
-        map: &map,
-        mask: &mask,
-        obstacles: &obstacles,
-    };
+    let world = OpenWater::new();
+    let w = world.view();
     let cfg = config(false);
     let speed = cfg.vehicle.speed_mps;
     let (start, target) = (
