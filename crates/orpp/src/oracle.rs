@@ -39,7 +39,7 @@ use serde::Serialize;
 use crate::config::OrppConfig;
 use crate::execute::World;
 use crate::kinematics::{SegmentMotion, seg_point_distance};
-use crate::reference::{Item, stencil};
+use crate::reference::{Item, stencil, trace_back};
 
 /// Longest piece of an edge flown in one sample of the field, metres (a tenth of the smallest
 /// default vortex radius over two; 24 s at 2.5 m/s, well inside an update period).
@@ -500,15 +500,7 @@ pub fn oracle_in<F: TimeField>(
     }
     let (time_end, last, dep_last) = best?;
     // The path back from the last state, with the holds.
-    let mut states = vec![last];
-    while let Some(&s) = states.last() {
-        let p = prev[s];
-        if p == usize::MAX {
-            break;
-        }
-        states.push(p);
-    }
-    states.reverse();
+    let states = trace_back(&prev, last);
     let mut path = vec![(start, t0)];
     let mut wait_s = 0.0;
     let mut t_at = t0;

@@ -205,15 +205,7 @@ pub fn plan<C: CurrentSampler>(leg: &LegProblem<'_, C>) -> Option<ReferencePath>
         }
     }
     let (_, last) = best?;
-    let mut cells = vec![last];
-    while let Some(&c) = cells.last() {
-        let p = prev[c];
-        if p == usize::MAX {
-            break;
-        }
-        cells.push(p);
-    }
-    cells.reverse();
+    let cells = trace_back(&prev, last);
     let mut poly = vec![start];
     for c in cells {
         let (x, y) = pos(c);
@@ -228,6 +220,21 @@ pub fn plan<C: CurrentSampler>(leg: &LegProblem<'_, C>) -> Option<ReferencePath>
         eval,
         settled,
     })
+}
+
+/// The states from the search's first to `last`, following the predecessors `prev`
+/// (`usize::MAX`: none).
+pub(crate) fn trace_back(prev: &[usize], last: usize) -> Vec<usize> {
+    let mut states = vec![last];
+    while let Some(&s) = states.last() {
+        let p = prev[s];
+        if p == usize::MAX {
+            break;
+        }
+        states.push(p);
+    }
+    states.reverse();
+    states
 }
 
 /// Splits every segment of a polyline into pieces of at most `step` metres.
