@@ -48,6 +48,11 @@ pub struct MissionConfig {
     /// Fraction of the remaining budget the TAR keeps in reserve when it plans, for legs that
     /// take longer than their straight-line, still-water estimate.
     pub reserve_fraction: f64,
+    /// Let the reserve follow the legs flown so far: when re-planning, the route's expected
+    /// time must fit the remaining budget divided by the 90th percentile of the flown legs'
+    /// actual / expected times, if that is tighter than `reserve_fraction` (issue #9's
+    /// measured reserve; off by default).
+    pub reserve_from_overrun: bool,
     /// Compute each flown leg's oracle (`oracle_time_s` of the leg records): the minimum time
     /// in the true world with perfect foresight, at the oracle's default 40 m grid (a few
     /// seconds of CPU per leg, so off by default).
@@ -63,6 +68,7 @@ impl Default for MissionConfig {
             slow_legs: Vec::new(),
             blocked_edges: Vec::new(),
             reserve_fraction: 0.1,
+            reserve_from_overrun: false,
             oracle: false,
         }
     }
@@ -555,7 +561,7 @@ impl<'a> Synchron<'a> {
     /// The TAR's route on `net` (run `k` of the mission), within the budget less the reserve;
     /// when even the shortest route does not fit that, it may use the reserve.
     fn plan_route(&self, net: &Network, k: u64) -> Result<armsp_tar::TarResult, ArmspError> {
-        let reserve = self.setup.mission.reserve_fraction;
+        let reserve = self.reserve();
         let shortest = net.shortest_route_time();
         let b = (net.budget_s * (1.0 - reserve)).max(shortest.min(net.budget_s));
         let planning = net.with_start_budget_removed(net.start, b, &[]);
@@ -582,6 +588,25 @@ impl<'a> Synchron<'a> {
         self.cpu_tar += r.cpu_s;
         self.cpu_tar_replans += r.cpu_s;
         Ok(r)
+    }
+
+    /// The fraction of the budget the TAR keeps in reserve: `mission.reserve_fraction`, or,
+    /// with `mission.reserve_from_overrun`, `1 − 1/ρ` when larger, `ρ` the 90th percentile
+    /// (nearest rank) of the flown legs' actual / expected times.
+    fn reserve(&self) -> f64 {
+        let fixed = self.setup.mission.reserve_fraction;
+        if !self.setup.mission.reserve_from_overrun || self.legs.is_empty() {
+            return fixed;
+        }
+        let mut ratios: Vec<f64> = self
+            .legs
+            .iter()
+            .map(|l| l.actual_time_s / l.expected_time_s.max(1e-9))
+            .collect();
+        ratios.sort_by(f64::total_cmp);
+        let rank = ((0.9 * ratios.len() as f64).ceil() as usize).clamp(1, ratios.len());
+        let rho = ratios[rank - 1];
+        fixed.max(1.0 - 1.0 / rho.max(1.0)).min(0.9)
     }
 
     /// Adopts a new route from the vehicle's waypoint.

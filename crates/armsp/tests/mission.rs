@@ -159,6 +159,35 @@ fn a_slowed_leg_triggers_a_mission_replan_within_budget() {
 }
 
 #[test]
+fn a_measured_reserve_follows_the_overrun_of_the_legs_flown() {
+    // Leg 0 takes 1.6 times its expectation: with `reserve_from_overrun` the re-planned route
+    // must fit the remaining budget over 1.6 (a reserve of 37.5 % instead of 10 %).
+    let mut c = small();
+    c.network.budget_s = 4000.0;
+    c.mission.slow_legs = vec![SlowLeg {
+        leg: 0,
+        factor: 1.6,
+    }];
+    let fixed = runner::fly(&runner::prepare(c.clone(), None).unwrap()).unwrap();
+    c.mission.reserve_from_overrun = true;
+    let measured = runner::fly(&runner::prepare(c, None).unwrap()).unwrap();
+    let rho = measured.legs[0].actual_time_s / measured.legs[0].expected_time_s;
+    assert!(rho > 1.5, "leg 0 overran by {rho}");
+    let (r_fixed, r_measured) = (&fixed.routes[1], &measured.routes[1]);
+    assert!(
+        r_measured.planned_time_s <= r_measured.budget_s / rho + 1e-6,
+        "planned {} s with {} s left and ρ = {rho}",
+        r_measured.planned_time_s,
+        r_measured.budget_s
+    );
+    assert!(r_measured.planned_time_s <= r_fixed.planned_time_s + 1e-6);
+    assert!(
+        r_fixed.planned_time_s > r_fixed.budget_s / rho,
+        "the fixed reserve would have planned the same route: the test shows nothing"
+    );
+}
+
+#[test]
 fn a_blocked_edge_is_routed_around() {
     let c = small();
     let p = runner::prepare(c.clone(), None).unwrap();
