@@ -51,7 +51,7 @@ pub struct MissionConfig {
     /// Let the reserve follow the legs flown so far: when re-planning, the route's expected
     /// time must fit the remaining budget divided by the 90th percentile of the flown legs'
     /// actual / expected times, if that is tighter than `reserve_fraction` (issue #9's
-    /// measured reserve; off by default).
+    /// measured reserve; on by default, docs/MODEL.md).
     pub reserve_from_overrun: bool,
     /// Compute each flown leg's oracle (`oracle_time_s` of the leg records): the minimum time
     /// in the true world with perfect foresight, at the oracle's default 40 m grid (a few
@@ -68,7 +68,7 @@ impl Default for MissionConfig {
             slow_legs: Vec::new(),
             blocked_edges: Vec::new(),
             reserve_fraction: 0.1,
-            reserve_from_overrun: false,
+            reserve_from_overrun: true,
             oracle: false,
         }
     }

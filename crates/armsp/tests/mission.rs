@@ -168,6 +168,7 @@ fn a_measured_reserve_follows_the_overrun_of_the_legs_flown() {
         leg: 0,
         factor: 1.6,
     }];
+    c.mission.reserve_from_overrun = false;
     let fixed = runner::fly(&runner::prepare(c.clone(), None).unwrap()).unwrap();
     c.mission.reserve_from_overrun = true;
     let measured = runner::fly(&runner::prepare(c, None).unwrap()).unwrap();
