@@ -192,16 +192,32 @@ pub fn oracle(
     t0: f64,
     settings: &OracleSettings,
 ) -> Option<OraclePath> {
+    let (field, w) = model_world(world, cfg, start, target, t0);
+    oracle_in(&field, &w, cfg, start, target, t0, settings)
+}
+
+/// The last mission time the search looks at: ten still-water times of the straight leg.
+fn horizon_s(cfg: &OrppConfig, start: Vec3, target: Vec3, t0: f64) -> f64 {
+    t0 + 10.0 * (target - start).norm() / cfg.vehicle.speed_mps.max(1e-9)
+}
+
+/// The true field of `world` gridded over the leg's region up to the search's horizon, and
+/// the static parts of the world.
+fn model_world<'a>(
+    world: &World<'a>,
+    cfg: &OrppConfig,
+    start: Vec3,
+    target: Vec3,
+    t0: f64,
+) -> (ModelField<'a>, OracleWorld<'a>) {
     let region = crate::execute::leg_region(cfg, world.map, start, target);
-    // Grids for the updates within ten still-water times of the leg.
-    let horizon = t0 + 10.0 * (target - start).norm() / cfg.vehicle.speed_mps;
-    let field = ModelField::new(world.current, region, horizon);
+    let field = ModelField::new(world.current, region, horizon_s(cfg, start, target, t0));
     let w = OracleWorld {
         map: world.map,
         mask: world.mask,
         obstacles: world.obstacles,
     };
-    oracle_in(&field, &w, cfg, start, target, t0, settings)
+    (field, w)
 }
 
 /// [`oracle`] in any piecewise-constant field (e.g. the closed-form cases of its tests).
@@ -243,7 +259,7 @@ pub fn oracle_in<F: TimeField>(
     // Each obstacle's reach over the search's horizon: the box its true sphere sweeps (its
     // track sampled every 5 s, grown by the distance it can move in between), so that pieces
     // far from every track skip the exact test.
-    let horizon = t0 + 10.0 * (target - start).norm() / veh.speed_mps.max(1e-9);
+    let horizon = horizon_s(cfg, start, target, t0);
     let reach: Vec<[f64; 4]> = (0..world.obstacles.len())
         .map(|i| {
             let mut bx = [
@@ -291,9 +307,9 @@ pub fn oracle_in<F: TimeField>(
         d.z.abs() <= tan_pitch * horiz + 1e-9 && world.mask.segment_clear((a.x, a.y), (b.x, b.y))
     };
     // The time of the straight edge a → b entered at `t` (statically clear), or `None` where it
-    // is refused. The
-    // edge is flown in pieces of at most PIECE_M, each in the field in force when it is entered
-    // (sampled at its middle), so that long edges and field updates during one are honoured.
+    // is refused. The edge is flown in pieces of at most PIECE_M, each in the field in force
+    // when it is entered (sampled at its middle), so that long edges and field updates during
+    // one are honoured.
     let edge_time = |a: Vec3, b: Vec3, t: f64| -> Option<f64> {
         let d = b - a;
         let len = d.norm();
@@ -426,21 +442,17 @@ pub fn oracle_in<F: TimeField>(
         }
         done[u] = true;
         settled += 1;
-        let (t, pu) = (label[u], pos(u));
+        // Where an edge to the next state may start: `u`, and (any angle, as Theta*) straight
+        // from `u`'s predecessor, so that the stencil's directions do not bias the path.
+        let parent = (settings.any_angle && prev[u] != usize::MAX).then_some(prev[u]);
+        let froms = std::iter::once(u).chain(parent);
         if is_sink[u] {
-            let bt = best.map_or(f64::INFINITY, |b| b.0);
-            if let Some((arr, dep)) = arrival(pu, target, t, bt) {
-                if arr < bt {
-                    best = Some((arr, u, dep));
-                }
-            }
-        }
-        if settings.any_angle && prev[u] != usize::MAX && is_sink[u] {
-            let pp = prev[u];
-            let bt = best.map_or(f64::INFINITY, |b| b.0);
-            if let Some((arr, dep)) = arrival(pos(pp), target, label[pp], bt) {
-                if arr < bt {
-                    best = Some((arr, pp, dep));
+            for from in froms.clone() {
+                let bt = best.map_or(f64::INFINITY, |b| b.0);
+                if let Some((arr, dep)) = arrival(pos(from), target, label[from], bt) {
+                    if arr < bt {
+                        best = Some((arr, from, dep));
+                    }
                 }
             }
         }
@@ -474,26 +486,15 @@ pub fn oracle_in<F: TimeField>(
                     continue;
                 }
                 let pv = pos(v);
-                let mut cand = arrival(pu, pv, t, label[v]).map(|(arr, dep)| (arr, dep, u));
-                // Any angle (as Theta*): straight from u's predecessor where that is clear and
-                // earlier, so that the stencil's directions do not bias the path.
-                let pp = prev[u];
-                if settings.any_angle && pp != usize::MAX {
-                    let bound = cand.map_or(label[v], |c| c.0.min(label[v]));
-                    if let Some((arr, dep)) = arrival(pos(pp), pv, label[pp], bound) {
-                        if arr < bound {
-                            cand = Some((arr, dep, pp));
+                for from in froms.clone() {
+                    if let Some((arr, dep)) = arrival(pos(from), pv, label[from], label[v]) {
+                        if arr < label[v] {
+                            label[v] = arr;
+                            prev[v] = from;
+                            depart[v] = dep;
+                            heap.push(Item(arr + heuristic(pv), v));
                         }
                     }
-                }
-                let Some((arr, dep, from)) = cand else {
-                    continue;
-                };
-                if arr < label[v] {
-                    label[v] = arr;
-                    prev[v] = from;
-                    depart[v] = dep;
-                    heap.push(Item(arr + heuristic(pv), v));
                 }
             }
         }
@@ -537,12 +538,14 @@ pub fn estimate(
     t0: f64,
     settings: &OracleSettings,
 ) -> Option<OracleEstimate> {
-    let coarse = oracle(world, cfg, start, target, t0, settings)?;
+    // One gridded field for both: the same snapshots, tiles built once.
+    let (field, w) = model_world(world, cfg, start, target, t0);
+    let coarse = oracle_in(&field, &w, cfg, start, target, t0, settings)?;
     let fine_settings = OracleSettings {
         cell_m: 0.5 * settings.cell_m,
         ..*settings
     };
-    let fine = oracle(world, cfg, start, target, t0, &fine_settings)?;
+    let fine = oracle_in(&field, &w, cfg, start, target, t0, &fine_settings)?;
     Some(OracleEstimate {
         time_s: fine.time_s,
         coarse_time_s: coarse.time_s,
