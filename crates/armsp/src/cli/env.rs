@@ -19,6 +19,7 @@ use super::ConfigArgs;
 use crate::outputs::gray_png;
 use crate::outputs::{OutDir, Pictures};
 use crate::render::{self, MapView};
+use crate::scenarios::ScenarioSource;
 
 #[derive(Debug, Subcommand)]
 pub enum EnvCommand {
@@ -165,21 +166,11 @@ impl WorldArgs {
                 depth_max: cfg.current.depth_max_m,
             });
         };
-        let (text, origin) = match sc.parse::<usize>() {
-            Ok(n) if (1..=crate::scenarios::ORPP_SCENARIOS.len()).contains(&n) => (
-                crate::scenarios::ORPP_SCENARIOS[n - 1].to_string(),
-                format!("built-in scenario {n}"),
-            ),
-            Ok(n) => {
-                bail!("--scenario {n}: the built-in scenarios are 1 to 4 (or give a scenario file)")
-            }
-            Err(_) => (
-                std::fs::read_to_string(sc).with_context(|| format!("--scenario {sc}"))?,
-                sc.clone(),
-            ),
+        let src = match sc.parse::<usize>() {
+            Ok(n) => ScenarioSource::Builtin(n),
+            Err(_) => ScenarioSource::File(Path::new(sc)),
         };
-        let file: armsp_orpp::scenario::ScenarioFile =
-            toml::from_str(&text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+        let (file, origin) = crate::scenarios::load(src)?;
         let seed = self.config.seed.unwrap_or(1);
         let w = armsp_orpp::scenario::ScenarioWorld::build(&file, seed)
             .with_context(|| origin.clone())?;
@@ -189,7 +180,7 @@ impl WorldArgs {
             None
         };
         Ok(EnvWorld {
-            source: if origin.starts_with("built-in") {
+            source: if src.is_builtin() {
                 file.scenario.name.clone()
             } else {
                 format!("{origin}: {}", file.scenario.name)

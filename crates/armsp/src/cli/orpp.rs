@@ -14,7 +14,7 @@ use armsp_viz::{Anchor, Color, Figure, Stroke};
 
 use crate::outputs::{OutDir, Pictures};
 use crate::render::{self, MapView};
-use crate::scenarios::ORPP_SCENARIOS as SCENARIOS;
+use crate::scenarios::{self, ScenarioSource};
 
 /// Algorithm choice.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -152,21 +152,15 @@ struct PlanOut {
 }
 
 fn load(a: &OrppArgs) -> anyhow::Result<ScenarioFile> {
-    let (text, origin) = match (&a.scenario, &a.config) {
-        (Some(n), _) => (
-            SCENARIOS[usize::from(*n) - 1].to_string(),
-            format!("built-in scenario {n}"),
-        ),
-        (None, Some(p)) => (
-            std::fs::read_to_string(p).with_context(|| p.display().to_string())?,
-            p.display().to_string(),
-        ),
+    let src = match (&a.scenario, &a.config) {
+        (Some(n), _) => ScenarioSource::Builtin(usize::from(*n)),
+        (None, Some(p)) => ScenarioSource::File(p),
         (None, None) => {
             eprintln!("armsp orpp: no --scenario or --config given: running built-in scenario 4");
-            (SCENARIOS[3].to_string(), "built-in scenario 4".to_string())
+            ScenarioSource::Builtin(4)
         }
     };
-    toml::from_str(&text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))
+    Ok(scenarios::load(src)?.0)
 }
 
 pub fn run(a: OrppArgs) -> anyhow::Result<()> {
