@@ -3,7 +3,7 @@
 
 use std::sync::{Arc, OnceLock};
 
-use super::{CurrentSampler, CurrentSnapshot, bracket};
+use super::{CurrentSampler, CurrentSnapshot, Tile, bracket};
 use crate::Vec3;
 
 /// Cells per tile side.
@@ -151,17 +151,15 @@ impl CurrentGrid {
             let rows = (self.ny - ty * TILE).min(side);
             let n = cols * rows;
             let (mut u, mut vv, mut w) = (vec![0.0f32; n], vec![0.0f32; n], vec![0.0f32; n]);
-            self.snapshot.layer_tile_f32(
-                self.layer_lo + l,
-                self.x0 + (tx * TILE) as f64 * self.spacing,
-                self.y0 + (ty * TILE) as f64 * self.spacing,
-                self.spacing,
+            let tile = Tile {
+                x0: self.x0 + (tx * TILE) as f64 * self.spacing,
+                y0: self.y0 + (ty * TILE) as f64 * self.spacing,
+                dx: self.spacing,
                 cols,
                 rows,
-                &mut u,
-                &mut vv,
-                &mut w,
-            );
+            };
+            self.snapshot
+                .layer_tile_f32(self.layer_lo + l, &tile, &mut u, &mut vv, &mut w);
             for ly in 0..side {
                 let j0 = ly.min(rows - 1) * cols;
                 for lx in 0..side {

@@ -714,8 +714,8 @@ impl CurrentSnapshot {
         add_row3_f32(&self.layers[k], self.gamma, &row, u, v, w);
     }
 
-    /// The field of layer `k` on a tile of `cols × rows` nodes with spacing `dx` from
-    /// `(x0, y0)`, in single precision, row-major into `u`, `v`, `w` (each `cols · rows`).
+    /// The field of layer `k` on `tile`, in single precision, row-major into `u`, `v`, `w`
+    /// (each `cols · rows`).
     ///
     /// Vortices near the tile are summed point by point as in
     /// [`layer_row3_f32`](Self::layer_row3_f32). The others — every tile node beyond their
@@ -727,19 +727,21 @@ impl CurrentSnapshot {
     /// bound `Σ_k |c_k| / R_k · (ρ/R_k)^p / (1 − ρ/R_k)` (ρ the half-diagonal, `R_k` the
     /// vortex's distance from the centre) falls below [`TILE_EXPANSION_TOL`] m/s. Each node
     /// then costs `p` complex multiply-adds instead of a division per far vortex.
-    #[allow(clippy::too_many_arguments)]
     pub fn layer_tile_f32(
         &self,
         k: usize,
-        x0: f64,
-        y0: f64,
-        dx: f64,
-        cols: usize,
-        rows: usize,
+        tile: &Tile,
         u: &mut [f32],
         v: &mut [f32],
         w: &mut [f32],
     ) {
+        let Tile {
+            x0,
+            y0,
+            dx,
+            cols,
+            rows,
+        } = *tile;
         let n = cols * rows;
         u[..n].fill(0.0);
         v[..n].fill(0.0);
@@ -751,7 +753,7 @@ impl CurrentSnapshot {
             xc,
             yc,
             rho,
-        } = self.tile_expansion(k, x0, y0, dx, cols, rows);
+        } = self.tile_expansion(k, tile);
         let bf: Vec<(f32, f32)> = b[..terms]
             .iter()
             .map(|&(r, i)| (r as f32, i as f32))
@@ -792,29 +794,20 @@ impl CurrentSnapshot {
 
     /// The number of terms of the local expansion [`layer_tile_f32`](Self::layer_tile_f32)
     /// uses on this tile (0: every vortex is summed point by point).
-    pub fn tile_expansion_terms(
-        &self,
-        k: usize,
-        x0: f64,
-        y0: f64,
-        dx: f64,
-        cols: usize,
-        rows: usize,
-    ) -> usize {
-        self.tile_expansion(k, x0, y0, dx, cols, rows).terms
+    pub fn tile_expansion_terms(&self, k: usize, tile: &Tile) -> usize {
+        self.tile_expansion(k, tile).terms
     }
 
     /// Splits layer `k`'s vortices for a tile into those summed point by point and the local
     /// expansion of the others (see [`layer_tile_f32`](Self::layer_tile_f32)).
-    fn tile_expansion(
-        &self,
-        k: usize,
-        x0: f64,
-        y0: f64,
-        dx: f64,
-        cols: usize,
-        rows: usize,
-    ) -> TileExpansion {
+    fn tile_expansion(&self, k: usize, tile: &Tile) -> TileExpansion {
+        let Tile {
+            x0,
+            y0,
+            dx,
+            cols,
+            rows,
+        } = *tile;
         let half_w = 0.5 * (cols.max(1) - 1) as f64 * dx;
         let half_h = 0.5 * (rows.max(1) - 1) as f64 * dx;
         let (xc, yc) = (x0 + half_w, y0 + half_h);
@@ -883,6 +876,21 @@ impl CurrentSnapshot {
     pub fn layer_index(&self, z: f64) -> Option<usize> {
         self.depths.iter().position(|d| (d - z).abs() < 1e-9)
     }
+}
+
+/// A rectangle of grid nodes: `cols × rows` nodes spaced `dx` from `(x0, y0)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tile {
+    /// West edge, metres.
+    pub x0: f64,
+    /// South edge, metres.
+    pub y0: f64,
+    /// Node spacing, metres.
+    pub dx: f64,
+    /// Nodes east-west.
+    pub cols: usize,
+    /// Nodes north-south.
+    pub rows: usize,
 }
 
 /// A tile's split of a layer's vortices: those summed point by point, and the coefficients

@@ -196,7 +196,14 @@ fn tiles_with_a_local_expansion_match_the_point_sums() {
         ] {
             let n = cols * rows;
             let (mut u, mut v, mut w) = (vec![0.0f32; n], vec![0.0f32; n], vec![0.0f32; n]);
-            snap.layer_tile_f32(k, x0, y0, dx, cols, rows, &mut u, &mut v, &mut w);
+            let tile = Tile {
+                x0,
+                y0,
+                dx,
+                cols,
+                rows,
+            };
+            snap.layer_tile_f32(k, &tile, &mut u, &mut v, &mut w);
             for j in 0..rows {
                 for i in 0..cols {
                     let p = snap.layer_velocity3(k, x0 + i as f64 * dx, y0 + j as f64 * dx);
@@ -207,7 +214,7 @@ fn tiles_with_a_local_expansion_match_the_point_sums() {
                 }
             }
             tiles += 1;
-            expanded += usize::from(snap.tile_expansion_terms(k, x0, y0, dx, cols, rows) > 0);
+            expanded += usize::from(snap.tile_expansion_terms(k, &tile) > 0);
         }
     }
     assert!(worst < 2e-6, "worst {worst:e} m/s");
