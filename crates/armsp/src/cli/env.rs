@@ -144,7 +144,27 @@ struct EnvWorld {
 }
 
 impl WorldArgs {
-    /// The world, built with `background` deciding whether a chart image is opened.
+    /// The map and the true current only, with the world's seed: what `env current` needs (a
+    /// mission configuration's network and obstacles are not built, nor can they fail it).
+    fn load_current(
+        &self,
+    ) -> anyhow::Result<(armsp_environment::map::TerrainMap, CurrentModel, u64)> {
+        if self.scenario.is_some() {
+            let w = self.load(false)?;
+            return Ok((w.map, w.current, w.seed));
+        }
+        let (cfg, dir) = self.config.load()?;
+        let map = cfg.map.load(cfg.seed, dir.as_deref())?;
+        let current = CurrentModel::new(
+            &cfg.current,
+            map.width_m(),
+            map.height_m(),
+            derive_seed(cfg.seed, "current", 0),
+        )?;
+        Ok((map, current, cfg.seed))
+    }
+
+    /// The whole world; `want_chart` opens the chart image for a backdrop.
     fn load(&self, want_chart: bool) -> anyhow::Result<EnvWorld> {
         let Some(sc) = &self.scenario else {
             let (cfg, dir) = self.config.load()?;
@@ -360,8 +380,8 @@ fn current_cmd(args: &WorldArgs, t: f64, depth: f64, step: f64, out: &Path) -> a
         bail!("--step {step}: must be positive");
     }
     let outdir = OutDir::prepare(out)?;
-    let world = args.load(false)?;
-    let (map, model) = (&world.map, &world.current);
+    let (map, model, seed) = args.load_current()?;
+    let (map, model) = (&map, &model);
     let snap = model.snapshot(t);
     let Some(layer) = snap.layer_index(depth) else {
         let depths: Vec<String> = snap.depths.iter().map(|d| format!("{d}")).collect();
@@ -405,7 +425,7 @@ fn current_cmd(args: &WorldArgs, t: f64, depth: f64, step: f64, out: &Path) -> a
     let export = CurrentExport {
         t_s: t,
         depth_m: depth,
-        seed: world.seed,
+        seed,
         update_step: snap.step,
         vertical_gamma: snap.gamma,
         formula: "u = -S (y - y0) / (2 pi r^2) (1 - exp(-r^2/l^2)); v = S (x - x0) / (2 pi r^2) (1 - exp(-r^2/l^2)); w = gamma S / (2 pi l^2) exp(-r^2 / (2 l^2)); summed over vortices (S = strength, l = radius_m)",

@@ -287,7 +287,12 @@ fn run_in_pool(a: OrppArgs) -> anyhow::Result<()> {
                 .collect(),
         })
         .collect();
-    let json = serde_json::to_string(&out)?;
+    // The JSON of every sample, made only when printed or written.
+    let json = if a.json || outdir.is_some() {
+        serde_json::to_string(&out)?
+    } else {
+        String::new()
+    };
     if a.json {
         outln!("{json}");
     } else {
