@@ -123,5 +123,68 @@ fn map(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, current, map);
+/// The ocean-model source: the Hook Passage forecast (CMEMS layout, 13 × 12 nodes, 23 depth
+/// levels, 9 hours) as the planner queries it, beside the vortex grid above.
+fn netcdf(c: &mut Criterion) {
+    use armsp_environment::current::netcdf::{NetcdfRequest, load};
+    use armsp_environment::current::{CurrentSource, NetcdfConfig, NoData};
+    let chart = builtin::chart("hook-passage-10km").unwrap();
+    let map = classify(&chart, &ClassifyConfig::default(), None)
+        .unwrap()
+        .map;
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../configs/netcdf/hook-passage-forecast.nc");
+    let config = CurrentConfig {
+        source: CurrentSource::Netcdf,
+        vortices: 20,
+        netcdf: NetcdfConfig {
+            file: file.display().to_string(),
+            start_time: "2026-03-01T00:00:00Z".to_string(),
+            ..NetcdfConfig::default()
+        },
+        ..CurrentConfig::default()
+    };
+    let model = CurrentModel::build(&config, &map, 1, None).unwrap();
+    let region = [0.0, 0.0, 10_000.0, 10_000.0];
+    let sensed = CurrentGrid::lazy(Arc::new(model.snapshot(1800.0)), region, 20.0);
+    let truth = CurrentGrid::lazy(Arc::new(model.truth(1800.0)), region, 20.0);
+    let pts = points(4096);
+    let mut g = c.benchmark_group("current (netcdf)");
+    g.bench_function(
+        "forecast sample, random points (bilinear, depth, time)",
+        |b| {
+            let mut i = 0;
+            b.iter(|| {
+                i = (i + 1) & 4095;
+                black_box(sensed.velocity(black_box(&pts[i])))
+            })
+        },
+    );
+    g.bench_function(
+        "truth sample, random points (forecast + 20-vortex grid)",
+        |b| {
+            let mut i = 0;
+            b.iter(|| {
+                i = (i + 1) & 4095;
+                black_box(truth.velocity(black_box(&pts[i])))
+            })
+        },
+    );
+    g.sample_size(10);
+    let req = NetcdfRequest {
+        u: None,
+        v: None,
+        w: None,
+        start_time: "2026-03-01T00:00:00Z",
+        scale: 1.0,
+        no_data: NoData::Error,
+        depth_max_m: 100.0,
+    };
+    g.bench_function("read the 220 kB NetCDF-4 forecast over the chart", |b| {
+        b.iter(|| black_box(load(&file, &map, &req).unwrap()))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, current, map, netcdf);
 criterion_main!(benches);

@@ -284,9 +284,15 @@ pub fn run_config(base: &ArmspConfig, seed: u64, run: usize) -> ArmspConfig {
     c
 }
 
-/// Flies every item of the shard (`None`: all items).
+/// Flies every item of the shard (`None`: all items); the configuration's relative paths
+/// (chart, network, current files) resolve against `base_dir`.
 /// `progress` counts the missions as they finish ([`Progress::hidden`] for none).
-pub fn run(base: &ArmspConfig, meta: &McMeta, progress: &Progress) -> Result<McResult, ArmspError> {
+pub fn run(
+    base: &ArmspConfig,
+    base_dir: Option<&std::path::Path>,
+    meta: &McMeta,
+    progress: &Progress,
+) -> Result<McResult, ArmspError> {
     for t in &meta.tar {
         armsp_tar::Algorithm::parse(t).map_err(|e| ArmspError::Config(e.to_string()))?;
     }
@@ -309,7 +315,7 @@ pub fn run(base: &ArmspConfig, meta: &McMeta, progress: &Progress) -> Result<McR
         .map(|&r| {
             let cfg = run_config(base, meta.seed, r);
             let mut rows = Vec::new();
-            let prepared = runner::prepare_cached(cfg.clone(), None, &maps)?;
+            let prepared = runner::prepare_cached(cfg.clone(), base_dir, &maps)?;
             for (j, (t, o)) in pairs.iter().enumerate() {
                 let k = r * p + j;
                 if !wanted(k) {

@@ -398,7 +398,7 @@ pub fn mission_figure(
     };
     draw_map(&mut fig, &view, raster, 0.45);
     let snap = env.current.snapshot(0.0);
-    let max = env.current.config().max_speed_mps.max(1e-9);
+    let max = env.current.nominal_peak_mps().max(1e-9);
     draw_current(&mut fig, &view, Some(&env.map), &snap, 0.0, 28, max);
     draw_network(&mut fig, &view, &env.network);
     draw_obstacle_states(

@@ -45,6 +45,17 @@ pub fn load(
             p.display().to_string(),
         ),
     };
-    let file = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+    let mut file: armsp_orpp::scenario::ScenarioFile =
+        toml::from_str(&text).map_err(|e| anyhow::anyhow!("{origin}: {e}"))?;
+    // A scenario file's NetCDF currents are relative to the file, as a configuration's are.
+    if let ScenarioSource::File(p) = src {
+        let dir = p.parent().unwrap_or(std::path::Path::new(""));
+        let nc = &mut file.current.netcdf;
+        for f in std::iter::once(&mut nc.file).chain(nc.truth_file.as_mut()) {
+            if !f.is_empty() && std::path::Path::new(f.as_str()).is_relative() {
+                *f = dir.join(&*f).display().to_string();
+            }
+        }
+    }
     Ok((file, origin))
 }

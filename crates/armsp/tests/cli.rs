@@ -558,3 +558,135 @@ fn orpp_reports_the_oracle_of_its_leg_when_asked() {
         "{text}"
     );
 }
+
+/// The shipped ocean-model mission, and a copy of it whose files do not fit.
+#[test]
+fn netcdf_currents_from_the_command_line_and_files_that_do_not_fit() {
+    let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+    let cfg = configs.join("netcdf-mission.toml");
+    let dir = tempfile::tempdir().unwrap();
+    // The sensed (forecast) and true fields export on the same grid, at any depth.
+    let (a, b) = (dir.path().join("sensed"), dir.path().join("true"));
+    let out = ok(&cli(&[
+        "env",
+        "current",
+        "--config",
+        s(&cfg),
+        "--depth",
+        "12.5",
+        "--time",
+        "1800",
+        "--step",
+        "500",
+        "--out",
+        s(&a),
+    ]));
+    assert!(
+        out.contains("sensed current") && out.contains("hook-passage-forecast.nc"),
+        "{out}"
+    );
+    let out = ok(&cli(&[
+        "env",
+        "current",
+        "--config",
+        s(&cfg),
+        "--depth",
+        "12.5",
+        "--time",
+        "1800",
+        "--step",
+        "500",
+        "--truth",
+        "--out",
+        s(&b),
+    ]));
+    assert!(
+        out.contains("true current") && out.contains("20 vortices"),
+        "{out}"
+    );
+    let read = |d: &Path| -> serde_json::Value {
+        serde_json::from_slice(&std::fs::read(d.join("current.json")).unwrap()).unwrap()
+    };
+    let (va, vb) = (read(&a), read(&b));
+    assert_eq!(va["source"], "netcdf");
+    assert_eq!(
+        (va["field"].as_str(), vb["field"].as_str()),
+        (Some("sensed"), Some("true"))
+    );
+    let (ua, ub) = (va["u"].as_array().unwrap(), vb["u"].as_array().unwrap());
+    assert_eq!(ua.len(), 21 * 21);
+    let differ = ua.iter().zip(ub).filter(|(x, y)| x != y).count();
+    assert!(
+        differ > 400,
+        "the truth is the forecast perturbed: {differ} of 441 differ"
+    );
+    // A mission on it.
+    let m = dir.path().join("mission");
+    let out = ok(&cli(&[
+        "run",
+        "--config",
+        s(&cfg),
+        "--pictures",
+        "none",
+        "--out",
+        s(&m),
+    ]));
+    assert!(out.contains("SUCCESS"), "{out}");
+    // A budget longer than the file's times, a depth below its levels, a missing file.
+    // Copies of it in the temporary directory, its files named by absolute paths.
+    let text = std::fs::read_to_string(&cfg)
+        .unwrap()
+        .replace("\"netcdf/", &format!("\"{}/netcdf/", configs.display()));
+    let write = |name: &str, body: String| {
+        let p = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&p, body).unwrap();
+        p
+    };
+    let long = write(
+        "long",
+        text.replace("budget_s = 7200.0", "budget_s = 36000.0"),
+    );
+    let r = cli(&[
+        "run",
+        "--config",
+        s(&long),
+        "--out",
+        s(&dir.path().join("x")),
+    ]);
+    fails_with(
+        &r,
+        &[
+            "hook-passage-forecast.nc",
+            "+6.00 h",
+            "+10.00 h",
+            "start_time",
+        ],
+    );
+    let deep = write(
+        "deep",
+        text.replace("vortices = 20", "vortices = 20\ndepth_max_m = 300.0"),
+    );
+    let r = cli(&[
+        "env",
+        "current",
+        "--config",
+        s(&deep),
+        "--out",
+        s(&dir.path().join("y")),
+    ]);
+    fails_with(&r, &["depth levels down to", "current.depth_max_m = 300 m"]);
+    let gone = write(
+        "gone",
+        text.replace("hook-passage-forecast.nc", "no-such-forecast.nc"),
+    );
+    let r = cli(&[
+        "env",
+        "render",
+        "--config",
+        s(&gone),
+        "--out",
+        s(&dir.path().join("z")),
+    ]);
+    fails_with(&r, &["no-such-forecast.nc"]);
+    assert!(!dir.path().join("x").exists() && !dir.path().join("z").exists());
+}

@@ -799,3 +799,33 @@ fn a_leg_slowed_past_the_budget_fails_with_a_typed_outcome() {
         other => panic!("not late: {other:?}"),
     }
 }
+
+/// With an ocean model's forecast the vehicle plans in the forecast and flies the truth: a
+/// perfect forecast makes the flown legs match their plans far more closely than a perturbed
+/// one (a stronger, later tide plus vortices).
+#[test]
+fn netcdf_missions_fly_the_truth_and_plan_with_the_forecast() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/netcdf-mission.toml");
+    let (perturbed, dir) = ArmspConfig::load(&path).unwrap();
+    let mut perfect = perturbed.clone();
+    perfect.current.netcdf.truth_file = None;
+    perfect.current.netcdf.perturbation_mps = 0.0;
+    let mismatch = |c: ArmspConfig| {
+        let p = runner::prepare(c, Some(&dir)).unwrap();
+        let log = runner::fly(&p).unwrap();
+        assert!(log.summary.success, "{:?}", log.summary);
+        let legs: Vec<f64> = log
+            .legs
+            .iter()
+            .filter(|l| l.execution.reached && l.execution.replans == 0)
+            .map(|l| (l.execution.time_s / l.execution.planned_time_s - 1.0).abs())
+            .collect();
+        assert!(legs.len() >= 5, "{} legs", legs.len());
+        legs.iter().sum::<f64>() / legs.len() as f64
+    };
+    let (exact, off) = (mismatch(perfect), mismatch(perturbed));
+    eprintln!("mean |flown / planned - 1|: perfect forecast {exact:.4}, perturbed {off:.4}");
+    assert!(exact < 0.01, "{exact}");
+    assert!(off > 3.0 * exact, "{off} against {exact}");
+}

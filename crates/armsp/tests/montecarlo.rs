@@ -63,10 +63,10 @@ fn merged_shards_equal_the_single_machine_result() {
         orpp: vec!["de".into()],
         shard,
     };
-    let full = montecarlo::run(&base, &meta(None), &Progress::hidden()).unwrap();
+    let full = montecarlo::run(&base, None, &meta(None), &Progress::hidden()).unwrap();
     assert_eq!(full.rows.len(), 6);
     let parts: Vec<McResult> = (0..3)
-        .map(|i| montecarlo::run(&base, &meta(Some((i, 3))), &Progress::hidden()).unwrap())
+        .map(|i| montecarlo::run(&base, None, &meta(Some((i, 3))), &Progress::hidden()).unwrap())
         .collect();
     assert!(parts.iter().all(|p| p.rows.len() == 2));
     let merged = montecarlo::merge(parts.clone()).unwrap();

@@ -179,11 +179,11 @@ impl Environment {
         // The current (whose peak search dominates) and the network depend only on the map:
         // built side by side where threads are available, with the same result.
         let build_current = || {
-            CurrentModel::new(
+            CurrentModel::build(
                 &config.current,
-                map.width_m(),
-                map.height_m(),
+                &map,
                 derive_seed(seed, "current", 0),
+                base_dir,
             )
         };
         let build_network = || -> Result<Network> {
@@ -206,6 +206,8 @@ impl Environment {
         #[cfg(not(feature = "parallel"))]
         let (current, network) = (build_current(), build_network());
         let (current, network) = (current?, network?);
+        // An ocean model's file must span the mission's time (its budget).
+        current.check_covers(&map, Some((0.0, network.budget_s)))?;
         let keep_out: Vec<_> = network.nodes().iter().map(|n| n.position).collect();
         let obstacles = ObstacleField::generate(
             &config.obstacles,

@@ -71,6 +71,9 @@ pub enum EnvError {
     /// A network could not be generated with the requested settings.
     #[error("network generation: {0}")]
     Generation(String),
+    /// An ocean-model current (a NetCDF file) cannot be read or does not cover the mission.
+    #[error("current: {0}")]
+    Current(String),
     /// JSON or TOML could not be parsed.
     #[error("{path}: {message}")]
     Parse {

@@ -372,7 +372,7 @@ impl ObstacleField {
             if let Some(model) = current {
                 let step = model.step_at(t);
                 if snap.as_ref().is_none_or(|s| s.step != step) {
-                    snap = Some(model.snapshot_at_step(step));
+                    snap = Some(model.truth_at_step(step));
                 }
             }
             for (ob, tr) in obstacles.iter().zip(track.iter_mut()) {

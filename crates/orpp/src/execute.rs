@@ -35,7 +35,8 @@ pub struct World<'a> {
     pub map: &'a TerrainMap,
     /// Coast dilated by the planner's clearance.
     pub mask: &'a CellMask,
-    /// The true current.
+    /// The current: its sensed snapshots are what the vehicle plans with, its
+    /// [`truth`](CurrentModel::truth) what it flies in.
     pub current: &'a CurrentModel,
     /// The true obstacles (and their sonar).
     pub obstacles: &'a ObstacleField,
@@ -471,7 +472,7 @@ impl Flight<'_, '_> {
     fn follow(&mut self) -> bool {
         let period = self.world.current.config().update_period_s;
         let next_update = ((self.t / period).floor() + 1.0) * period;
-        let snap = self.world.current.snapshot(self.t);
+        let snap = self.world.current.truth(self.t);
         while self.k + 1 < self.path.len() {
             let b = self.path[self.k + 1];
             if (b - self.pos).norm() < 1e-9 {

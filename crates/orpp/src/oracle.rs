@@ -116,7 +116,7 @@ pub trait TimeField {
     fn velocity(&self, k: u64, p: &Vec3) -> Vec3;
 }
 
-/// The true Lamb-vortex field of a [`World`], gridded per update step on first use (the grid of
+/// The true field of a [`World`] ([`CurrentModel::truth`]), gridded per update step on first use (the grid of
 /// the planners, within 0.3 % of the peak speed of the analytic sum).
 pub struct ModelField<'a> {
     model: &'a CurrentModel,
@@ -144,29 +144,27 @@ impl TimeField for ModelField<'_> {
     }
     fn step_start(&self, k: u64) -> f64 {
         let c = self.model.config();
-        if c.update_rate == 0.0 {
+        if self.model.is_frozen() {
             if k == 0 { 0.0 } else { f64::INFINITY }
         } else {
             k as f64 * c.update_period_s
         }
     }
     fn peak_mps(&self) -> f64 {
-        // The strengths are scaled to the configured peak at the start; their random walk
-        // (a few per cent per update) may exceed it a little.
-        1.25 * self.model.config().max_speed_mps
+        self.model.peak_bound_mps()
     }
     fn velocity(&self, k: u64, p: &Vec3) -> Vec3 {
         match self.grids.get(k as usize) {
             Some(cell) => cell
                 .get_or_init(|| {
                     CurrentGrid::lazy(
-                        Arc::new(self.model.snapshot_at_step(k)),
+                        Arc::new(self.model.truth_at_step(k)),
                         self.region,
                         self.model.config().grid_spacing_m,
                     )
                 })
                 .velocity(p),
-            None => self.model.snapshot_at_step(k).velocity(p),
+            None => self.model.truth_at_step(k).velocity(p),
         }
     }
 }

@@ -107,18 +107,16 @@ impl ScenarioWorld {
                 .with_origin(window.origin_m())
         };
         let mask = map.coast_mask(file.orpp.clearance_m);
-        let current = CurrentModel::new(
-            &file.current,
-            map.width_m(),
-            map.height_m(),
-            derive_seed(seed, "current", 0),
-        )?;
+        // Relative NetCDF paths were resolved against the scenario file by its loader.
+        let current =
+            CurrentModel::build(&file.current, &map, derive_seed(seed, "current", 0), None)?;
         let start = Vec3::from(s.start);
         let target = Vec3::from(s.target);
+        // The leg's time: four times its straight run at the vehicle's speed.
+        let leg_end_s = s.t0_s + 4.0 * (target - start).norm() / file.orpp.vehicle.speed_mps;
+        current.check_covers(&map, Some((s.t0_s, leg_end_s)))?;
         let mut ocfg = file.obstacles.clone();
-        ocfg.horizon_s = ocfg
-            .horizon_s
-            .max(s.t0_s + 4.0 * (target - start).norm() / file.orpp.vehicle.speed_mps);
+        ocfg.horizon_s = ocfg.horizon_s.max(leg_end_s);
         let obstacles = ObstacleField::generate(
             &ocfg,
             derive_seed(seed, "obstacles", 0),

@@ -46,12 +46,17 @@ pub enum EnvCommand {
         /// Mission time, seconds.
         #[arg(long, default_value_t = 0.0)]
         time: f64,
-        /// Depth of a layer, metres (layers are evenly spaced over [0, current.depth_max_m]).
+        /// Depth, metres: a layer's for the vortex field (layers are evenly spaced over
+        /// [0, current.depth_max_m]), any in that range for an ocean model's.
         #[arg(long, default_value_t = 0.0)]
         depth: f64,
         /// Grid spacing of the samples, metres.
         #[arg(long, default_value_t = 100.0)]
         step: f64,
+        /// The true field (an ocean model's forecast plus its perturbation, or the truth file)
+        /// instead of the sensed one; the same field for the vortex source.
+        #[arg(long)]
+        truth: bool,
         /// Output directory: current.json.
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
@@ -77,6 +82,9 @@ pub enum EnvCommand {
         /// Depth of the current drawn, metres.
         #[arg(long, default_value_t = 0.0)]
         depth: f64,
+        /// Draw the true current instead of the sensed one (they differ for an ocean model's).
+        #[arg(long)]
+        truth: bool,
         /// Background: the chart's own colours or the classified map.
         #[arg(long, value_enum, default_value_t = Background::Chart)]
         background: Background,
@@ -135,7 +143,7 @@ struct EnvWorld {
     chart: Option<Chart>,
     /// A scenario's leg, start and target.
     leg: Option<(armsp_environment::Vec3, armsp_environment::Vec3)>,
-    /// Peak current speed of the configuration, m/s.
+    /// Peak current speed of the world (colour scale), m/s.
     max_speed: f64,
     /// Depth of the deepest layer, metres.
     depth_max: f64,
@@ -155,11 +163,11 @@ impl WorldArgs {
         }
         let (cfg, dir) = self.config.load()?;
         let map = cfg.map.load(cfg.seed, dir.as_deref())?;
-        let current = CurrentModel::new(
+        let current = CurrentModel::build(
             &cfg.current,
-            map.width_m(),
-            map.height_m(),
+            &map,
             derive_seed(cfg.seed, "current", 0),
+            dir.as_deref(),
         )?;
         Ok((map, current, cfg.seed))
     }
@@ -173,6 +181,7 @@ impl WorldArgs {
                 (true, MapSource::Chart) => Some(cfg.map.open_chart(dir.as_deref())?),
                 _ => None,
             };
+            let max_speed = env.current.nominal_peak_mps();
             return Ok(EnvWorld {
                 source: env.map.source().to_string(),
                 map: env.map,
@@ -182,7 +191,7 @@ impl WorldArgs {
                 network: Some(env.network),
                 chart,
                 leg: None,
-                max_speed: cfg.current.max_speed_mps,
+                max_speed,
                 depth_max: cfg.current.depth_max_m,
             });
         };
@@ -205,7 +214,7 @@ impl WorldArgs {
             } else {
                 format!("{origin}: {}", file.scenario.name)
             },
-            max_speed: file.current.max_speed_mps,
+            max_speed: w.current.nominal_peak_mps(),
             depth_max: file.current.depth_max_m,
             map: w.map,
             current: w.current,
@@ -239,8 +248,18 @@ pub fn run(cmd: EnvCommand) -> anyhow::Result<()> {
             time,
             depth,
             step,
+            truth,
             out,
-        } => current_cmd(&world, time, depth, step, &out),
+        } => current_cmd(
+            &world,
+            RenderAt {
+                t: time,
+                depth,
+                truth,
+            },
+            step,
+            &out,
+        ),
         EnvCommand::Obstacles {
             world,
             step,
@@ -253,13 +272,18 @@ pub fn run(cmd: EnvCommand) -> anyhow::Result<()> {
             network,
             time,
             depth,
+            truth,
             background,
             out,
             pictures,
         } => render_cmd(
             &world,
             network.as_deref(),
-            RenderAt { t: time, depth },
+            RenderAt {
+                t: time,
+                depth,
+                truth,
+            },
             background,
             &out,
             pictures,
@@ -351,6 +375,12 @@ struct CurrentExport<'a> {
     depth_m: f64,
     seed: u64,
     update_step: u64,
+    /// `lamb` or `netcdf`.
+    source: &'static str,
+    /// `sensed` or `true`.
+    field: &'static str,
+    /// The ocean model's file and variables, if any.
+    gridded: Option<&'a str>,
     vertical_gamma: f64,
     formula: &'static str,
     vortices: &'a [Vortex],
@@ -372,7 +402,8 @@ fn readable(x: f64) -> String {
 /// Most samples `armsp env current` writes (three numbers each; about 60 MB of JSON).
 const MAX_CURRENT_SAMPLES: usize = 1_000_000;
 
-fn current_cmd(args: &WorldArgs, t: f64, depth: f64, step: f64, out: &Path) -> anyhow::Result<()> {
+fn current_cmd(args: &WorldArgs, at: RenderAt, step: f64, out: &Path) -> anyhow::Result<()> {
+    let RenderAt { t, depth, truth } = at;
     if !(t.is_finite() && t >= 0.0) {
         bail!("--time {t}: must be a non-negative number of seconds");
     }
@@ -382,13 +413,29 @@ fn current_cmd(args: &WorldArgs, t: f64, depth: f64, step: f64, out: &Path) -> a
     let outdir = OutDir::prepare(out)?;
     let (map, model, seed) = args.load_current()?;
     let (map, model) = (&map, &model);
-    let snap = model.snapshot(t);
-    let Some(layer) = snap.layer_index(depth) else {
-        let depths: Vec<String> = snap.depths.iter().map(|d| format!("{d}")).collect();
-        bail!(
-            "--depth {depth} is not a layer depth (layers at {} m)",
-            depths.join(", ")
-        );
+    let snap = if truth {
+        model.truth(t)
+    } else {
+        model.snapshot(t)
+    };
+    let gridded = model.forecast().is_some();
+    // The vortex field is exported per layer (exactly the analytic sum); an ocean model's at
+    // any depth of the current's range.
+    let layer = if gridded {
+        let depth_max = model.config().depth_max_m;
+        if !(depth.is_finite() && (0.0..=depth_max).contains(&depth)) {
+            bail!("--depth {depth}: must be within [0, {depth_max}] m (current.depth_max_m)");
+        }
+        None
+    } else {
+        let Some(layer) = snap.layer_index(depth) else {
+            let depths: Vec<String> = snap.depths.iter().map(|d| format!("{d}")).collect();
+            bail!(
+                "--depth {depth} is not a layer depth (layers at {} m)",
+                depths.join(", ")
+            );
+        };
+        Some(layer)
     };
     // Bounded before anything is allocated (a tiny step would ask for petabytes).
     let (nxf, nyf) = (
@@ -416,20 +463,39 @@ fn current_cmd(args: &WorldArgs, t: f64, depth: f64, step: f64, out: &Path) -> a
     );
     for iy in 0..ny {
         for ix in 0..nx {
-            let s = snap.layer_velocity3(layer, ix as f64 * step, iy as f64 * step);
+            let (x, y) = (ix as f64 * step, iy as f64 * step);
+            let s = match layer {
+                Some(k) => snap.layer_velocity3(k, x, y),
+                None => {
+                    let c = snap.velocity(&armsp_environment::Vec3::new(x, y, depth));
+                    [c.x, c.y, c.z]
+                }
+            };
             u.push(s[0]);
             v.push(s[1]);
             w.push(s[2]);
         }
     }
+    let vortices: &[Vortex] = match layer {
+        Some(k) => &snap.layers[k],
+        // Depth-interpolated vortices have no single list: the bracketing layer above's.
+        None => &snap.layers[snap.depth_bracket(depth).0],
+    };
     let export = CurrentExport {
         t_s: t,
         depth_m: depth,
         seed,
         update_step: snap.step,
+        source: if gridded { "netcdf" } else { "lamb" },
+        field: if truth { "true" } else { "sensed" },
+        gridded: snap.gridded.as_ref().map(|g| g.field.name()),
         vertical_gamma: snap.gamma,
-        formula: "u = -S (y - y0) / (2 pi r^2) (1 - exp(-r^2/l^2)); v = S (x - x0) / (2 pi r^2) (1 - exp(-r^2/l^2)); w = gamma S / (2 pi l^2) exp(-r^2 / (2 l^2)); summed over vortices (S = strength, l = radius_m)",
-        vortices: &snap.layers[layer],
+        formula: if gridded {
+            "the ocean model's field (bilinear in the plane, linear in depth, frozen at the update's time, linearly interpolated between the file's times) plus, for the true field, the vortices: u = -S (y - y0) / (2 pi r^2) (1 - exp(-r^2/l^2)); v = S (x - x0) / (2 pi r^2) (1 - exp(-r^2/l^2)); w = gamma S / (2 pi l^2) exp(-r^2 / (2 l^2)), linear in depth between the layers"
+        } else {
+            "u = -S (y - y0) / (2 pi r^2) (1 - exp(-r^2/l^2)); v = S (x - x0) / (2 pi r^2) (1 - exp(-r^2/l^2)); w = gamma S / (2 pi l^2) exp(-r^2 / (2 l^2)); summed over vortices (S = strength, l = radius_m)"
+        },
+        vortices,
         grid: GridSpec {
             x0: 0.0,
             y0: 0.0,
@@ -447,10 +513,15 @@ fn current_cmd(args: &WorldArgs, t: f64, depth: f64, step: f64, out: &Path) -> a
         serde_json::to_string_pretty(&export)?.as_bytes(),
     )?;
     let d = outdir.commit()?;
+    let what = match &snap.gridded {
+        Some(g) if vortices.is_empty() => g.field.name().to_string(),
+        Some(g) => format!("{} plus {} vortices", g.field.name(), vortices.len()),
+        None => format!("{} vortices", vortices.len()),
+    };
     outln!(
-        "current at t = {t} s (update step {}), depth {depth} m: {} vortices, {nx} × {ny} samples → {}",
+        "{} current at t = {t} s (update step {}), depth {depth} m: {what}, {nx} × {ny} samples → {}",
+        if truth { "true" } else { "sensed" },
         snap.step,
-        snap.layers[layer].len(),
         d.join("current.json").display()
     );
     Ok(())
@@ -481,6 +552,8 @@ fn network_cmd(args: &ConfigArgs, out: &Path) -> anyhow::Result<()> {
 struct RenderAt {
     t: f64,
     depth: f64,
+    /// The true field rather than the sensed one.
+    truth: bool,
 }
 
 fn render_cmd(
@@ -491,7 +564,7 @@ fn render_cmd(
     out: &Path,
     pictures: Pictures,
 ) -> anyhow::Result<()> {
-    let RenderAt { t, depth } = at;
+    let RenderAt { t, depth, truth } = at;
     if !(t.is_finite() && t >= 0.0) {
         bail!("--time {t}: must be a non-negative number of seconds");
     }
@@ -519,7 +592,11 @@ fn render_cmd(
         None => render::classified_raster(&world.map),
     };
     render::draw_map(&mut fig, &view, raster, 0.35);
-    let snap = Arc::new(world.current.snapshot(t));
+    let snap = Arc::new(if truth {
+        world.current.truth(t)
+    } else {
+        world.current.snapshot(t)
+    });
     let max = world.max_speed.max(1e-9);
     render::draw_current(
         &mut fig,
@@ -543,8 +620,14 @@ fn render_cmd(
         Some(n) => format!("{} waypoints, {} tasks", n.node_count(), n.task_count()),
         None => "one leg".to_string(),
     };
+    // An ocean model's field is sensed (the forecast) or true (forecast plus perturbation).
+    let field = match (world.current.forecast().is_some(), truth) {
+        (false, _) => "",
+        (true, false) => ", forecast (sensed)",
+        (true, true) => ", true current",
+    };
     let title = format!(
-        "{}  |  seed {}  |  t = {t:.0} s, depth {depth:.0} m  |  {what}, {} obstacles",
+        "{}  |  seed {}  |  t = {t:.0} s, depth {depth:.0} m{field}  |  {what}, {} obstacles",
         world.source,
         world.seed,
         states.len()

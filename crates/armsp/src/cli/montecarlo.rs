@@ -168,9 +168,12 @@ pub fn run(a: McArgs) -> anyhow::Result<()> {
         bail!("--runs must be at least 1");
     }
     let shard = parse_shard(&a)?;
-    let base = match &a.config {
-        Some(p) => ArmspConfig::load(p)?.0,
-        None => mc_default(),
+    let (base, base_dir) = match &a.config {
+        Some(p) => {
+            let (c, d) = ArmspConfig::load(p)?;
+            (c, Some(d))
+        }
+        None => (mc_default(), None),
     };
     let meta = McMeta {
         runs: a.runs,
@@ -185,7 +188,7 @@ pub fn run(a: McArgs) -> anyhow::Result<()> {
     }
     let pool = super::run::pool(a.threads)?;
     let progress = Progress::stderr("montecarlo", meta.shard_items(), "missions");
-    let res = pool.install(|| montecarlo::run(&base, &meta, &progress))?;
+    let res = pool.install(|| montecarlo::run(&base, base_dir.as_deref(), &meta, &progress))?;
     outln!("{}", res.summary_md());
     if let Some(o) = &a.out {
         let d = write(o, a.pictures, &res)?;

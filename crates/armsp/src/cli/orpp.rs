@@ -416,7 +416,7 @@ fn plot(
         &snap,
         world.start.z,
         22,
-        world.file.current.max_speed_mps.max(1e-9),
+        world.current.nominal_peak_mps().max(1e-9),
     );
     if let Some((_, first)) = results.first() {
         render::draw_obstacle_states(

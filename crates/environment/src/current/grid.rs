@@ -44,6 +44,8 @@ pub struct CurrentGrid {
     /// Values padded to four lanes so that a bilinear lookup is a few 4-wide operations.
     tiles: Vec<OnceLock<Box<[[f32; 4]]>>>,
     snapshot: Arc<CurrentSnapshot>,
+    /// Whether the snapshot has no vortices (an ocean model's field alone: no tiles needed).
+    vortex_free: bool,
 }
 
 impl CurrentGrid {
@@ -118,11 +120,15 @@ impl CurrentGrid {
             tiles: (0..tiles_x * tiles_y * (layer_hi - layer_lo + 1))
                 .map(|_| OnceLock::new())
                 .collect(),
+            vortex_free: snapshot.vortex_free(),
             snapshot,
         }
     }
 
     fn fill_all(&self) {
+        if self.vortex_free {
+            return;
+        }
         #[cfg(feature = "parallel")]
         {
             use rayon::prelude::*;
@@ -228,8 +234,26 @@ impl CurrentGrid {
 }
 
 impl CurrentSampler for CurrentGrid {
+    /// The vortices' part from the tiles plus the ocean model's part sampled directly (it is a
+    /// grid already).
     #[inline]
     fn velocity(&self, p: &Vec3) -> Vec3 {
+        if self.snapshot.gridded.is_none() {
+            return self.vortex_velocity(p);
+        }
+        let g = self.snapshot.gridded_velocity(p);
+        if self.vortex_free {
+            g
+        } else {
+            g + self.vortex_velocity(p)
+        }
+    }
+}
+
+impl CurrentGrid {
+    /// The vortices' part of the field from the tiles.
+    #[inline]
+    fn vortex_velocity(&self, p: &Vec3) -> Vec3 {
         let fx = (p.x - self.x0) * self.inv_spacing;
         let fy = (p.y - self.y0) * self.inv_spacing;
         // Evenly spaced layers (CurrentConfig::layer_depth) make the bracket arithmetic.
@@ -251,7 +275,7 @@ impl CurrentSampler for CurrentGrid {
             && k0 >= self.layer_lo
             && k1 <= self.layer_hi;
         if !inside {
-            return self.snapshot.velocity(p);
+            return self.snapshot.vortex_velocity(p);
         }
         // Non-negative here: a signed conversion is a single instruction.
         let ix = (fx as i64 as usize).min(self.nx - 2);

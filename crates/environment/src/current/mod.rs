@@ -11,10 +11,19 @@
 //!   between updates (the vehicle's ADCP reports a new field at each update).
 //! - [`CurrentSnapshot`] evaluates the analytic sum; [`CurrentGrid`] is the fast path
 //!   (precomputed per-layer grids, bilinear in the plane and linear in depth).
+//! - `current.source = "netcdf"` (SPEC §6): an ocean model's forecast read from CF-NetCDF
+//!   ([`netcdf`], a [`GriddedCurrent`]) is what the vehicle senses; the true field it flies is
+//!   the forecast (or a second file, `current.netcdf.truth_file`) plus the Lamb-vortex field of
+//!   this table scaled to `current.netcdf.perturbation_mps` ([`CurrentModel::truth`]).
 
+pub mod cftime;
 mod grid;
+pub mod gridded;
+#[cfg(feature = "netcdf")]
+pub mod netcdf;
 
 pub use grid::CurrentGrid;
+pub use gridded::{GriddedAt, GriddedCurrent, NoData};
 
 use std::sync::{Arc, Mutex};
 
@@ -25,6 +34,7 @@ use serde::{Deserialize, Serialize};
 use crate::Vec3;
 use crate::check;
 use crate::error::{ConfigError, Result};
+use crate::map::TerrainMap;
 use crate::seeding::stream;
 
 /// `r²/l²` beyond which `exp(−r²/l²)` is below `f64` resolution next to 1 and is skipped.
@@ -118,10 +128,66 @@ impl Vortex {
     }
 }
 
+/// Where the current comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CurrentSource {
+    /// The seeded Lamb-vortex field of this table (thesis §4.2.3).
+    #[default]
+    Lamb,
+    /// An ocean model's forecast in CF-NetCDF (`[current.netcdf]`), with the vortex field as
+    /// the truth's departure from it.
+    Netcdf,
+}
+
+/// The `[current.netcdf]` table: an ocean-model current file (SPEC §6).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NetcdfConfig {
+    /// The forecast the vehicle senses: a CF-NetCDF file (relative to the config file).
+    pub file: String,
+    /// The true field's gridded part, e.g. the next day's analysis (default: the forecast).
+    pub truth_file: Option<String>,
+    /// Mission time 0 in the file's calendar, e.g. `2026-03-01T00:00:00Z`.
+    pub start_time: String,
+    /// Eastward velocity variable (default: found by `standard_name`, then by usual names).
+    pub u: Option<String>,
+    /// Northward velocity variable (default: found like `u`).
+    pub v: Option<String>,
+    /// Upward velocity variable (default: found like `u` if the file has one; `"none"`
+    /// ignores it).
+    pub w: Option<String>,
+    /// Factor on every velocity read.
+    pub scale: f64,
+    /// Peak speed of the Lamb-vortex perturbation of the truth, m/s (the vortex settings of
+    /// `[current]` with this peak instead of `max_speed_mps`); 0 makes the forecast exact.
+    pub perturbation_mps: f64,
+    /// Grid nodes with no data where the chart has water: `error` or `nearest`.
+    pub no_data: NoData,
+}
+
+impl Default for NetcdfConfig {
+    fn default() -> Self {
+        NetcdfConfig {
+            file: String::new(),
+            truth_file: None,
+            start_time: String::new(),
+            u: None,
+            v: None,
+            w: None,
+            scale: 1.0,
+            perturbation_mps: 0.1,
+            no_data: NoData::Error,
+        }
+    }
+}
+
 /// Settings of the current field (SPEC §2.2); defaults follow the thesis.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CurrentConfig {
+    /// `lamb` (the vortex field of this table) or `netcdf` (`[current.netcdf]`).
+    pub source: CurrentSource,
     /// Number of vortices `N` (thesis: 50); 0 gives still water.
     pub vortices: usize,
     /// Smallest vortex radius `l`, metres.
@@ -152,6 +218,8 @@ pub struct CurrentConfig {
     pub drift_strength_frac: f64,
     /// Spacing of the precomputed fast-path grid, metres (at most `radius_min_m / 5`).
     pub grid_spacing_m: f64,
+    /// The ocean-model file of `source = "netcdf"`.
+    pub netcdf: NetcdfConfig,
 }
 
 impl Default for CurrentConfig {
@@ -172,6 +240,8 @@ impl Default for CurrentConfig {
             drift_radius_frac: 0.05,
             drift_strength_frac: 0.05,
             grid_spacing_m: 20.0,
+            source: CurrentSource::Lamb,
+            netcdf: NetcdfConfig::default(),
         }
     }
 }
@@ -209,7 +279,45 @@ impl CurrentConfig {
             self.grid_spacing_m,
             0.0,
             self.radius_min_m / 5.0,
-        )
+        )?;
+        let nc = &self.netcdf;
+        match self.source {
+            CurrentSource::Lamb => {
+                if !nc.file.is_empty() {
+                    return Err(ConfigError::new(
+                        k("netcdf.file"),
+                        &nc.file,
+                        format!(
+                            "empty while {prefix}.source = \"lamb\" (set source = \"netcdf\" to use it)"
+                        ),
+                    ));
+                }
+            }
+            CurrentSource::Netcdf => {
+                if nc.file.trim().is_empty() {
+                    return Err(ConfigError::new(
+                        k("netcdf.file"),
+                        "\"\"",
+                        format!("a CF-NetCDF file when {prefix}.source = \"netcdf\""),
+                    ));
+                }
+                if let Err(e) = cftime::Timestamp::parse(&nc.start_time) {
+                    return Err(ConfigError::new(
+                        k("netcdf.start_time"),
+                        format!("{:?}", nc.start_time),
+                        e,
+                    ));
+                }
+                check::in_range_open_lo(&k("netcdf.scale"), nc.scale, 0.0, 10.0)?;
+                check::in_range(
+                    &k("netcdf.perturbation_mps"),
+                    nc.perturbation_mps,
+                    0.0,
+                    10.0,
+                )?;
+            }
+        }
+        Ok(())
     }
 
     /// Depth of layer `k`, metres.
@@ -247,6 +355,11 @@ pub struct CurrentModel {
     /// Layer-0 vortices after each update step computed so far (`walked[s]` after `s` steps),
     /// shared by clones: a snapshot no longer replays the random walk from the start.
     walked: Arc<Mutex<Vec<Arc<Vec<Vortex>>>>>,
+    /// An ocean model's forecast (`source = "netcdf"`): what the vehicle senses; the vortices
+    /// are then only the truth's departure from it.
+    forecast: Option<Arc<GriddedCurrent>>,
+    /// The gridded part of the truth when it is not the forecast (`netcdf.truth_file`).
+    truth_file: Option<Arc<GriddedCurrent>>,
 }
 
 /// Update steps whose vortex states [`CurrentModel`] keeps (68 h of 60 s updates); later steps
@@ -266,6 +379,10 @@ pub struct CurrentSnapshot {
     pub layers: Vec<Vec<Vortex>>,
     /// Vertical-component scale `γ`.
     pub gamma: f64,
+    /// An ocean model's field at this step, added to the vortices' (`source = "netcdf"`).
+    /// Where it has no data the field is the vortices' alone: [`CurrentModel::check_covers`]
+    /// makes sure that happens only on land.
+    pub gridded: Option<GriddedAt>,
 }
 
 /// Anything that gives the current velocity `(u, v, w)` in m/s at a point.
@@ -354,6 +471,8 @@ impl CurrentModel {
             offsets,
             scale: 1.0,
             walked: Arc::default(),
+            forecast: None,
+            truth_file: None,
         };
         if config.vortices > 0 && config.max_speed_mps > 0.0 {
             let peak = model.peak_speed(&model.snapshot(0.0));
@@ -390,18 +509,167 @@ impl CurrentModel {
         self.scale
     }
 
+    /// Builds the current of `config` over `map` (SPEC §2.2 and §6): the vortex field of
+    /// [`new`](Self::new), or for `source = "netcdf"` the forecast file (relative paths against
+    /// `base_dir`) with the vortices scaled to `netcdf.perturbation_mps` as the truth's departure.
+    ///
+    /// A NetCDF field is checked against the chart here (extent, data over water, depths down to
+    /// `depth_max_m`); its time window is checked by [`check_covers`](Self::check_covers), which
+    /// needs the mission's duration.
+    pub fn build(
+        config: &CurrentConfig,
+        map: &TerrainMap,
+        seed: u64,
+        base_dir: Option<&std::path::Path>,
+    ) -> Result<Self> {
+        config.validate("current")?;
+        match config.source {
+            CurrentSource::Lamb => Self::new(config, map.width_m(), map.height_m(), seed),
+            CurrentSource::Netcdf => {
+                let mut vortices = config.clone();
+                vortices.max_speed_mps = config.netcdf.perturbation_mps;
+                let model = Self::new(&vortices, map.width_m(), map.height_m(), seed)?;
+                Self::with_netcdf(model, config, map, base_dir)
+            }
+        }
+    }
+
+    #[cfg(feature = "netcdf")]
+    fn with_netcdf(
+        model: Self,
+        config: &CurrentConfig,
+        map: &TerrainMap,
+        base_dir: Option<&std::path::Path>,
+    ) -> Result<Self> {
+        let nc = &config.netcdf;
+        let resolve = |f: &str| {
+            let p = std::path::PathBuf::from(f);
+            match base_dir {
+                Some(d) if p.is_relative() => d.join(p),
+                _ => p,
+            }
+        };
+        let req = netcdf::NetcdfRequest {
+            u: nc.u.as_deref(),
+            v: nc.v.as_deref(),
+            w: nc.w.as_deref(),
+            start_time: &nc.start_time,
+            scale: nc.scale,
+            no_data: nc.no_data,
+            depth_max_m: config.depth_max_m,
+        };
+        let load = |f: &str| -> Result<Arc<GriddedCurrent>> {
+            let g = netcdf::load(&resolve(f), map, &req)?;
+            g.check_covers(map, config.depth_max_m, None)?;
+            Ok(Arc::new(g))
+        };
+        let forecast = load(&nc.file)?;
+        let truth = nc.truth_file.as_deref().map(load).transpose()?;
+        Ok(model.with_gridded(forecast, truth))
+    }
+
+    #[cfg(not(feature = "netcdf"))]
+    fn with_netcdf(
+        _model: Self,
+        _config: &CurrentConfig,
+        _map: &TerrainMap,
+        _base_dir: Option<&std::path::Path>,
+    ) -> Result<Self> {
+        Err(crate::error::EnvError::Current(
+            "current.source = \"netcdf\" needs the `netcdf` feature of armsp-environment \
+             (on by default)"
+                .to_string(),
+        ))
+    }
+
+    /// This model with an ocean model's `forecast` as the sensed field, and `truth` (default:
+    /// the forecast) plus the vortices as the true one.
+    pub fn with_gridded(
+        mut self,
+        forecast: Arc<GriddedCurrent>,
+        truth: Option<Arc<GriddedCurrent>>,
+    ) -> Self {
+        self.forecast = Some(forecast);
+        self.truth_file = truth;
+        self
+    }
+
+    /// The ocean model's forecast, when the source is one.
+    pub fn forecast(&self) -> Option<&Arc<GriddedCurrent>> {
+        self.forecast.as_ref()
+    }
+
+    /// The gridded part of the truth: the truth file, else the forecast.
+    fn truth_grid(&self) -> Option<&Arc<GriddedCurrent>> {
+        self.truth_file.as_ref().or(self.forecast.as_ref())
+    }
+
+    /// Checks that the gridded fields cover the chart, the depths down to `depth_max_m` and,
+    /// given, the mission times `window_s` (a Lamb field covers everything).
+    pub fn check_covers(&self, map: &TerrainMap, window_s: Option<(f64, f64)>) -> Result<()> {
+        for g in self.forecast.iter().chain(&self.truth_file) {
+            g.check_covers(map, self.config.depth_max_m, window_s)?;
+        }
+        Ok(())
+    }
+
+    /// Whether the field never changes: a frozen random walk and steady gridded fields.
+    pub fn is_frozen(&self) -> bool {
+        self.config.update_rate == 0.0
+            && self
+                .forecast
+                .iter()
+                .chain(&self.truth_file)
+                .all(|g| g.is_steady())
+    }
+
+    /// An upper bound on the current speed anywhere at any time, m/s: the gridded fields' peak
+    /// plus 1.25 × the vortices' configured peak (their random walk may exceed it a little).
+    pub fn peak_bound_mps(&self) -> f64 {
+        let gridded = self
+            .forecast
+            .iter()
+            .chain(&self.truth_file)
+            .map(|g| g.peak_speed())
+            .fold(0.0, f64::max);
+        gridded + 1.25 * self.config.max_speed_mps
+    }
+
+    /// The speed a picture's colour scale spans, m/s: `max_speed_mps` for the vortex field; the
+    /// gridded fields' peak plus the perturbation's for an ocean model's.
+    pub fn nominal_peak_mps(&self) -> f64 {
+        if self.forecast.is_none() {
+            return self.config.max_speed_mps;
+        }
+        let gridded = self
+            .forecast
+            .iter()
+            .chain(&self.truth_file)
+            .map(|g| g.peak_speed())
+            .fold(0.0, f64::max);
+        gridded + self.config.max_speed_mps
+    }
+
     /// Update step in force at mission time `t_s` (negative times count as step 0).
     pub fn step_at(&self, t_s: f64) -> u64 {
-        if t_s <= 0.0 || self.config.update_rate == 0.0 {
+        if t_s <= 0.0 || self.is_frozen() {
             0
         } else {
             (t_s / self.config.update_period_s).floor() as u64
         }
     }
 
-    /// The field in force at mission time `t_s`: a pure function of `(seed, t)`.
+    /// The field the vehicle senses at mission time `t_s`, a pure function of `(seed, t)`: the
+    /// vortices (`source = "lamb"`), or the forecast (`"netcdf"`).
     pub fn snapshot(&self, t_s: f64) -> CurrentSnapshot {
         self.snapshot_at_step(self.step_at(t_s))
+    }
+
+    /// The true field at mission time `t_s` — what the vehicle flies in and the obstacles drift
+    /// in: the sensed field (`"lamb"`), or the forecast or truth file plus the vortices
+    /// (`"netcdf"`).
+    pub fn truth(&self, t_s: f64) -> CurrentSnapshot {
+        self.truth_at_step(self.step_at(t_s))
     }
 
     /// One update of the random walk (4-8): the layer-0 vortices after step `s` from those
@@ -452,8 +720,36 @@ impl CurrentModel {
         Arc::new(v)
     }
 
-    /// The field after `step` updates.
+    /// The sensed field after `step` updates (see [`snapshot`](Self::snapshot)).
     pub fn snapshot_at_step(&self, step: u64) -> CurrentSnapshot {
+        match &self.forecast {
+            None => self.vortices_at_step(step),
+            Some(f) => {
+                let c = &self.config;
+                let valid_from_s = step as f64 * c.update_period_s;
+                CurrentSnapshot {
+                    step,
+                    valid_from_s,
+                    depths: (0..c.layers).map(|k| c.layer_depth(k)).collect(),
+                    layers: vec![Vec::new(); c.layers],
+                    gamma: c.vertical_gamma,
+                    gridded: Some(GriddedAt::new(Arc::clone(f), valid_from_s)),
+                }
+            }
+        }
+    }
+
+    /// The true field after `step` updates (see [`truth`](Self::truth)).
+    pub fn truth_at_step(&self, step: u64) -> CurrentSnapshot {
+        let mut s = self.vortices_at_step(step);
+        s.gridded = self
+            .truth_grid()
+            .map(|g| GriddedAt::new(Arc::clone(g), s.valid_from_s));
+        s
+    }
+
+    /// The vortices after `step` updates.
+    fn vortices_at_step(&self, step: u64) -> CurrentSnapshot {
         let c = &self.config;
         let base = self.base_at_step(step);
         let mut layers = Vec::with_capacity(c.layers);
@@ -478,6 +774,7 @@ impl CurrentModel {
             depths: (0..c.layers).map(|k| c.layer_depth(k)).collect(),
             layers,
             gamma: c.vertical_gamma,
+            gridded: None,
         }
     }
 
@@ -1052,9 +1349,9 @@ pub(crate) fn bracket(depths: &[f64], z: f64) -> (usize, usize, f64) {
     (k, k + 1, w)
 }
 
-impl CurrentSampler for CurrentSnapshot {
-    /// The analytic field: (4-5)/(4-7) in the bracketing layers, linear in depth.
-    fn velocity(&self, p: &Vec3) -> Vec3 {
+impl CurrentSnapshot {
+    /// The vortices' part of the field: (4-5)/(4-7) in the bracketing layers, linear in depth.
+    pub fn vortex_velocity(&self, p: &Vec3) -> Vec3 {
         let (k0, k1, w) = self.depth_bracket(p.z);
         let a = self.layer_velocity3(k0, p.x, p.y);
         if k0 == k1 || w == 0.0 {
@@ -1066,6 +1363,32 @@ impl CurrentSampler for CurrentSnapshot {
             a[1] + w * (b[1] - a[1]),
             a[2] + w * (b[2] - a[2]),
         )
+    }
+
+    /// The ocean model's part of the field (zero without one, and where it has no data).
+    #[inline]
+    pub fn gridded_velocity(&self, p: &Vec3) -> Vec3 {
+        match &self.gridded {
+            Some(g) => g.velocity(p).unwrap_or_else(Vec3::zeros),
+            None => Vec3::zeros(),
+        }
+    }
+
+    /// Whether no layer holds a vortex (the field is the ocean model's alone).
+    pub fn vortex_free(&self) -> bool {
+        self.layers.iter().all(Vec::is_empty)
+    }
+}
+
+impl CurrentSampler for CurrentSnapshot {
+    /// The vortices' field plus the ocean model's (no data counts as none).
+    fn velocity(&self, p: &Vec3) -> Vec3 {
+        let v = self.vortex_velocity(p);
+        if self.gridded.is_some() {
+            v + self.gridded_velocity(p)
+        } else {
+            v
+        }
     }
 }
 

@@ -496,6 +496,7 @@ fn grid_handles_unevenly_spaced_layers() {
             }],
         ],
         gamma: 0.01,
+        gridded: None,
     });
     let g = CurrentGrid::build(snap.clone(), [0.0, 0.0, 1000.0, 1000.0], 10.0);
     for z in [0.0, 5.0, 10.0, 40.0, 99.0] {
