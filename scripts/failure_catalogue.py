@@ -78,12 +78,19 @@ def late(m):
     reserve = last["budget_s"] - last["planned_time_s"]
     near = nearest_obstacle(leg)
     first_ratio = (first + leg["task_time_s"]) / leg["expected_time_s"]
-    if worst > lateness + max(reserve, 0.0):
+    blocked = [r for r in m["routes"] if r.get("cause", {}).get("kind", "").startswith("blocked")]
+    returned = sum(1 for l in legs if l["execution"].get("returned"))
+    if blocked:
+        mech = "blocked-edges"
+    elif worst > lateness + max(reserve, 0.0):
         mech = "first-plan-detour" if first_ratio > 1.5 else "detour-leg"
     else:
         mech = "accumulated"
     positive = sorted((o for o, _ in over if o > 0), reverse=True)
     return mech, {
+        "blocked_edges": len(blocked),
+        "first_block_s": round(blocked[0]["t_s"]) if blocked else None,
+        "returned_legs": returned,
         "lateness_s": round(lateness, 1),
         "worst_leg": f"{leg['from']}-{leg['to']}",
         "worst_leg_index": wi,
@@ -113,13 +120,36 @@ def limits(m):
 
 
 def collision(m):
+    """The first contact: the obstacle, whether the path in force knew of it, and whether the
+    obstacle sat on the leg's target when the leg ended."""
     for i, l in enumerate(m["legs"]):
         ex = l["execution"]
-        if ex["collisions"]:
-            near = nearest_obstacle(l)
-            return "collision", {"leg": f"{l['from']}-{l['to']}", "leg_index": i,
-                                 "collisions": ex["collisions"], "replans": ex["replans"],
-                                 "nearest_obstacle_kind": None if near is None else near[1]}
+        contacts = ex.get("contacts") or []
+        if not ex["collisions"]:
+            continue
+        if not contacts:
+            return "collision", {"leg": f"{l['from']}-{l['to']}", "collisions": ex["collisions"]}
+        c = contacts[0]
+        end = ex["samples"][-1]
+        o_end = next(o for o in ex["obstacles_end"] if o["id"] == c["obstacle"])
+        on_target = math.dist([end["x"], end["y"], end["z"]], o_end["centre"]) < o_end["radius_m"]
+        if on_target:
+            mech = "collision-obstacle-on-target"
+        elif c["predicted"] is None:
+            mech = "collision-unsensed-when-planned"
+        else:
+            mech = "collision-inside-prediction"
+        info = {"leg": f"{l['from']}-{l['to']}", "leg_index": i, "collisions": ex["collisions"],
+                "obstacle": c["obstacle"], "kind": c["kind"], "depth_m": round(c["depth_m"], 1),
+                "radius_m": round(c["radius_m"], 1), "t_s": round(c["t_s"]),
+                "path_planned_at_s": round(c["path_planned_at_s"]),
+                "replans_before": c["replans_before"],
+                "plans_not_adopted": sum(1 for p in ex["plans"] if not p["adopted"])}
+        if c["predicted"] is not None:
+            info["prediction_error_m"] = round(math.dist(c["predicted"][0], c["true_centre"]), 1)
+            info["predicted_boundary_m"] = round(c["predicted"][1], 1)
+            info["sensed_at_s"] = round(c["sensed_at_s"])
+        return mech, info
     return "collision", {}
 
 
@@ -130,6 +160,10 @@ def cut_off(m):
 
 def classify(m):
     kind = (m["summary"].get("failure") or {}).get("kind", "")
+    # A mission that collided is a collision whatever else it is (the binary before the
+    # precedence change reported late or cut off first).
+    if m["summary"]["collisions"] > 0:
+        return collision(m)
     if kind == "late":
         return late(m)
     if kind == "limits-broken":

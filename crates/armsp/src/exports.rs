@@ -499,6 +499,7 @@ mod tests {
             seed: 1,
             routes: Vec::new(),
             legs,
+            faults: Vec::new(),
         }
     }
 

@@ -9,6 +9,7 @@
 //! the vehicle then senses and kept only if still feasible. Both computations are pure
 //! functions of their seeds, so one thread or many give the same mission.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use armsp_environment::Environment;
@@ -57,6 +58,9 @@ pub struct MissionConfig {
     /// in the true world with perfect foresight, at the oracle's default 40 m grid (a few
     /// seconds of CPU per leg, so off by default).
     pub oracle: bool,
+    /// Faults injected into the true world (`[[mission.faults]]` with `kind =
+    /// "sensor-silent" | "current-surge" | "speed-drop"`; issue #9, docs/MODEL.md).
+    pub faults: Vec<armsp_orpp::Fault>,
 }
 
 impl Default for MissionConfig {
@@ -70,6 +74,7 @@ impl Default for MissionConfig {
             reserve_fraction: 0.1,
             reserve_from_overrun: true,
             oracle: false,
+            faults: Vec::new(),
         }
     }
 }
@@ -91,6 +96,10 @@ impl MissionConfig {
                 "mission.reserve_fraction = {} (allowed: [0, 0.9))",
                 self.reserve_fraction
             )));
+        }
+        for (i, f) in self.faults.iter().enumerate() {
+            f.validate(&format!("mission.faults[{i}]"))
+                .map_err(ArmspError::Config)?;
         }
         for s in &self.slow_legs {
             if !(s.factor.is_finite() && s.factor > 0.0) {
@@ -346,6 +355,19 @@ pub struct MissionLog {
     pub routes: Vec<RouteRecord>,
     /// Every leg flown.
     pub legs: Vec<LegRecord>,
+    /// The faults injected, what each did and during which leg it began.
+    pub faults: Vec<FaultRecord>,
+}
+
+/// An injected fault as the mission met it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FaultRecord {
+    /// The fault as configured.
+    pub fault: armsp_orpp::Fault,
+    /// What it does to the vehicle and its planning.
+    pub description: String,
+    /// Index of the leg in flight when it began (`None`: the mission ended before it).
+    pub leg: Option<usize>,
 }
 
 /// The inputs of a mission.
@@ -461,7 +483,11 @@ enum Flow {
 /// re-plan the route with a reason, head home.
 struct Synchron<'a> {
     setup: &'a MissionSetup<'a>,
-    net0: &'a Network,
+    /// The network with the edge times `t_ij` at the vehicle's present speed (the nominal one
+    /// until a speed drop).
+    net0: Arc<Network>,
+    /// The speed factor `net0`'s times are for.
+    speed_factor: f64,
     world: World<'a>,
     tar_alg: Algorithm,
     orpp_alg: OrppAlgorithm,
@@ -511,12 +537,14 @@ impl<'a> Synchron<'a> {
             .collect();
         let mut s = Synchron {
             setup,
-            net0,
+            net0: Arc::new(net0.clone()),
+            speed_factor: 1.0,
             world: World {
                 map: &env.map,
                 mask: setup.mask,
                 current: &env.current,
                 obstacles: &env.obstacles,
+                faults: armsp_orpp::Faults(&setup.mission.faults),
             },
             tar_alg,
             orpp_alg,
@@ -575,7 +603,8 @@ impl<'a> Synchron<'a> {
     /// A task route from waypoint `from` within what is left of the budget, over the edges
     /// neither flown nor found blocked (its CPU booked as a re-plan's).
     fn task_route_from(&mut self, from: usize) -> Result<armsp_tar::TarResult, ArmspError> {
-        let net0 = self.net0;
+        let net0 = Arc::clone(&self.net0);
+        let net0 = &*net0;
         let remaining = net0.budget_s - self.elapsed;
         let sub = reroute_network(
             net0,
@@ -609,6 +638,17 @@ impl<'a> Synchron<'a> {
         fixed.max(1.0 - 1.0 / rho.max(1.0)).min(0.9)
     }
 
+    /// After a speed drop the vehicle knows its speed: the expectations `t_ij` of the legs to
+    /// come are for it (a fault of `mission.faults`).
+    fn sync_speed(&mut self) {
+        let f = self.world.faults.speed_factor(self.elapsed);
+        if f != self.speed_factor {
+            self.speed_factor = f;
+            let nominal = &self.setup.env.network;
+            self.net0 = Arc::new(nominal.with_speed(nominal.speed_mps * f));
+        }
+    }
+
     /// Adopts a new route from the vehicle's waypoint.
     fn adopt(&mut self, record: RouteRecord, route: Vec<usize>) {
         self.routes.push(record);
@@ -618,7 +658,8 @@ impl<'a> Synchron<'a> {
 
     /// Flies legs until the mission is over.
     fn run(&mut self) -> Result<(), ArmspError> {
-        let net0 = self.net0;
+        let net0 = Arc::clone(&self.net0);
+        let net0 = &*net0;
         let dest = net0.destination;
         let mut guard = 0;
         while self.route[self.pos_in_route] != dest
@@ -633,6 +674,7 @@ impl<'a> Synchron<'a> {
                 self.route[self.pos_in_route],
                 self.route[self.pos_in_route + 1],
             );
+            self.sync_speed();
             let Some(k) = net0.edge_between(i, j) else {
                 self.failure = Some(MissionFailure::MissingEdge {
                     from: net0.node(i).id,
@@ -650,7 +692,8 @@ impl<'a> Synchron<'a> {
     /// Flies leg `i → j` (edge `k`) while planning the next one for the expected arrival time,
     /// then re-plans the route if the edge was blocked or the leg slower than expected.
     fn fly_leg(&mut self, i: usize, j: usize, k: usize) -> Result<Flow, ArmspError> {
-        let net0 = self.net0;
+        let net0 = Arc::clone(&self.net0);
+        let net0 = &*net0;
         let setup = self.setup;
         let leg_index = self.legs.len();
         let leg_seed = derive_seed(self.seed, "leg", leg_index as u64);
@@ -712,6 +755,15 @@ impl<'a> Synchron<'a> {
         if !exec.feasible {
             return Ok(self.route_around_blocked(i, j, k, &exec));
         }
+        if exec.returned.is_some() {
+            // The vehicle turned back to `i`: its time is spent, the edge is blocked.
+            let why = ExecutedLeg {
+                reason: exec.reason.clone(),
+                ..ExecutedLeg::not_flown("")
+            };
+            self.book_return(i, exec, expected, preplanned);
+            return Ok(self.route_around_blocked(i, j, k, &why));
+        }
         let actual = self.record_leg(i, j, k, exec, expected, preplanned);
         self.pos_in_route += 1;
         self.preplan = pre;
@@ -724,6 +776,25 @@ impl<'a> Synchron<'a> {
         Ok(self.replan_slow_leg(i, j, actual, expected))
     }
 
+    /// Books a leg the vehicle turned back from: its time, and its record (to = from).
+    fn book_return(&mut self, i: usize, exec: ExecutedLeg, expected: f64, preplanned: bool) {
+        let id = self.net0.node(i).id;
+        let t_start = self.elapsed;
+        self.elapsed += exec.time_s;
+        self.legs.push(LegRecord {
+            from: id,
+            to: id,
+            t_start_s: t_start,
+            path_time_s: exec.time_s,
+            task_time_s: 0.0,
+            actual_time_s: exec.time_s,
+            expected_time_s: expected,
+            preplanned,
+            execution: exec,
+            oracle_time_s: None,
+        });
+    }
+
     /// Books a flown leg: time, weight and tasks, its record; returns its actual time.
     fn record_leg(
         &mut self,
@@ -734,7 +805,8 @@ impl<'a> Synchron<'a> {
         expected: f64,
         preplanned: bool,
     ) -> f64 {
-        let net0 = self.net0;
+        let net0 = Arc::clone(&self.net0);
+        let net0 = &*net0;
         let slow = self
             .setup
             .mission
@@ -797,7 +869,8 @@ impl<'a> Synchron<'a> {
     /// vehicle is already heading home, by the fastest way to the destination, over traversed
     /// edges if it must.
     fn route_around_blocked(&mut self, i: usize, j: usize, k: usize, exec: &ExecutedLeg) -> Flow {
-        let net0 = self.net0;
+        let net0 = Arc::clone(&self.net0);
+        let net0 = &*net0;
         self.removed.push(k);
         self.mission_replans += 1;
         let (from, to) = (net0.node(i).id, net0.node(j).id);
@@ -841,7 +914,8 @@ impl<'a> Synchron<'a> {
     /// edges and plan again from `j` (thesis Figure 5.3); when nothing fits the budget any
     /// more, head for the destination by the fastest route (the mission will be late).
     fn replan_slow_leg(&mut self, i: usize, j: usize, actual: f64, expected: f64) -> Flow {
-        let net0 = self.net0;
+        let net0 = Arc::clone(&self.net0);
+        let net0 = &*net0;
         self.mission_replans += 1;
         let remaining = net0.budget_s - self.elapsed;
         match self.task_route_from(j) {
@@ -876,7 +950,8 @@ impl<'a> Synchron<'a> {
 
     /// The mission's log: its outcome from what happened, and the summary.
     fn finish(self, started: Instant) -> MissionLog {
-        let net0 = self.net0;
+        let net0 = Arc::clone(&self.net0);
+        let net0 = &*net0;
         let legs = self.legs;
         let budget = net0.budget_s;
         let mut failure = self.failure;
@@ -893,13 +968,19 @@ impl<'a> Synchron<'a> {
                 .last()
                 .is_some_and(|l| net0.index_of(l.to) == Some(net0.destination))
             || (net0.is_closed_tour() && legs.is_empty() && failure.is_none());
-        if failure.is_none() {
+        // A collision is the gravest outcome: it names the mission whatever else went wrong
+        // (a late or cut-off mission that also collided counts as a collision).
+        let guard = matches!(
+            failure,
+            Some(MissionFailure::Looped | MissionFailure::MissingEdge { .. })
+        );
+        if collisions > 0 && !guard {
+            failure = Some(MissionFailure::Collisions { count: collisions });
+        } else if failure.is_none() {
             if !reached {
                 failure = Some(MissionFailure::NotReached);
             } else if residual <= 0.0 {
                 failure = Some(MissionFailure::Late { by_s: -residual });
-            } else if collisions > 0 {
-                failure = Some(MissionFailure::Collisions { count: collisions });
             } else if violation > 1e-9 {
                 failure = Some(MissionFailure::LimitsBroken { total: violation });
             }
@@ -940,6 +1021,19 @@ impl<'a> Synchron<'a> {
             orpp: self.orpp_alg.name().into(),
             seed: self.seed,
             routes: self.routes,
+            faults: self
+                .setup
+                .mission
+                .faults
+                .iter()
+                .map(|f| FaultRecord {
+                    fault: *f,
+                    description: f.describe(),
+                    leg: legs
+                        .iter()
+                        .position(|l| f.at_s() < l.t_start_s + l.actual_time_s),
+                })
+                .collect(),
             legs,
         }
     }

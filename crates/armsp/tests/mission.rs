@@ -829,3 +829,151 @@ fn netcdf_missions_fly_the_truth_and_plan_with_the_forecast() {
     assert!(exact < 0.01, "{exact}");
     assert!(off > 3.0 * exact, "{off} against {exact}");
 }
+
+fn with_faults(faults: &str) -> ArmspConfig {
+    ArmspConfig::from_toml(&format!("{SMALL}\n{faults}"), "test").unwrap()
+}
+
+fn fly_config(c: ArmspConfig) -> armsp::mission::MissionLog {
+    runner::fly(&runner::prepare(c, None).unwrap()).unwrap()
+}
+
+/// Every plan of a mission with its mission time.
+fn plans(log: &armsp::mission::MissionLog) -> Vec<(f64, &armsp_orpp::execute::PlanRecord)> {
+    log.legs
+        .iter()
+        .flat_map(|l| {
+            l.execution
+                .plans
+                .iter()
+                .map(move |p| (l.t_start_s + p.t_s, p))
+        })
+        .collect()
+}
+
+/// The vehicle ends safely: no collision, and at the destination (in time or late) or stopped
+/// at a waypoint because the destination was cut off.
+fn ended_safely(log: &armsp::mission::MissionLog) {
+    assert_eq!(log.summary.collisions, 0, "{:?}", log.summary);
+    let cause = log.summary.failure.as_ref().map(MissionFailure::cause);
+    assert!(
+        matches!(
+            cause,
+            None | Some(FailureCause::Late | FailureCause::DestinationCutOff)
+        ),
+        "{:?}",
+        log.summary
+    );
+}
+
+#[test]
+fn a_silent_current_sensor_leaves_plans_on_the_field_sensed_last() {
+    let log = fly_config(with_faults(
+        "[[mission.faults]]\nkind = \"sensor-silent\"\nat_s = 300.0\nduration_s = 600.0\n",
+    ));
+    ended_safely(&log);
+    assert_eq!(log.faults.len(), 1);
+    assert!(
+        log.faults[0]
+            .description
+            .contains("silent from 300 s to 900 s")
+    );
+    let all = plans(&log);
+    let (mut inside, mut after) = (0, 0);
+    for (t, p) in &all {
+        if (300.0..900.0).contains(t) {
+            // The last update before the silence: step 4 (240 s).
+            assert_eq!(p.sensed.step, 4, "plan at {t} s");
+            inside += 1;
+        } else if *t >= 960.0 {
+            assert_eq!(p.sensed.step, (*t / 60.0).floor() as u64, "plan at {t} s");
+            after += 1;
+        }
+    }
+    assert!(
+        inside > 0 && after > 0,
+        "{inside} plans in the silence, {after} after"
+    );
+    // Without the fault the plans in that window see fresh updates.
+    let plain = fly_config(small());
+    assert!(
+        plans(&plain)
+            .iter()
+            .any(|(t, p)| (360.0..900.0).contains(t) && p.sensed.step > 4)
+    );
+}
+
+#[test]
+fn a_current_surge_is_flown_at_once_and_sensed_at_the_next_update() {
+    let plain = fly_config(small());
+    let log = fly_config(with_faults(
+        "[[mission.faults]]\nkind = \"current-surge\"\nat_s = 0.0\nfactor = 1.5\n",
+    ));
+    ended_safely(&log);
+    assert!(plans(&log).iter().all(|(_, p)| p.sensed.factor == 1.5));
+    assert!(plans(&plain).iter().all(|(_, p)| p.sensed.factor == 1.0));
+    // The first leg is flown in a stronger current: a different time.
+    let (a, b) = (&plain.legs[0], &log.legs[0]);
+    assert_eq!((a.from, a.to), (b.from, b.to));
+    assert!(
+        (a.path_time_s - b.path_time_s).abs() > 1.0,
+        "{} {}",
+        a.path_time_s,
+        b.path_time_s
+    );
+    // Planned and flown in the same (surged) field, the leg keeps to its plan as closely as
+    // the plain mission's does.
+    let off = |l: &armsp::mission::LegRecord| {
+        (l.execution.time_s / l.execution.planned_time_s - 1.0).abs()
+    };
+    assert!(off(b) < off(a) + 0.01, "{} against {}", off(b), off(a));
+}
+
+#[test]
+fn after_a_speed_drop_the_vehicle_is_slower_and_expects_it() {
+    let plain = fly_config(small());
+    let log = fly_config(with_faults(
+        "[[mission.faults]]\nkind = \"speed-drop\"\nat_s = 0.0\nfactor = 0.6\n",
+    ));
+    ended_safely(&log);
+    assert_eq!(log.faults[0].leg, Some(0));
+    let (a, b) = (&plain.legs[0], &log.legs[0]);
+    assert_eq!((a.from, a.to), (b.from, b.to));
+    // The expectation and the flight of the first leg are both about 1 / 0.6 longer (the
+    // current adds or takes a little either way).
+    let expect = (b.expected_time_s - b.task_time_s) / (a.expected_time_s - a.task_time_s);
+    assert!((expect - 1.0 / 0.6).abs() < 1e-6, "{expect}");
+    let flown = b.path_time_s / a.path_time_s;
+    assert!((1.35..2.0).contains(&flown), "{flown}");
+    // So the Synchron's legs keep close to their expectations.
+    let ratio: f64 = log
+        .legs
+        .iter()
+        .map(|l| l.actual_time_s / l.expected_time_s)
+        .sum::<f64>()
+        / log.legs.len() as f64;
+    assert!((0.85..1.25).contains(&ratio), "{ratio}");
+}
+
+#[test]
+fn bad_faults_are_named() {
+    let e = ArmspConfig::from_toml(
+        &format!("{SMALL}\n[[mission.faults]]\nkind = \"speed-drop\"\nat_s = 10.0\nfactor = 2.0\n"),
+        "test",
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(
+        e.contains("mission.faults[0].factor = 2 (allowed: (0, 1])"),
+        "{e}"
+    );
+    let e = ArmspConfig::from_toml(
+        &format!("{SMALL}\n[[mission.faults]]\nkind = \"meteor\"\nat_s = 1.0\n"),
+        "test",
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(e.contains("meteor"), "{e}");
+}

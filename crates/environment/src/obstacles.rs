@@ -285,6 +285,40 @@ impl ObstacleField {
         }
     }
 
+    /// A field of obstacles with given true tracks (`(kind, radius, centres every
+    /// `config.step_s` from t = 0)`; the last centre holds after the track): scripted worlds
+    /// for tests and for replaying obstacles observed elsewhere. Sensing and prediction follow
+    /// `config` as for generated fields.
+    pub fn scripted(
+        config: &ObstacleConfig,
+        seed: u64,
+        tracks: Vec<(ObstacleKind, f64, Vec<Vec3>)>,
+    ) -> Result<Self> {
+        config.validate("obstacles")?;
+        let mut obstacles = Vec::new();
+        let mut track = Vec::new();
+        for (id, (kind, radius_m, centres)) in tracks.into_iter().enumerate() {
+            if centres.is_empty() || !(radius_m.is_finite() && radius_m > 0.0) {
+                return Err(EnvError::Generation(format!(
+                    "scripted obstacle {id}: a positive radius and at least one centre are needed"
+                )));
+            }
+            obstacles.push(Obstacle {
+                id,
+                kind,
+                radius_m,
+                self_velocity: [0.0; 3],
+            });
+            track.push(centres);
+        }
+        Ok(Self {
+            config: config.clone(),
+            seed,
+            obstacles,
+            track,
+        })
+    }
+
     /// Places and simulates the obstacles. Centres lie on free water of `map`, and every
     /// obstacle's boundary keeps `keep_out_m` from each point of `keep_out` at the start.
     /// Current-driven obstacles drift with `current` (still water without one).

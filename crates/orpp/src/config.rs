@@ -236,6 +236,10 @@ pub struct OrppConfig {
     pub replan: ReplanPolicy,
     /// `on-change`: re-plan when the remaining path's cost rose by more than this fraction.
     pub replan_threshold: f64,
+    /// Longest the vehicle holds station, seconds, when the path ahead enters a sensed
+    /// obstacle's predicted boundary and no re-plan avoids it (issue #9; docs/MODEL.md
+    /// "Holding off an obstacle"); 0 never holds (it flies on, as before).
+    pub hold_max_s: f64,
     /// Iterations of a re-plan (warm-started).
     pub replan_iterations: usize,
     /// Grid spacing of the reference planner, metres.
@@ -293,6 +297,7 @@ impl Default for OrppConfig {
             parallel: false,
             replan: ReplanPolicy::OnChange,
             replan_threshold: 0.02,
+            hold_max_s: 300.0,
             replan_iterations: 20,
             reference_cell_m: 20.0,
             fidelity: Fidelity::Multi,
@@ -393,6 +398,7 @@ impl OrppConfig {
         range("clearance_m", self.clearance_m, 0.0, 1e4)?;
         range("limit_margin", self.limit_margin, 0.0, 0.5)?;
         range("replan_threshold", self.replan_threshold, 0.0, 10.0)?;
+        range("hold_max_s", self.hold_max_s, 0.0, 86_400.0)?;
         range("reference_cell_m", self.reference_cell_m, 1.0, 1e3)?;
         if self.iterations == 0 || self.replan_iterations == 0 {
             return Err(OrppError::Config(

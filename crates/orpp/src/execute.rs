@@ -16,12 +16,13 @@ use std::sync::Arc;
 use armsp_environment::Vec3;
 use armsp_environment::current::{CurrentGrid, CurrentModel, CurrentSnapshot};
 use armsp_environment::map::{CellMask, TerrainMap};
-use armsp_environment::obstacles::{ObstacleEstimate, ObstacleField, ObstacleState};
+use armsp_environment::obstacles::{ObstacleEstimate, ObstacleField, ObstacleKind, ObstacleState};
 use serde::Serialize;
 
 use crate::config::{OrppConfig, ReplanPolicy};
 use crate::error::OrppError;
 use crate::eval::{PathEval, PathSample};
+use crate::faults::Faults;
 use crate::kinematics::{
     REF_LEN_M, SegmentMotion, depth_excess, pitch_excess, seg_point_distance, turn,
 };
@@ -40,6 +41,8 @@ pub struct World<'a> {
     pub current: &'a CurrentModel,
     /// The true obstacles (and their sonar).
     pub obstacles: &'a ObstacleField,
+    /// Faults injected into it ([`Faults::NONE`] for none).
+    pub faults: Faults<'a>,
 }
 
 /// One path planned during a leg.
@@ -59,6 +62,9 @@ pub struct PlanRecord {
     pub fidelity: Option<crate::planner::FidelityCheck>,
     /// Evaluations its searches made.
     pub evals: usize,
+    /// The field it was planned on: the update step sensed and the factor on it (a
+    /// [`Fault::SensorSilent`](crate::Fault) holds an old step, a surge raises the factor).
+    pub sensed: SensedField,
     /// Iterations of its first search.
     pub iterations: usize,
     /// Why its first search stopped; `None` for a plan that was reused.
@@ -96,12 +102,75 @@ pub struct ExecutedLeg {
     pub true_violations: Violations,
     /// Segments that entered an obstacle's true sphere.
     pub collisions: usize,
+    /// Each contact with an obstacle's true sphere: what it was and what the vehicle knew.
+    pub contacts: Vec<Contact>,
+    /// Each time the vehicle held station to let an obstacle clear the path ahead.
+    pub holds: Vec<Hold>,
+    /// The retreat to the leg's start, if the vehicle turned back (the leg then ends at its
+    /// start, not reached).
+    pub returned: Option<Retreat>,
     /// CPU seconds spent planning.
     pub cpu_s: f64,
     /// True obstacle states when the leg started and when it ended.
     pub obstacles_start: Vec<ObstacleState>,
     /// True obstacle states at the end.
     pub obstacles_end: Vec<ObstacleState>,
+}
+
+/// A contact of the flown path with an obstacle's true sphere (consecutive pieces inside the
+/// same sphere are one contact): the obstacle, where it truly was, where the path in force
+/// expected it, and when that path was planned.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Contact {
+    /// Mission time of the first piece inside, seconds.
+    pub t_s: f64,
+    /// Obstacle index.
+    pub obstacle: usize,
+    /// Its kind.
+    pub kind: ObstacleKind,
+    /// Pieces flown inside.
+    pub pieces: usize,
+    /// Deepest penetration into the sphere (radius − closest distance of a piece), metres.
+    pub depth_m: f64,
+    /// Its physical radius, metres.
+    pub radius_m: f64,
+    /// Its true centre at the first piece.
+    pub true_centre: [f64; 3],
+    /// Its centre then as predicted by the estimate the path in force was planned with, and
+    /// that estimate's boundary (`r + 2σ`): `None` when the obstacle was not sensed then.
+    pub predicted: Option<([f64; 3], f64)>,
+    /// When that estimate was measured.
+    pub sensed_at_s: Option<f64>,
+    /// Mission time the path in force was planned.
+    pub path_planned_at_s: f64,
+    /// Re-plans of the leg adopted before the contact.
+    pub replans_before: usize,
+}
+
+/// A stretch of station-keeping: the path ahead entered a sensed obstacle's predicted boundary,
+/// no re-plan avoided it, and the vehicle's own position stayed clear of every boundary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Hold {
+    /// Mission time the hold began, seconds.
+    pub from_s: f64,
+    /// Mission time it ended, seconds.
+    pub to_s: f64,
+    /// The obstacles whose predicted boundaries the path ahead entered when it began.
+    pub obstacles: Vec<usize>,
+    /// How it ended: `clear` (a path was adopted or the old one became feasible), `limit`
+    /// (`orpp.hold_max_s` reached: the vehicle flew on), `unsafe` (an obstacle's boundary
+    /// reached the hold point), or `leg-end` (the leg ended while holding).
+    pub ended: &'static str,
+}
+
+/// The vehicle turned back to the leg's start: it held as long as allowed and the way ahead
+/// stayed blocked by sensed obstacles.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Retreat {
+    /// Mission time it turned back, seconds.
+    pub at_s: f64,
+    /// The obstacles whose predicted boundaries blocked the way.
+    pub blocking: Vec<usize>,
 }
 
 /// Why an executed leg failed.
@@ -177,6 +246,9 @@ impl ExecutedLeg {
             plans: Vec::new(),
             true_violations: Violations::default(),
             collisions: 0,
+            contacts: Vec::new(),
+            holds: Vec::new(),
+            returned: None,
             cpu_s: 0.0,
             obstacles_start: Vec::new(),
             obstacles_end: Vec::new(),
@@ -216,10 +288,46 @@ impl ExecutedLeg {
     }
 }
 
-/// The current as sensed at `t`: the snapshot in force, gridded over `region`.
-fn sensed_grid(world: &World<'_>, t: f64, region: [f64; 4]) -> CurrentGrid {
-    let snap = Arc::new(world.current.snapshot(t));
-    CurrentGrid::lazy(snap, region, world.current.config().grid_spacing_m)
+/// Which field a plan was made on.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SensedField {
+    /// Update step of the snapshot.
+    pub step: u64,
+    /// Factor on it (1 unless a current surge was sensed).
+    pub factor: f64,
+}
+
+impl World<'_> {
+    /// The current as the vehicle's picture holds it at `t` (the snapshot sensed last, with
+    /// any surge in force then) and which field that is.
+    fn sensed(&self, t: f64) -> (CurrentSnapshot, SensedField) {
+        let ts = self
+            .faults
+            .sensing_time(t, self.current.config().update_period_s);
+        let factor = self.faults.current_factor(ts);
+        let snap = self.current.snapshot(ts);
+        let field = SensedField {
+            step: snap.step,
+            factor,
+        };
+        (snap.scaled(factor), field)
+    }
+
+    /// The current the vehicle flies in at `t`: the truth, with any surge in force.
+    fn true_current(&self, t: f64) -> CurrentSnapshot {
+        self.current.truth(t).scaled(self.faults.current_factor(t))
+    }
+}
+
+/// The current as sensed at `t`, gridded over `region`, and which field it is.
+fn sensed_grid(world: &World<'_>, t: f64, region: [f64; 4]) -> (CurrentGrid, SensedField) {
+    let (snap, field) = world.sensed(t);
+    let grid = CurrentGrid::lazy(
+        Arc::new(snap),
+        region,
+        world.current.config().grid_spacing_m,
+    );
+    (grid, field)
 }
 
 /// The region a leg `a → b` is flown and gridded in: its bounding box grown by the planner's
@@ -261,7 +369,8 @@ pub fn plan_at(
     make_solver: &SolverFactory<'_>,
 ) -> Result<LegPlan, OrppError> {
     let (start, target, t) = (request.start, request.target, request.t_start);
-    let grid = sensed_grid(world, t, leg_region(cfg, world.map, start, target));
+    let cfg = &*world.faults.config_at(cfg, t);
+    let (grid, _) = sensed_grid(world, t, leg_region(cfg, world.map, start, target));
     let estimates = world.obstacles.sense(&start, t);
     let leg = LegProblem::new(world.view(&grid, &estimates, t, None), cfg, start, target)?;
     plan_leg_with_fallback(
@@ -308,11 +417,15 @@ pub fn execute_leg(
         seed,
         initial,
     } = request;
-    let grid = sensed_grid(world, t_start, leg_region(cfg, world.map, start, target));
+    // The vehicle's own speed when the leg starts (a speed drop is known to it).
+    let planning = world.faults.config_at(cfg, t_start);
+    let cfg_start = &*planning;
+    let (grid, sensed_field) =
+        sensed_grid(world, t_start, leg_region(cfg, world.map, start, target));
     let estimates = world.obstacles.sense(&start, t_start);
     let leg = LegProblem::new(
         world.view(&grid, &estimates, t_start, None),
-        cfg,
+        cfg_start,
         start,
         target,
     )?;
@@ -349,6 +462,7 @@ pub fn execute_leg(
         iterations: plan.iterations,
         stop: fidelity.map(|_| plan.stop),
         fidelity,
+        sensed: sensed_field,
     };
     let obstacles_start = world.obstacles.true_states(t_start);
     if !plan.eval.feasible {
@@ -380,6 +494,15 @@ pub fn execute_leg(
         length: 0.0,
         true_viol: Violations::default(),
         collisions: 0,
+        contacts: Vec::new(),
+        holds: Vec::new(),
+        leg_start: start,
+        retreat: None,
+        holding: false,
+        last_contact: None,
+        pieces: 0,
+        path_estimates: estimates.clone(),
+        path_planned_at_s: t_start,
         prev_dir: None,
         continuing: false,
         replans: 0,
@@ -388,8 +511,10 @@ pub fn execute_leg(
     };
     while flight.follow() {
         flight.updates += 1;
-        if let Some(sensed) = flight.sense() {
-            flight.replan(sensed)?;
+        match flight.sense() {
+            Some(sensed) => flight.replan(sensed)?,
+            // Nothing to re-plan for: the path ahead is clear again.
+            None => flight.set_hold(false, flight.t, Vec::new(), "clear"),
         }
     }
     Ok(flight.finish(obstacles_start))
@@ -456,6 +581,21 @@ struct Flight<'w, 'f> {
     length: f64,
     true_viol: Violations,
     collisions: usize,
+    contacts: Vec<Contact>,
+    holds: Vec<Hold>,
+    /// Where the leg started (where a retreat goes).
+    leg_start: Vec3,
+    /// The retreat, once the vehicle turned back.
+    retreat: Option<Retreat>,
+    /// Whether the vehicle holds station until the next update.
+    holding: bool,
+    /// The obstacle and piece number of the last piece flown inside a sphere.
+    last_contact: Option<(usize, u64)>,
+    /// Pieces flown so far.
+    pieces: u64,
+    /// The obstacle estimates the path in force was planned with, and when.
+    path_estimates: Vec<ObstacleEstimate>,
+    path_planned_at_s: f64,
     /// Horizontal direction and duration so far of the segment last flown.
     prev_dir: Option<((f64, f64), f64)>,
     /// Whether the next piece continues that segment (split at an update, path kept).
@@ -472,7 +612,11 @@ impl Flight<'_, '_> {
     fn follow(&mut self) -> bool {
         let period = self.world.current.config().update_period_s;
         let next_update = ((self.t / period).floor() + 1.0) * period;
-        let snap = self.world.current.truth(self.t);
+        if self.holding {
+            self.hold_until(next_update);
+            return true;
+        }
+        let snap = self.world.true_current(self.t);
         while self.k + 1 < self.path.len() {
             let b = self.path[self.k + 1];
             if (b - self.pos).norm() < 1e-9 {
@@ -499,9 +643,16 @@ impl Flight<'_, '_> {
         let len = d.norm();
         let e = d / len;
         let c = armsp_environment::current::CurrentSampler::velocity(snap, &((a + b) * 0.5));
-        // The controller holds the surge the plan was made for: the tightened limit.
-        let surge_hold = veh.surge_max_mps * (1.0 - cfg.limit_margin);
-        let m = SegmentMotion::new(&e, &c, veh.speed_mps, veh.throttle.then_some(surge_hold));
+        // The controller holds the surge the plan was made for: the tightened limit; a speed
+        // drop lowers both the speed and the surge the vehicle can give.
+        let sag = self.world.faults.speed_factor(self.t);
+        let surge_hold = sag * veh.surge_max_mps * (1.0 - cfg.limit_margin);
+        let m = SegmentMotion::new(
+            &e,
+            &c,
+            sag * veh.speed_mps,
+            veh.throttle.then_some(surge_hold),
+        );
         if m.current_exceeded {
             self.true_viol.current += len;
         }
@@ -543,7 +694,7 @@ impl Flight<'_, '_> {
         }
         self.continuing = false;
         let v = &mut self.true_viol;
-        let (surge_x, sway_x) = m.body_excess(veh.surge_max_mps, veh.sway_max_mps);
+        let (surge_x, sway_x) = m.body_excess(sag * veh.surge_max_mps, veh.sway_max_mps);
         v.surge += surge_x * dt;
         v.sway += sway_x * dt;
         v.pitch += pitch_excess(&d, veh.pitch_max_deg.to_radians().tan()) * (piece_len / REF_LEN_M);
@@ -554,9 +705,12 @@ impl Flight<'_, '_> {
             v.land += mask.blocked_length((a.x, a.y), (end.x, end.y));
         }
         let mid_t = self.t + 0.5 * dt;
+        self.pieces += 1;
         for o in self.world.obstacles.true_states(mid_t) {
-            if seg_point_distance(a, end, o.centre) < o.radius_m {
+            let d = seg_point_distance(a, end, o.centre);
+            if d < o.radius_m {
                 self.collisions += 1;
+                self.record_contact(&o, mid_t, o.radius_m - d);
             }
         }
         let sample = |t: f64, p: Vec3, psi_rate: f64| PathSample {
@@ -582,6 +736,104 @@ impl Flight<'_, '_> {
         done
     }
 
+    /// Starts, continues or ends a hold at mission time `t`; `ended` says why one ends.
+    fn set_hold(&mut self, hold: bool, t: f64, obstacles: Vec<usize>, ended: &'static str) {
+        match (self.holding, hold) {
+            (false, true) => {
+                self.holds.push(Hold {
+                    from_s: t,
+                    to_s: t,
+                    obstacles,
+                    ended: "leg-end",
+                });
+                self.holding = true;
+            }
+            (true, false) => {
+                if let Some(h) = self.holds.last_mut() {
+                    h.to_s = t;
+                    h.ended = ended;
+                }
+                self.holding = false;
+            }
+            _ => {}
+        }
+    }
+
+    /// Holds station at the vehicle's position until `until`: the controller keeps the vehicle
+    /// where it is against the current (well within its surge for currents below its speed),
+    /// and the true obstacles are checked against the held position.
+    fn hold_until(&mut self, until: f64) {
+        let dt = until - self.t;
+        if dt <= 0.0 {
+            return;
+        }
+        let c = armsp_environment::current::CurrentSampler::velocity(
+            &self.world.true_current(self.t),
+            &self.pos,
+        );
+        let psi = self.prev_dir.map_or(0.0, |((dx, dy), _)| dy.atan2(dx));
+        let sample = move |t: f64, p: Vec3| PathSample {
+            t,
+            x: p.x,
+            y: p.y,
+            z: p.z,
+            // Station-keeping: the surge cancels the current along the heading held.
+            u: c.xy().norm(),
+            v: 0.0,
+            w: 0.0,
+            psi,
+            theta: 0.0,
+            psi_rate: 0.0,
+        };
+        if self.samples.is_empty() {
+            self.samples.push(sample(0.0, self.pos));
+        }
+        let mid_t = self.t + 0.5 * dt;
+        self.pieces += 1;
+        for o in self.world.obstacles.true_states(mid_t) {
+            let d = (self.pos - o.centre).norm();
+            if d < o.radius_m {
+                self.collisions += 1;
+                self.record_contact(&o, mid_t, o.radius_m - d);
+            }
+        }
+        self.t = until;
+        self.samples.push(sample(self.t - self.t_start, self.pos));
+        self.continuing = false;
+    }
+
+    /// Books a piece inside obstacle `o`'s sphere, `depth` metres deep, at mission time `t`.
+    fn record_contact(&mut self, o: &ObstacleState, t: f64, depth: f64) {
+        if let Some((id, piece)) = self.last_contact
+            && id == o.id
+            && piece + 1 == self.pieces
+            && let Some(c) = self.contacts.iter_mut().rev().find(|c| c.obstacle == id)
+        {
+            c.pieces += 1;
+            c.depth_m = c.depth_m.max(depth);
+            self.last_contact = Some((id, self.pieces));
+            return;
+        }
+        let est = self.path_estimates.iter().find(|e| e.id == o.id);
+        self.contacts.push(Contact {
+            t_s: t,
+            obstacle: o.id,
+            kind: o.kind,
+            pieces: 1,
+            depth_m: depth,
+            radius_m: o.radius_m,
+            true_centre: [o.centre.x, o.centre.y, o.centre.z],
+            predicted: est.map(|e| {
+                let (c, boundary) = e.predict(t);
+                ([c.x, c.y, c.z], boundary)
+            }),
+            sensed_at_s: est.map(|e| e.sensed_at_s),
+            path_planned_at_s: self.path_planned_at_s,
+            replans_before: self.replans,
+        });
+        self.last_contact = Some((o.id, self.pieces));
+    }
+
     /// At a field update: senses the obstacles and the current and decides, by the re-plan
     /// policy, whether to plan again; `None` when not.
     fn sense(&self) -> Option<Sensed> {
@@ -604,8 +856,8 @@ impl Flight<'_, '_> {
             // the search fidelity (the trigger only; a re-plan verifies what it adopts).
             ReplanPolicy::OnChange => {
                 let period = world.current.config().update_period_s;
-                let old = world.current.snapshot(self.t - 0.5 * period);
-                let new = world.current.snapshot(self.t);
+                let (old, _) = world.sensed(self.t - 0.5 * period);
+                let (new, _) = world.sensed(self.t);
                 let cost = |snap: &CurrentSnapshot| {
                     let view = LegView {
                         map: world.map,
@@ -615,9 +867,14 @@ impl Flight<'_, '_> {
                         t0: self.t,
                         incoming,
                     };
-                    LegProblem::new(view, cfg, self.pos, self.target)
-                        .ok()
-                        .map(|l| l.evaluate_points_search(&rest))
+                    LegProblem::new(
+                        view,
+                        &world.faults.config_at(cfg, self.t),
+                        self.pos,
+                        self.target,
+                    )
+                    .ok()
+                    .map(|l| l.evaluate_points_search(&rest))
                 };
                 match (cost(&new), cost(&old)) {
                     (Some(n), Some(o)) => {
@@ -640,9 +897,11 @@ impl Flight<'_, '_> {
     fn replan(&mut self, sensed: Sensed) -> Result<(), OrppError> {
         let (cfg, world) = (self.cfg, self.world);
         let (pos, t) = (self.pos, self.t);
-        let grid = sensed_grid(world, t, leg_region(cfg, world.map, pos, self.target));
+        let (grid, sensed_field) =
+            sensed_grid(world, t, leg_region(cfg, world.map, pos, self.target));
         let view = world.view(&grid, &sensed.estimates, t, sensed.incoming);
-        let Ok(leg) = LegProblem::new(view, cfg, pos, self.target) else {
+        let planning = world.faults.config_at(cfg, t);
+        let Ok(leg) = LegProblem::new(view, &planning, pos, self.target) else {
             return Ok(());
         };
         let e_rest = leg.evaluate_points(&sensed.rest, None);
@@ -676,7 +935,19 @@ impl Flight<'_, '_> {
         // that enters the boundaries less (a lower cost) and breaks nothing else — an escape.
         // Other infeasible paths are never taken: their lower cost may trade an obstacle entry
         // for a kink no vehicle can fly. Every cost compared here is at the reference fidelity.
-        let escape = !e_rest.feasible
+        //
+        // An escape is for a vehicle inside a boundary. From outside, a path that enters one
+        // less still enters it: the vehicle holds station instead (while its own position stays
+        // clear and for at most `hold_max_s`), re-planning at each update until a path avoids
+        // the obstacles or the old one is clear again.
+        let period = world.current.config().update_period_s;
+        let inside_now = sensed.estimates.iter().any(|e| {
+            let (c, b) = e.predict(t);
+            (pos - c).norm() < b
+        });
+        // (`hold_max_s = 0` restores the escape from outside as well: flying on, as before.)
+        let escape = (inside_now || cfg.hold_max_s == 0.0)
+            && !e_rest.feasible
             && p.eval.cost < e_rest.cost
             && Violations {
                 obstacle: 0.0,
@@ -684,6 +955,50 @@ impl Flight<'_, '_> {
             }
             .none();
         let adopt = (p.eval.feasible && (p.eval.cost < e_rest.cost || !e_rest.feasible)) || escape;
+        let threatened: Vec<usize> = if !adopt && e_rest.violations.obstacle > 0.0 && !inside_now {
+            sensed
+                .estimates
+                .iter()
+                .filter(|e| {
+                    sensed.rest.windows(2).any(|w| {
+                        let (c, b) = e.predict(t);
+                        seg_point_distance(w[0], w[1], c) < b
+                    })
+                })
+                .map(|e| e.id)
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let held_s: f64 = self.holds.iter().map(|h| h.to_s - h.from_s).sum::<f64>()
+            + if self.holding {
+                t - self.holds.last().map_or(t, |h| h.from_s)
+            } else {
+                0.0
+            };
+        let hold_point_safe = sensed.estimates.iter().all(|e| {
+            [t, t + 0.5 * period, t + period].iter().all(|&tau| {
+                let (c, b) = e.predict(tau);
+                (pos - c).norm() >= b
+            })
+        });
+        let want_hold = !threatened.is_empty() && cfg.hold_max_s > 0.0;
+        let hold = want_hold && hold_point_safe && held_s + period <= cfg.hold_max_s;
+        // Held as long as allowed and the way ahead is still blocked: turn back to the leg's
+        // start (the Synchron then routes round the edge), if a path there is clear.
+        let give_up = want_hold && hold_point_safe && !hold && self.retreat.is_none();
+        self.set_hold(
+            hold,
+            t,
+            threatened.clone(),
+            if !want_hold {
+                "clear"
+            } else if !hold_point_safe {
+                "unsafe"
+            } else {
+                "limit"
+            },
+        );
         let new_path = leg.points(&p.x);
         self.plans.push(PlanRecord {
             t_s: t - self.t_start,
@@ -695,22 +1010,93 @@ impl Flight<'_, '_> {
             evals: p.evals,
             iterations: p.iterations,
             stop: Some(p.stop),
+            sensed: sensed_field,
         });
         if adopt {
-            self.continuing = false;
-            self.path = new_path;
-            self.k = 0;
-            self.pos = self.path[0];
-            self.replans += 1;
+            self.adopt(new_path, &sensed.estimates, t);
+        } else if give_up {
+            self.turn_back(&sensed, sensed_field, threatened)?;
         }
         Ok(())
     }
 
-    fn finish(self, obstacles_start: Vec<ObstacleState>) -> ExecutedLeg {
+    /// Switches to `path`, planned at `t` with `estimates`.
+    fn adopt(&mut self, path: Vec<Vec3>, estimates: &[ObstacleEstimate], t: f64) {
+        self.continuing = false;
+        self.path_estimates = estimates.to_vec();
+        self.path_planned_at_s = t;
+        self.path = path;
+        self.k = 0;
+        self.pos = self.path[0];
+        self.replans += 1;
+    }
+
+    /// Plans a way back to the leg's start and takes it when it is feasible (the leg then ends
+    /// there, [`ExecutedLeg::returned`]); otherwise the vehicle flies on as it was.
+    fn turn_back(
+        &mut self,
+        sensed: &Sensed,
+        sensed_field: SensedField,
+        blocking: Vec<usize>,
+    ) -> Result<(), OrppError> {
+        let (cfg, world) = (self.cfg, self.world);
+        let (pos, t, home) = (self.pos, self.t, self.leg_start);
+        if (home - pos).norm() < 1.0 {
+            return Ok(());
+        }
+        let (grid, _) = sensed_grid(world, t, leg_region(cfg, world.map, pos, home));
+        let view = world.view(&grid, &sensed.estimates, t, sensed.incoming);
+        let planning = world.faults.config_at(cfg, t);
+        let Ok(leg) = LegProblem::new(view, &planning, pos, home) else {
+            return Ok(());
+        };
+        let seed = self.seed ^ 0xB4C4_0000_u64.wrapping_add(self.updates);
+        let p = plan_leg_with_fallback(
+            &leg,
+            (self.make_solver)(cfg.plan_population()),
+            Some((self.make_solver)(None)),
+            &cfg.plan_budget(),
+            seed,
+            Vec::new(),
+        )?;
+        self.cpu += p.cpu_s;
+        self.attempts += 1;
+        let path = leg.points(&p.x);
+        self.plans.push(PlanRecord {
+            t_s: t - self.t_start,
+            adopted: p.eval.feasible,
+            points: pts(&path),
+            eval: p.eval,
+            cpu_s: p.cpu_s,
+            fidelity: Some(p.fidelity),
+            evals: p.evals,
+            iterations: p.iterations,
+            stop: Some(p.stop),
+            sensed: sensed_field,
+        });
+        if p.eval.feasible {
+            self.retreat = Some(Retreat { at_s: t, blocking });
+            self.target = home;
+            self.adopt(path, &sensed.estimates, t);
+        }
+        Ok(())
+    }
+
+    fn finish(mut self, obstacles_start: Vec<ObstacleState>) -> ExecutedLeg {
+        let t = self.t;
+        self.set_hold(false, t, Vec::new(), "leg-end");
         ExecutedLeg {
             feasible: true,
-            reason: None,
-            reached: (self.pos - self.target).norm() < 1e-6,
+            reason: self.retreat.as_ref().map(|r| {
+                format!(
+                    "turned back at {:.0} s: obstacle(s) {:?} blocked the way after holding {:.0} s",
+                    r.at_s,
+                    r.blocking,
+                    self.holds.iter().map(|h| h.to_s - h.from_s).sum::<f64>()
+                )
+            }),
+            // A retreat ends at the leg's start: the target was not reached.
+            reached: self.retreat.is_none() && (self.pos - self.target).norm() < 1e-6,
             samples: self.samples,
             planned_samples: Vec::new(),
             time_s: self.t - self.t_start,
@@ -721,6 +1107,9 @@ impl Flight<'_, '_> {
             plans: self.plans,
             true_violations: self.true_viol,
             collisions: self.collisions,
+            contacts: self.contacts,
+            holds: self.holds,
+            returned: self.retreat,
             cpu_s: self.cpu,
             obstacles_start,
             obstacles_end: self.world.obstacles.true_states(self.t),

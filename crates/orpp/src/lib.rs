@@ -15,6 +15,7 @@ pub mod config;
 pub mod error;
 pub mod eval;
 pub mod execute;
+pub mod faults;
 pub mod kinematics;
 pub mod leg;
 pub mod oracle;
@@ -29,6 +30,7 @@ pub use config::{
 pub use error::OrppError;
 pub use eval::{PathEval, PathSample};
 pub use execute::{ExecutedLeg, LegFailure, LegRequest, World, execute_leg, plan_at};
+pub use faults::{Fault, Faults};
 pub use leg::{LegProblem, LegView};
 pub use planner::{FidelityCheck, LegPlan, SolverFactory, plan_builtin, plan_leg};
 pub use violations::Violations;

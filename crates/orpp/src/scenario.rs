@@ -175,6 +175,7 @@ impl ScenarioWorld {
             mask: &self.mask,
             current: &self.current,
             obstacles: &self.obstacles,
+            faults: crate::Faults::NONE,
         }
     }
 }

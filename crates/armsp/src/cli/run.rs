@@ -104,6 +104,16 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
             r.weight
         );
     }
+    for f in &log.faults {
+        outln!(
+            "  fault: {} — {}",
+            f.description,
+            match f.leg {
+                Some(k) => format!("began during leg {k}"),
+                None => "the mission ended before it".to_string(),
+            }
+        );
+    }
     for (k, l) in log.legs.iter().enumerate() {
         outln!(
             "  leg {:>2} {:>3} → {:<3} start {:>6.0} s  actual {:>6.0} s (path {:>6.0} + tasks {:>4.0})  expected {:>6.0} s  re-plans {}{}",

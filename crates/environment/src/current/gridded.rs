@@ -586,6 +586,8 @@ pub struct GriddedAt {
     pub field: Arc<GriddedCurrent>,
     /// The mission time it is frozen at, seconds.
     pub t_s: f64,
+    /// Factor on the field (1 as read; see [`CurrentSnapshot::scaled`](super::CurrentSnapshot::scaled)).
+    pub scale: f64,
     bracket: Bracket,
 }
 
@@ -596,6 +598,7 @@ impl GriddedAt {
         GriddedAt {
             field,
             t_s,
+            scale: 1.0,
             bracket,
         }
     }
@@ -603,13 +606,14 @@ impl GriddedAt {
     /// The velocity at `p` (`None` where there is no data).
     #[inline]
     pub fn velocity(&self, p: &Vec3) -> Option<Vec3> {
-        self.field.velocity_in(p, self.bracket)
+        let v = self.field.velocity_in(p, self.bracket)?;
+        Some(if self.scale == 1.0 { v } else { v * self.scale })
     }
 }
 
 impl PartialEq for GriddedAt {
     fn eq(&self, other: &Self) -> bool {
-        Arc::ptr_eq(&self.field, &other.field) && self.t_s == other.t_s
+        Arc::ptr_eq(&self.field, &other.field) && self.t_s == other.t_s && self.scale == other.scale
     }
 }
 

@@ -1374,6 +1374,22 @@ impl CurrentSnapshot {
         }
     }
 
+    /// This field `factor` times as strong (vortex strengths and the ocean model's field):
+    /// a current stronger than the model, for fault injection.
+    pub fn scaled(mut self, factor: f64) -> Self {
+        if factor != 1.0 {
+            for layer in &mut self.layers {
+                for v in layer {
+                    v.strength *= factor;
+                }
+            }
+            if let Some(g) = &mut self.gridded {
+                g.scale *= factor;
+            }
+        }
+        self
+    }
+
     /// Whether no layer holds a vortex (the field is the ocean model's alone).
     pub fn vortex_free(&self) -> bool {
         self.layers.iter().all(Vec::is_empty)

@@ -475,6 +475,18 @@ impl Network {
             + self.nodes.iter().filter(|n| n.task.is_some()).count()
     }
 
+    /// A copy whose vehicle speed is `speed_mps`: every edge time `t_ij` recomputed (the
+    /// Synchron's expectations after a speed drop).
+    pub fn with_speed(&self, speed_mps: f64) -> Network {
+        let mut net = self.clone();
+        net.speed_mps = speed_mps;
+        for e in &mut net.edges {
+            let duration = e.task.as_ref().map_or(0.0, |t| t.duration_s);
+            e.time_s = e.distance_m / speed_mps + duration;
+        }
+        net
+    }
+
     /// A copy with a new start, budget and some edges removed (the Synchron's re-routing,
     /// thesis §5.4.1). Node and edge indices stay those of `self`; removed edges keep their
     /// slot in [`edges`](Self::edges) but leave the adjacency lists, so no search can use them

@@ -1,0 +1,98 @@
+//! An obstacle that sits on the leg's target (the mechanism behind most collisions of the
+//! chapter-5 missions, docs/reliability.md): the vehicle holds station outside its predicted
+//! boundary, then turns back to the leg's start; without holds it flies into the obstacle.
+#![allow(clippy::unwrap_used)]
+
+use armsp_environment::Vec3;
+use armsp_environment::current::{CurrentConfig, CurrentModel};
+use armsp_environment::map::TerrainMap;
+use armsp_environment::obstacles::{ObstacleConfig, ObstacleField, ObstacleKind};
+use armsp_orpp::{ExecutedLeg, Faults, LegRequest, OrppAlgorithm, OrppConfig, World, execute_leg};
+
+fn fly(hold_max_s: f64) -> ExecutedLeg {
+    let map = TerrainMap::from_values(300, 200, 10.0, vec![1.0; 300 * 200]).unwrap();
+    let mask = map.coast_mask(0.0);
+    let still = CurrentConfig {
+        vortices: 0,
+        ..CurrentConfig::default()
+    };
+    let current = CurrentModel::new(&still, map.width_m(), map.height_m(), 1).unwrap();
+    // A quasi-static obstacle of radius 80 m whose centre is 30 m from the target.
+    let obstacles = ObstacleField::scripted(
+        &ObstacleConfig::default(),
+        1,
+        vec![(
+            ObstacleKind::QuasiStatic,
+            80.0,
+            vec![Vec3::new(2530.0, 1000.0, 20.0)],
+        )],
+    )
+    .unwrap();
+    let world = World {
+        map: &map,
+        mask: &mask,
+        current: &current,
+        obstacles: &obstacles,
+        faults: Faults::NONE,
+    };
+    let cfg = OrppConfig {
+        hold_max_s,
+        ..OrppConfig::default()
+    };
+    let start = Vec3::new(300.0, 1000.0, 20.0);
+    execute_leg(
+        &world,
+        &cfg,
+        LegRequest {
+            start,
+            // Out of sonar range at the start: the first plan is the straight leg.
+            target: Vec3::new(2500.0, 1000.0, 20.0),
+            t_start: 0.0,
+            seed: 3,
+            initial: None,
+        },
+        &armsp_orpp::planner::factory(OrppAlgorithm::De, &cfg),
+    )
+    .unwrap()
+}
+
+#[test]
+fn the_vehicle_holds_off_an_obstacle_on_its_target_then_turns_back() {
+    let leg = fly(300.0);
+    assert_eq!(leg.collisions, 0, "{:?}", leg.contacts);
+    assert!(!leg.holds.is_empty(), "it held station");
+    let held: f64 = leg.holds.iter().map(|h| h.to_s - h.from_s).sum();
+    assert!(held <= 300.0 + 1e-9, "held {held} s");
+    assert!(leg.holds.iter().all(|h| h.obstacles == vec![0]));
+    let back = leg.returned.as_ref().expect("it turned back");
+    assert_eq!(back.blocking, vec![0]);
+    assert!(!leg.reached);
+    assert!(leg.reason.as_deref().unwrap().contains("turned back"));
+    // It ended where the leg began, and never came inside the obstacle's sphere.
+    let end = leg.samples.last().unwrap();
+    assert!((Vec3::new(end.x, end.y, end.z) - Vec3::new(300.0, 1000.0, 20.0)).norm() < 1e-6);
+    let closest = leg
+        .samples
+        .iter()
+        .map(|s| (Vec3::new(s.x, s.y, s.z) - Vec3::new(2530.0, 1000.0, 20.0)).norm())
+        .fold(f64::INFINITY, f64::min);
+    assert!(closest > 80.0, "closest approach {closest} m");
+}
+
+#[test]
+fn without_holds_the_vehicle_flies_into_it_and_the_contact_is_recorded() {
+    let leg = fly(0.0);
+    assert!(leg.holds.is_empty() && leg.returned.is_none());
+    assert!(leg.reached && leg.collisions > 0);
+    let c = &leg.contacts[0];
+    assert_eq!((c.obstacle, c.kind), (0, ObstacleKind::QuasiStatic));
+    assert!(c.depth_m > 0.0 && c.depth_m <= 80.0);
+    // As before holds existed: once the obstacle was in sonar range, no feasible path
+    // reached the target, and the vehicle took paths that entered the predicted boundary less
+    // (escapes) — into the obstacle. The path in force predicted it within the sonar's noise.
+    let (pred, boundary) = c.predicted.unwrap();
+    let off = (Vec3::from(pred) - Vec3::from(c.true_centre)).norm();
+    assert!(off < 30.0 && boundary > 80.0, "{off} {boundary}");
+    assert!(c.path_planned_at_s > 0.0 && c.replans_before > 0);
+    assert!(leg.plans[1..].iter().any(|p| p.adopted && !p.eval.feasible));
+}
