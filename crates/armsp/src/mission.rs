@@ -765,6 +765,8 @@ impl<'a> Synchron<'a> {
             return Ok(self.route_around_blocked(i, j, k, &why));
         }
         let actual = self.record_leg(i, j, k, exec, expected, preplanned);
+        // A speed drop during the leg: the re-plan below already knows the new speed.
+        self.sync_speed();
         self.pos_in_route += 1;
         self.preplan = pre;
         if j == net0.destination && (!net0.is_closed_tour() || self.pos_in_route > 0) {

@@ -126,10 +126,12 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
             l.task_time_s,
             l.expected_time_s,
             l.execution.replans,
-            if l.execution.feasible {
-                ""
-            } else {
+            if !l.execution.feasible {
                 "  BLOCKED"
+            } else if l.execution.returned.is_some() {
+                "  TURNED BACK"
+            } else {
+                ""
             }
         );
     }
