@@ -977,3 +977,50 @@ fn bad_faults_are_named() {
     .to_string();
     assert!(e.contains("meteor"), "{e}");
 }
+
+#[test]
+fn an_obstacle_appearing_on_the_path_is_avoided() {
+    let log = fly_config(with_faults(
+        "[[mission.faults]]\nkind = \"obstacle-ahead\"\nat_s = 300.0\nahead_m = 150.0\nradius_m = 40.0\n",
+    ));
+    ended_safely(&log);
+    let k = log.faults[0].leg.expect("it appeared during a leg");
+    let leg = &log.legs[k];
+    assert!(log.faults[0].description.contains("150 m ahead"));
+    // The vehicle reacted at once: a path adopted from 300 s on, a hold, or a turn back.
+    let reacted = leg
+        .execution
+        .plans
+        .iter()
+        .any(|p| p.adopted && leg.t_start_s + p.t_s >= 300.0)
+        || !leg.execution.holds.is_empty()
+        || leg.execution.returned.is_some();
+    assert!(
+        reacted,
+        "{:?}",
+        leg.execution
+            .plans
+            .iter()
+            .map(|p| (p.t_s, p.adopted))
+            .collect::<Vec<_>>()
+    );
+    assert!(leg.execution.contacts.is_empty());
+    // It lay on the path being flown: the same leg without the fault passes through it.
+    let a = &leg.execution.appeared[0];
+    let centre = armsp_environment::Vec3::from(a.centre);
+    let plain = fly_config(small());
+    assert_eq!((plain.legs[k].from, plain.legs[k].to), (leg.from, leg.to));
+    let closest = |s: &[armsp_orpp::PathSample]| {
+        s.iter()
+            .map(|p| (armsp_environment::Vec3::new(p.x, p.y, p.z) - centre).norm())
+            .fold(f64::INFINITY, f64::min)
+    };
+    assert!(
+        closest(&plain.legs[k].execution.samples) < a.radius_m,
+        "on the old path"
+    );
+    assert!(
+        closest(&leg.execution.samples) > a.radius_m,
+        "clear of it when it appeared"
+    );
+}

@@ -109,6 +109,8 @@ pub struct ExecutedLeg {
     /// The retreat to the leg's start, if the vehicle turned back (the leg then ends at its
     /// start, not reached).
     pub returned: Option<Retreat>,
+    /// Obstacles that appeared during the leg by a fault (`Fault::ObstacleAhead`).
+    pub appeared: Vec<Appeared>,
     /// CPU seconds spent planning.
     pub cpu_s: f64,
     /// True obstacle states when the leg started and when it ended.
@@ -171,6 +173,19 @@ pub struct Retreat {
     pub at_s: f64,
     /// The obstacles whose predicted boundaries blocked the way.
     pub blocking: Vec<usize>,
+}
+
+/// An obstacle that appeared during a leg by a fault.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Appeared {
+    /// Its id ([`APPEARED_ID0`] plus the fault's index).
+    pub id: usize,
+    /// Mission time it appeared, seconds.
+    pub t_s: f64,
+    /// Its centre.
+    pub centre: [f64; 3],
+    /// Its radius, metres.
+    pub radius_m: f64,
 }
 
 /// Why an executed leg failed.
@@ -249,6 +264,7 @@ impl ExecutedLeg {
             contacts: Vec::new(),
             holds: Vec::new(),
             returned: None,
+            appeared: Vec::new(),
             cpu_s: 0.0,
             obstacles_start: Vec::new(),
             obstacles_end: Vec::new(),
@@ -318,6 +334,9 @@ impl World<'_> {
         self.current.truth(t).scaled(self.faults.current_factor(t))
     }
 }
+
+/// Ids of obstacles that appear by a fault: this plus the fault's index.
+pub const APPEARED_ID0: usize = 1_000_000;
 
 /// The current as sensed at `t`, gridded over `region`, and which field it is.
 fn sensed_grid(world: &World<'_>, t: f64, region: [f64; 4]) -> (CurrentGrid, SensedField) {
@@ -497,6 +516,7 @@ pub fn execute_leg(
         contacts: Vec::new(),
         holds: Vec::new(),
         leg_start: start,
+        appeared: Vec::new(),
         retreat: None,
         holding: false,
         last_contact: None,
@@ -511,6 +531,8 @@ pub fn execute_leg(
     };
     while flight.follow() {
         flight.updates += 1;
+        // An obstacle due now appears before the vehicle senses (its sonar sees it at once).
+        flight.place_appearing();
         match flight.sense() {
             Some(sensed) => flight.replan(sensed)?,
             // Nothing to re-plan for: the path ahead is clear again.
@@ -585,6 +607,9 @@ struct Flight<'w, 'f> {
     holds: Vec<Hold>,
     /// Where the leg started (where a retreat goes).
     leg_start: Vec3,
+    /// Obstacles that appeared during the leg (`Fault::ObstacleAhead`): id, centre, radius,
+    /// time.
+    appeared: Vec<(usize, Vec3, f64, f64)>,
     /// The retreat, once the vehicle turned back.
     retreat: Option<Retreat>,
     /// Whether the vehicle holds station until the next update.
@@ -706,7 +731,7 @@ impl Flight<'_, '_> {
         }
         let mid_t = self.t + 0.5 * dt;
         self.pieces += 1;
-        for o in self.world.obstacles.true_states(mid_t) {
+        for o in self.true_obstacles(mid_t) {
             let d = seg_point_distance(a, end, o.centre);
             if d < o.radius_m {
                 self.collisions += 1;
@@ -790,7 +815,7 @@ impl Flight<'_, '_> {
         }
         let mid_t = self.t + 0.5 * dt;
         self.pieces += 1;
-        for o in self.world.obstacles.true_states(mid_t) {
+        for o in self.true_obstacles(mid_t) {
             let d = (self.pos - o.centre).norm();
             if d < o.radius_m {
                 self.collisions += 1;
@@ -800,6 +825,92 @@ impl Flight<'_, '_> {
         self.t = until;
         self.samples.push(sample(self.t - self.t_start, self.pos));
         self.continuing = false;
+    }
+
+    /// Places the obstacles of `Fault::ObstacleAhead` that are due (once each, at the first
+    /// update of the leg at or after the fault's time): on the path, the fault's distance ahead
+    /// of the vehicle.
+    fn place_appearing(&mut self) {
+        for (i, f) in self.world.faults.0.iter().enumerate() {
+            let crate::faults::Fault::ObstacleAhead {
+                at_s,
+                ahead_m,
+                radius_m,
+            } = *f
+            else {
+                continue;
+            };
+            let id = APPEARED_ID0 + i;
+            if !(self.t_start..=self.t).contains(&at_s) || self.appeared.iter().any(|a| a.0 == id) {
+                continue;
+            }
+            // Only where the rest of the leg has room for it, beyond the vehicle's reach now
+            // (otherwise it does not appear: an obstacle on the target within reach is a
+            // collision no vehicle could avoid, not a test of one).
+            let rest: f64 = std::iter::once(&self.pos)
+                .chain(&self.path[self.k + 1..])
+                .zip(&self.path[self.k + 1..])
+                .map(|(a, b)| (b - a).norm())
+                .sum();
+            if rest < ahead_m + radius_m {
+                continue;
+            }
+            let mut left = ahead_m;
+            let mut p = self.pos;
+            for q in &self.path[self.k + 1..] {
+                let d = (q - p).norm();
+                if d >= left {
+                    p += (q - p) * (left / d);
+                    break;
+                }
+                left -= d;
+                p = *q;
+            }
+            self.appeared.push((id, p, radius_m, self.t));
+        }
+    }
+
+    /// The true obstacles at `t`: the world's and those that appeared.
+    fn true_obstacles(&self, t: f64) -> Vec<ObstacleState> {
+        let mut v = self.world.obstacles.true_states(t);
+        v.extend(
+            self.appeared
+                .iter()
+                .map(|&(id, centre, radius_m, _)| ObstacleState {
+                    id,
+                    kind: ObstacleKind::QuasiStatic,
+                    centre,
+                    velocity: Vec3::zeros(),
+                    radius_m,
+                    sigma_m: 0.0,
+                }),
+        );
+        v
+    }
+
+    /// What the sonar reports now: the world's obstacles and those that appeared, within range
+    /// (an appeared one seen exactly, with the sonar's σ).
+    fn sensed_obstacles(&self) -> Vec<ObstacleEstimate> {
+        let mut v = self.world.obstacles.sense(&self.pos, self.t);
+        let cfg = self.world.obstacles.config();
+        v.extend(
+            self.appeared
+                .iter()
+                .filter(|(_, c, r, _)| (c - self.pos).norm() - r <= cfg.sensor_range_m)
+                .map(|&(id, centre, radius_m, _)| ObstacleEstimate {
+                    id,
+                    kind: ObstacleKind::QuasiStatic,
+                    centre,
+                    velocity: Vec3::zeros(),
+                    radius_m,
+                    sigma_m: cfg.sonar_sigma_m,
+                    sigma_growth_mps: 0.0,
+                    sigma_diffusion: 0.0,
+                    sensed_at_s: self.t,
+                    velocity_until_s: None,
+                }),
+        );
+        v
     }
 
     /// Books a piece inside obstacle `o`'s sphere, `depth` metres deep, at mission time `t`.
@@ -846,7 +957,7 @@ impl Flight<'_, '_> {
         if rest.len() < 2 || (self.target - self.pos).norm() < 1.0 {
             return None;
         }
-        let estimates = world.obstacles.sense(&self.pos, self.t);
+        let estimates = self.sensed_obstacles();
         let heading = self.path[self.k + 1] - self.pos;
         let hn = (heading.x * heading.x + heading.y * heading.y).sqrt();
         let incoming = (hn > 1e-9).then(|| (heading.x / hn, heading.y / hn));
@@ -1110,6 +1221,16 @@ impl Flight<'_, '_> {
             contacts: self.contacts,
             holds: self.holds,
             returned: self.retreat,
+            appeared: self
+                .appeared
+                .iter()
+                .map(|&(id, c, radius_m, t_s)| Appeared {
+                    id,
+                    t_s,
+                    centre: [c.x, c.y, c.z],
+                    radius_m,
+                })
+                .collect(),
             cpu_s: self.cpu,
             obstacles_start,
             obstacles_end: self.world.obstacles.true_states(self.t),

@@ -10,6 +10,9 @@
 //!   limit) drops by a factor, as with a sagging battery; it knows its own speed, so plans
 //!   made after the drop use the lower speed.
 //!
+//! - [`Fault::ObstacleAhead`]: at a time, a quasi-static obstacle appears on the path the vehicle
+//!   follows, some distance ahead (for the rest of that leg; the legs after it do not meet it).
+//!
 //! Faults compose: two surges multiply, as do two drops.
 
 use serde::{Deserialize, Serialize};
@@ -33,6 +36,18 @@ pub enum Fault {
         at_s: f64,
         /// Factor on the field (> 0).
         factor: f64,
+    },
+    /// A quasi-static obstacle of radius `radius_m` appears on the path `ahead_m` ahead of the
+    /// vehicle (along the path) at the first field update from `at_s` on, for the rest of the leg
+    /// — when the rest of the leg is at least `ahead_m + radius_m` long then (else it does not
+    /// appear: the leg's `appeared` is empty).
+    ObstacleAhead {
+        /// Mission time it appears, seconds.
+        at_s: f64,
+        /// Distance along the path ahead of the vehicle, metres.
+        ahead_m: f64,
+        /// Its radius, metres.
+        radius_m: f64,
     },
     /// The speed through water `factor` times the nominal from `at_s` on.
     SpeedDrop {
@@ -67,6 +82,21 @@ impl Fault {
                     return bad("factor", factor, "(0, 10]");
                 }
             }
+            Fault::ObstacleAhead {
+                at_s,
+                ahead_m,
+                radius_m,
+            } => {
+                if !time(at_s) {
+                    return bad("at_s", at_s, ">= 0");
+                }
+                if !(ahead_m.is_finite() && ahead_m > 0.0) {
+                    return bad("ahead_m", ahead_m, "> 0");
+                }
+                if !(radius_m.is_finite() && radius_m > 0.0 && radius_m <= 1000.0) {
+                    return bad("radius_m", radius_m, "(0, 1000]");
+                }
+            }
             Fault::SpeedDrop { at_s, factor } => {
                 if !time(at_s) {
                     return bad("at_s", at_s, ">= 0");
@@ -84,6 +114,7 @@ impl Fault {
         match *self {
             Fault::SensorSilent { at_s, .. }
             | Fault::CurrentSurge { at_s, .. }
+            | Fault::ObstacleAhead { at_s, .. }
             | Fault::SpeedDrop { at_s, .. } => at_s,
         }
     }
@@ -97,6 +128,13 @@ impl Fault {
             ),
             Fault::CurrentSurge { at_s, factor } => format!(
                 "true current {factor}× the model from {at_s:.0} s (sensed from the next update)"
+            ),
+            Fault::ObstacleAhead {
+                at_s,
+                ahead_m,
+                radius_m,
+            } => format!(
+                "an obstacle of radius {radius_m} m appears {ahead_m} m ahead on the path at the first update from {at_s:.0} s"
             ),
             Fault::SpeedDrop { at_s, factor } => format!(
                 "speed through water {factor}× nominal from {at_s:.0} s (plans after it use the lower speed)"
