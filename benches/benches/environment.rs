@@ -127,7 +127,7 @@ fn map(c: &mut Criterion) {
 /// levels, 9 hours) as the planner queries it, beside the vortex grid above.
 fn netcdf(c: &mut Criterion) {
     use armsp_environment::current::netcdf::{NetcdfRequest, load};
-    use armsp_environment::current::{CurrentSource, NetcdfConfig, NoData};
+    use armsp_environment::current::{CurrentSource, NetcdfConfig};
     let chart = builtin::chart("hook-passage-10km").unwrap();
     let map = classify(&chart, &ClassifyConfig::default(), None)
         .unwrap()
@@ -171,15 +171,7 @@ fn netcdf(c: &mut Criterion) {
         },
     );
     g.sample_size(10);
-    let req = NetcdfRequest {
-        u: None,
-        v: None,
-        w: None,
-        start_time: "2026-03-01T00:00:00Z",
-        scale: 1.0,
-        no_data: NoData::Error,
-        depth_max_m: 100.0,
-    };
+    let req = NetcdfRequest::new("2026-03-01T00:00:00Z", 100.0);
     g.bench_function("read the 220 kB NetCDF-4 forecast over the chart", |b| {
         b.iter(|| black_box(load(&file, &map, &req).unwrap()))
     });

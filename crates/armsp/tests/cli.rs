@@ -567,39 +567,32 @@ fn netcdf_currents_from_the_command_line_and_files_that_do_not_fit() {
     let dir = tempfile::tempdir().unwrap();
     // The sensed (forecast) and true fields export on the same grid, at any depth.
     let (a, b) = (dir.path().join("sensed"), dir.path().join("true"));
-    let out = ok(&cli(&[
-        "env",
-        "current",
-        "--config",
-        s(&cfg),
-        "--depth",
-        "12.5",
-        "--time",
-        "1800",
-        "--step",
-        "500",
-        "--out",
-        s(&a),
-    ]));
+    let export = |out: &Path, truth: bool| {
+        let mut args = vec![
+            "env",
+            "current",
+            "--config",
+            s(&cfg),
+            "--depth",
+            "12.5",
+            "--time",
+            "1800",
+            "--step",
+            "500",
+            "--out",
+            s(out),
+        ];
+        if truth {
+            args.push("--truth");
+        }
+        ok(&cli(&args))
+    };
+    let out = export(&a, false);
     assert!(
         out.contains("sensed current") && out.contains("hook-passage-forecast.nc"),
         "{out}"
     );
-    let out = ok(&cli(&[
-        "env",
-        "current",
-        "--config",
-        s(&cfg),
-        "--depth",
-        "12.5",
-        "--time",
-        "1800",
-        "--step",
-        "500",
-        "--truth",
-        "--out",
-        s(&b),
-    ]));
+    let out = export(&b, true);
     assert!(
         out.contains("true current") && out.contains("20 vortices"),
         "{out}"

@@ -207,7 +207,7 @@ impl Environment {
         let (current, network) = (build_current(), build_network());
         let (current, network) = (current?, network?);
         // An ocean model's file must span the mission's time (its budget).
-        current.check_covers(&map, Some((0.0, network.budget_s)))?;
+        current.check_window((0.0, network.budget_s))?;
         let keep_out: Vec<_> = network.nodes().iter().map(|n| n.position).collect();
         let obstacles = ObstacleField::generate(
             &config.obstacles,

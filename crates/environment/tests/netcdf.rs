@@ -33,15 +33,7 @@ fn hook() -> &'static TerrainMap {
 }
 
 fn request(depth_max_m: f64) -> NetcdfRequest<'static> {
-    NetcdfRequest {
-        u: None,
-        v: None,
-        w: None,
-        start_time: "2026-03-01T00:00:00Z",
-        scale: 1.0,
-        no_data: NoData::Error,
-        depth_max_m,
-    }
+    NetcdfRequest::new("2026-03-01T00:00:00Z", depth_max_m)
 }
 
 /// The analytic field a fixture was written from, from its global attributes.

@@ -304,6 +304,24 @@ impl ExecutedLeg {
     }
 }
 
+impl PlanRecord {
+    /// The record of a plan searched `t_s` after the leg's start, on `sensed`.
+    fn searched(t_s: f64, adopted: bool, path: &[Vec3], p: &LegPlan, sensed: SensedField) -> Self {
+        PlanRecord {
+            t_s,
+            adopted,
+            points: pts(path),
+            eval: p.eval,
+            cpu_s: p.cpu_s,
+            fidelity: Some(p.fidelity),
+            evals: p.evals,
+            iterations: p.iterations,
+            stop: Some(p.stop),
+            sensed,
+        }
+    }
+}
+
 /// Which field a plan was made on.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SensedField {
@@ -1111,18 +1129,13 @@ impl Flight<'_, '_> {
             },
         );
         let new_path = leg.points(&p.x);
-        self.plans.push(PlanRecord {
-            t_s: t - self.t_start,
-            adopted: adopt,
-            points: pts(&new_path),
-            eval: p.eval,
-            cpu_s: p.cpu_s,
-            fidelity: Some(p.fidelity),
-            evals: p.evals,
-            iterations: p.iterations,
-            stop: Some(p.stop),
-            sensed: sensed_field,
-        });
+        self.plans.push(PlanRecord::searched(
+            t - self.t_start,
+            adopt,
+            &new_path,
+            &p,
+            sensed_field,
+        ));
         if adopt {
             self.adopt(new_path, &sensed.estimates, t);
         } else if give_up {
@@ -1173,18 +1186,13 @@ impl Flight<'_, '_> {
         self.cpu += p.cpu_s;
         self.attempts += 1;
         let path = leg.points(&p.x);
-        self.plans.push(PlanRecord {
-            t_s: t - self.t_start,
-            adopted: p.eval.feasible,
-            points: pts(&path),
-            eval: p.eval,
-            cpu_s: p.cpu_s,
-            fidelity: Some(p.fidelity),
-            evals: p.evals,
-            iterations: p.iterations,
-            stop: Some(p.stop),
-            sensed: sensed_field,
-        });
+        self.plans.push(PlanRecord::searched(
+            t - self.t_start,
+            p.eval.feasible,
+            &path,
+            &p,
+            sensed_field,
+        ));
         if p.eval.feasible {
             self.retreat = Some(Retreat { at_s: t, blocking });
             self.target = home;

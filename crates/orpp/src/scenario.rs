@@ -114,7 +114,7 @@ impl ScenarioWorld {
         let target = Vec3::from(s.target);
         // The leg's time: four times its straight run at the vehicle's speed.
         let leg_end_s = s.t0_s + 4.0 * (target - start).norm() / file.orpp.vehicle.speed_mps;
-        current.check_covers(&map, Some((s.t0_s, leg_end_s)))?;
+        current.check_window((s.t0_s, leg_end_s))?;
         let mut ocfg = file.obstacles.clone();
         ocfg.horizon_s = ocfg.horizon_s.max(leg_end_s);
         let obstacles = ObstacleField::generate(

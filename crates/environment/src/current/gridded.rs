@@ -342,31 +342,20 @@ impl GriddedCurrent {
     ) -> Result<()> {
         let tol = 1e-6 * map.width_m().max(map.height_m());
         let (w, h) = (map.width_m(), map.height_m());
-        let mut missing = Vec::new();
-        if self.x.first() > tol {
-            missing.push(format!(
-                "the west edge (the field starts {:.0} m east of it)",
-                self.x.first()
-            ));
-        }
-        if self.x.last() < w - tol {
-            missing.push(format!(
-                "the east edge (the field ends {:.0} m west of it)",
-                w - self.x.last()
-            ));
-        }
-        if self.y.first() > tol {
-            missing.push(format!(
-                "the south edge (the field starts {:.0} m north of it)",
-                self.y.first()
-            ));
-        }
-        if self.y.last() < h - tol {
-            missing.push(format!(
-                "the north edge (the field ends {:.0} m south of it)",
-                h - self.y.last()
-            ));
-        }
+        // (edge, the field's gap to it, whether the field starts or ends short of it, towards)
+        let edges = [
+            ("west", self.x.first(), "starts", "east"),
+            ("east", w - self.x.last(), "ends", "west"),
+            ("south", self.y.first(), "starts", "north"),
+            ("north", h - self.y.last(), "ends", "south"),
+        ];
+        let missing: Vec<String> = edges
+            .iter()
+            .filter(|e| e.1 > tol)
+            .map(|(edge, gap, how, towards)| {
+                format!("the {edge} edge (the field {how} {gap:.0} m {towards} of it)")
+            })
+            .collect();
         if !missing.is_empty() {
             let span = match &self.georef {
                 Some(g) => {
@@ -410,21 +399,7 @@ impl GriddedCurrent {
             )));
         }
         let window = window_s.unwrap_or((self.time.first(), self.time.last()));
-        if self.time.len() > 1
-            && (self.time.first() > window.0 + 1e-9 || self.time.last() < window.1 - 1e-9)
-        {
-            let hours = |t: f64| format!("{:+.2} h", t / 3600.0);
-            return Err(EnvError::Current(format!(
-                "{} has times from {} to {} after {}; the mission needs {} to {} \
-                 (its budget): a file whose times span the mission, or another start time",
-                self.name,
-                hours(self.time.first()),
-                hours(self.time.last()),
-                self.start,
-                hours(window.0),
-                hours(window.1)
-            )));
-        }
+        self.check_window(window)?;
         // Nodes that have data at every depth level and time the mission can use.
         let kz = self.depth.bracket(depth_max_m).i1;
         let (bt0, bt1) = (self.time.bracket(window.0), self.time.bracket(window.1));
@@ -484,6 +459,27 @@ impl GriddedCurrent {
                 cm(self.depth.nodes()[iz]),
                 self.time.nodes()[it] / 3600.0,
                 self.start
+            )));
+        }
+        Ok(())
+    }
+
+    /// Checks that the field's times span the mission times `window_s` (a steady field spans
+    /// every time).
+    pub fn check_window(&self, window: (f64, f64)) -> Result<()> {
+        if self.time.len() > 1
+            && (self.time.first() > window.0 + 1e-9 || self.time.last() < window.1 - 1e-9)
+        {
+            let hours = |t: f64| format!("{:+.2} h", t / 3600.0);
+            return Err(EnvError::Current(format!(
+                "{} has times from {} to {} after {}; the mission needs {} to {} \
+                 (its budget): a file whose times span the mission, or another start time",
+                self.name,
+                hours(self.time.first()),
+                hours(self.time.last()),
+                self.start,
+                hours(window.0),
+                hours(window.1)
             )));
         }
         Ok(())

@@ -360,6 +360,8 @@ pub struct CurrentModel {
     forecast: Option<Arc<GriddedCurrent>>,
     /// The gridded part of the truth when it is not the forecast (`netcdf.truth_file`).
     truth_file: Option<Arc<GriddedCurrent>>,
+    /// Largest speed over the nodes of the gridded fields, m/s (0 without).
+    gridded_peak_mps: f64,
 }
 
 /// Update steps whose vortex states [`CurrentModel`] keeps (68 h of 60 s updates); later steps
@@ -380,7 +382,7 @@ pub struct CurrentSnapshot {
     /// Vertical-component scale `γ`.
     pub gamma: f64,
     /// An ocean model's field at this step, added to the vortices' (`source = "netcdf"`).
-    /// Where it has no data the field is the vortices' alone: [`CurrentModel::check_covers`]
+    /// Where it has no data the field is the vortices' alone: [`CurrentModel::build`]
     /// makes sure that happens only on land.
     pub gridded: Option<GriddedAt>,
 }
@@ -473,6 +475,7 @@ impl CurrentModel {
             walked: Arc::default(),
             forecast: None,
             truth_file: None,
+            gridded_peak_mps: 0.0,
         };
         if config.vortices > 0 && config.max_speed_mps > 0.0 {
             let peak = model.peak_speed(&model.snapshot(0.0));
@@ -513,9 +516,9 @@ impl CurrentModel {
     /// [`new`](Self::new), or for `source = "netcdf"` the forecast file (relative paths against
     /// `base_dir`) with the vortices scaled to `netcdf.perturbation_mps` as the truth's departure.
     ///
-    /// A NetCDF field is checked against the chart here (extent, data over water, depths down to
-    /// `depth_max_m`); its time window is checked by [`check_covers`](Self::check_covers), which
-    /// needs the mission's duration.
+    /// A NetCDF field is checked against the chart here (extent, depths down to `depth_max_m`,
+    /// data over water at every time of the file); its time window is checked by
+    /// [`check_window`](Self::check_window), which needs the mission's duration.
     pub fn build(
         config: &CurrentConfig,
         map: &TerrainMap,
@@ -591,7 +594,13 @@ impl CurrentModel {
     ) -> Self {
         self.forecast = Some(forecast);
         self.truth_file = truth;
+        self.gridded_peak_mps = self.gridded().map(|g| g.peak_speed()).fold(0.0, f64::max);
         self
+    }
+
+    /// The gridded fields: the forecast and the truth file, those there are.
+    fn gridded(&self) -> impl Iterator<Item = &Arc<GriddedCurrent>> {
+        self.forecast.iter().chain(&self.truth_file)
     }
 
     /// The ocean model's forecast, when the source is one.
@@ -604,50 +613,31 @@ impl CurrentModel {
         self.truth_file.as_ref().or(self.forecast.as_ref())
     }
 
-    /// Checks that the gridded fields cover the chart, the depths down to `depth_max_m` and,
-    /// given, the mission times `window_s` (a Lamb field covers everything).
-    pub fn check_covers(&self, map: &TerrainMap, window_s: Option<(f64, f64)>) -> Result<()> {
-        for g in self.forecast.iter().chain(&self.truth_file) {
-            g.check_covers(map, self.config.depth_max_m, window_s)?;
+    /// Checks that the gridded fields' times span the mission times `window_s` (a Lamb field
+    /// spans every time). Their extent, depths and data over the chart's water, at all their
+    /// times, were checked by [`build`](Self::build).
+    pub fn check_window(&self, window_s: (f64, f64)) -> Result<()> {
+        for g in self.gridded() {
+            g.check_window(window_s)?;
         }
         Ok(())
     }
 
     /// Whether the field never changes: a frozen random walk and steady gridded fields.
     pub fn is_frozen(&self) -> bool {
-        self.config.update_rate == 0.0
-            && self
-                .forecast
-                .iter()
-                .chain(&self.truth_file)
-                .all(|g| g.is_steady())
+        self.config.update_rate == 0.0 && self.gridded().all(|g| g.is_steady())
     }
 
     /// An upper bound on the current speed anywhere at any time, m/s: the gridded fields' peak
     /// plus 1.25 × the vortices' configured peak (their random walk may exceed it a little).
     pub fn peak_bound_mps(&self) -> f64 {
-        let gridded = self
-            .forecast
-            .iter()
-            .chain(&self.truth_file)
-            .map(|g| g.peak_speed())
-            .fold(0.0, f64::max);
-        gridded + 1.25 * self.config.max_speed_mps
+        self.gridded_peak_mps + 1.25 * self.config.max_speed_mps
     }
 
     /// The speed a picture's colour scale spans, m/s: `max_speed_mps` for the vortex field; the
     /// gridded fields' peak plus the perturbation's for an ocean model's.
     pub fn nominal_peak_mps(&self) -> f64 {
-        if self.forecast.is_none() {
-            return self.config.max_speed_mps;
-        }
-        let gridded = self
-            .forecast
-            .iter()
-            .chain(&self.truth_file)
-            .map(|g| g.peak_speed())
-            .fold(0.0, f64::max);
-        gridded + self.config.max_speed_mps
+        self.gridded_peak_mps + self.config.max_speed_mps
     }
 
     /// Update step in force at mission time `t_s` (negative times count as step 0).

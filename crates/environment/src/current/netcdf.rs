@@ -60,6 +60,21 @@ pub struct NetcdfRequest<'a> {
     pub depth_max_m: f64,
 }
 
+impl<'a> NetcdfRequest<'a> {
+    /// A request with the variables detected, no scaling and no-data refused.
+    pub fn new(start_time: &'a str, depth_max_m: f64) -> Self {
+        NetcdfRequest {
+            u: None,
+            v: None,
+            w: None,
+            start_time,
+            scale: 1.0,
+            no_data: NoData::Error,
+            depth_max_m,
+        }
+    }
+}
+
 fn err(path: &Path, msg: impl std::fmt::Display) -> EnvError {
     EnvError::Current(format!("{}: {msg}", path.display()))
 }
@@ -453,6 +468,24 @@ pub fn load(path: &Path, map: &TerrainMap, req: &NetcdfRequest<'_>) -> Result<Gr
             })
             .collect(),
     };
+    // Where index `k` of each axis, ascending, lies in the slab read (reversed axes flipped;
+    // a missing axis is one index): the reorder to (time, depth, y, x) of every variable.
+    let offsets = |r: Role| -> Vec<usize> {
+        let Some(i) = dims.iter().position(|d| d.role == r) else {
+            return vec![0];
+        };
+        let stride: usize = dims[i + 1..].iter().map(|d| d.count).product();
+        let n = dims[i].count;
+        (0..n)
+            .map(|k| stride * if dims[i].reversed { n - 1 - k } else { k })
+            .collect()
+    };
+    let (ot, oz, oy, ox) = (
+        offsets(Role::Time),
+        offsets(Role::Depth),
+        offsets(Role::Lat),
+        offsets(Role::Lon),
+    );
     let read = |var: &NcVariable| -> Result<Vec<f32>> {
         let units = text_attr(var, "units").unwrap_or_default();
         let f = speed_unit(&units).ok_or_else(|| {
@@ -468,49 +501,17 @@ pub fn load(path: &Path, map: &TerrainMap, req: &NetcdfRequest<'_>) -> Result<Gr
             .read_variable_slice_unpacked_masked(var.name(), &sel)
             .map_err(|e| err(path, format!("reading `{}`: {e}", var.name())))?;
         let flat: Vec<f64> = data.iter().copied().collect();
-        // Reorder to (time, depth, y, x) ascending.
-        let get = |r: Role| dims.iter().position(|d| d.role == r);
-        // (Longitude and latitude are present: checked above.)
-        let count = |r: Role| get(r).map_or(1, |i| dims[i].count);
-        let (nt, nz, ny, nx) = (
-            count(Role::Time),
-            count(Role::Depth),
-            count(Role::Lat),
-            count(Role::Lon),
-        );
-        let mut strides = vec![0usize; dims.len()];
-        let mut s = 1;
-        for i in (0..dims.len()).rev() {
-            strides[i] = s;
-            s *= dims[i].count;
-        }
-        let at = |r: Role, k: usize| -> usize {
-            match get(r) {
-                Some(i) => {
-                    let k = if dims[i].reversed {
-                        dims[i].count - 1 - k
-                    } else {
-                        k
-                    };
-                    k * strides[i]
-                }
-                None => 0,
-            }
-        };
         let sign = if var.name() == w.map_or("", |w| w.name()) {
             -1.0
         } else {
             1.0
         };
-        let mut out = Vec::with_capacity(nt * nz * ny * nx);
-        for it in 0..nt {
-            for iz in 0..nz {
-                for iy in 0..ny {
-                    for ix in 0..nx {
-                        let raw = flat[at(Role::Time, it)
-                            + at(Role::Depth, iz)
-                            + at(Role::Lat, iy)
-                            + at(Role::Lon, ix)];
+        let mut out = Vec::with_capacity(ot.len() * oz.len() * oy.len() * ox.len());
+        for &t in &ot {
+            for &z in &oz {
+                for &y in &oy {
+                    for &x in &ox {
+                        let raw = flat[t + z + y + x];
                         let val = sign * f * raw;
                         out.push(
                             if raw.is_finite() && raw.abs() * f.abs() <= MAX_PLAUSIBLE_MPS {
