@@ -242,6 +242,10 @@ pub struct OrppConfig {
     pub hold_max_s: f64,
     /// Iterations of a re-plan (warm-started).
     pub replan_iterations: usize,
+    /// `preset = "mission"`: a path that new information made infeasible is first repaired by
+    /// a warm re-plan's local search around it; the full plan (with the reference fallback)
+    /// runs only if the repair finds no feasible path. `false`: always the full plan.
+    pub repair_first: bool,
     /// Grid spacing of the reference planner, metres.
     pub reference_cell_m: f64,
     /// What the optimisers rank candidates with.
@@ -298,6 +302,7 @@ impl Default for OrppConfig {
             replan: ReplanPolicy::OnChange,
             replan_threshold: 0.02,
             hold_max_s: 300.0,
+            repair_first: true,
             replan_iterations: 20,
             reference_cell_m: 20.0,
             fidelity: Fidelity::Multi,
@@ -444,6 +449,12 @@ impl OrppConfig {
     /// under the thesis preset.
     pub fn replan_population(&self) -> Option<usize> {
         (self.preset == Preset::Mission).then_some(self.replan_population)
+    }
+
+    /// Whether an infeasible path is repaired by a local search before a full plan is made
+    /// (`repair_first`, under the mission preset only: the thesis re-plans in full).
+    pub fn repairs_first(&self) -> bool {
+        self.repair_first && self.preset == Preset::Mission
     }
 
     /// The budget of a warm re-plan of a path that is still feasible.

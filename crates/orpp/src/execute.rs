@@ -27,7 +27,7 @@ use crate::kinematics::{
     REF_LEN_M, SegmentMotion, depth_excess, pitch_excess, seg_point_distance, turn,
 };
 use crate::leg::{LegProblem, LegView};
-use crate::planner::{LegPlan, SolverFactory, plan_leg_with_fallback};
+use crate::planner::{LegPlan, SolverFactory, plan_leg, plan_leg_with_fallback};
 use crate::violations::Violations;
 
 /// The true world a leg is executed in.
@@ -45,11 +45,32 @@ pub struct World<'a> {
     pub faults: Faults<'a>,
 }
 
+/// Why a path was planned during a leg, and with which budget.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlanKind {
+    /// The leg's first plan (or a plan made earlier and reused).
+    First,
+    /// A warm re-plan refining a path that is still feasible.
+    Refine,
+    /// A path the new information made infeasible, repaired by the warm re-plan's local
+    /// search (`orpp.repair_first`).
+    Repair,
+    /// A path the new information made infeasible, re-planned in full (the first plan's
+    /// budget and the reference fallback), after a repair found nothing feasible or without
+    /// one.
+    Full,
+    /// A way back to the leg's start (turning back).
+    Return,
+}
+
 /// One path planned during a leg.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlanRecord {
     /// Time of planning since the leg's start, seconds.
     pub t_s: f64,
+    /// Why it was planned.
+    pub kind: PlanKind,
     /// Whether the vehicle switched to it.
     pub adopted: bool,
     /// Its sampled points.
@@ -306,9 +327,17 @@ impl ExecutedLeg {
 
 impl PlanRecord {
     /// The record of a plan searched `t_s` after the leg's start, on `sensed`.
-    fn searched(t_s: f64, adopted: bool, path: &[Vec3], p: &LegPlan, sensed: SensedField) -> Self {
+    fn searched(
+        t_s: f64,
+        kind: PlanKind,
+        adopted: bool,
+        path: &[Vec3],
+        p: &LegPlan,
+        sensed: SensedField,
+    ) -> Self {
         PlanRecord {
             t_s,
+            kind,
             adopted,
             points: pts(path),
             eval: p.eval,
@@ -491,6 +520,7 @@ pub fn execute_leg(
     let path = leg.points(&plan.x);
     let first = PlanRecord {
         t_s: 0.0,
+        kind: PlanKind::First,
         adopted: plan.eval.feasible,
         points: pts(&path),
         eval: plan.eval,
@@ -1040,22 +1070,55 @@ impl Flight<'_, '_> {
         // reference fallback, as a first plan does, because following it means violating a
         // constraint.
         let urgent = !e_rest.feasible;
-        let (budget, population) = if urgent {
-            (cfg.plan_budget(), cfg.plan_population())
-        } else {
-            (cfg.replan_budget(), cfg.replan_population())
-        };
         let seed = self
             .seed
             .wrapping_add(self.updates.wrapping_mul(0x9E37_79B9));
-        let p = plan_leg_with_fallback(
-            &leg,
-            (self.make_solver)(population),
-            urgent.then(|| (self.make_solver)(None)),
-            &budget,
-            seed,
-            warm,
-        )?;
+        // An infeasible path is first repaired by the warm re-plan's local search (when
+        // `repair_first`); only when that finds nothing feasible does the full plan run
+        // (docs/MODEL.md, "Repair before re-planning").
+        let repair = if urgent && cfg.repairs_first() {
+            let r = plan_leg(
+                &leg,
+                (self.make_solver)(cfg.replan_population()),
+                &cfg.replan_budget(),
+                seed,
+                warm.clone(),
+            )?;
+            Some(r)
+        } else {
+            None
+        };
+        let (p, kind) = match repair {
+            Some(r) if r.eval.feasible => (r, PlanKind::Repair),
+            repair => {
+                let (budget, population) = if urgent {
+                    (cfg.plan_budget(), cfg.plan_population())
+                } else {
+                    (cfg.replan_budget(), cfg.replan_population())
+                };
+                let mut p = plan_leg_with_fallback(
+                    &leg,
+                    (self.make_solver)(population),
+                    urgent.then(|| (self.make_solver)(None)),
+                    &budget,
+                    seed,
+                    warm,
+                )?;
+                if let Some(r) = repair {
+                    // The plan record accounts for both searches.
+                    p.evals += r.evals;
+                    p.cpu_s += r.cpu_s;
+                }
+                (
+                    p,
+                    if urgent {
+                        PlanKind::Full
+                    } else {
+                        PlanKind::Refine
+                    },
+                )
+            }
+        };
         self.cpu += p.cpu_s;
         self.attempts += 1;
         // Switch to a feasible path that is better, or to any feasible one when the old path
@@ -1131,6 +1194,7 @@ impl Flight<'_, '_> {
         let new_path = leg.points(&p.x);
         self.plans.push(PlanRecord::searched(
             t - self.t_start,
+            kind,
             adopt,
             &new_path,
             &p,
@@ -1188,6 +1252,7 @@ impl Flight<'_, '_> {
         let path = leg.points(&p.x);
         self.plans.push(PlanRecord::searched(
             t - self.t_start,
+            PlanKind::Return,
             p.eval.feasible,
             &path,
             &p,
