@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use serde::Serialize;
 
-use armsp_environment::network::Network;
+use armsp_environment::network::{Format, Network};
 use armsp_tar::{Algorithm, Decoder, ObjectiveKind, Planner, TarConfig, TarResult};
 use armsp_viz::{Anchor, Color, Stroke};
 
@@ -102,6 +102,10 @@ pub struct ResultJson {
     violation: f64,
     cpu_s: f64,
     seed: u64,
+    /// For an OPLib/TSPLIB instance: the route's cost in the instance's own integer metric
+    /// (the sum of its TSPLIB distances), to compare with `COST_LIMIT` and published tours.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    instance_cost: Option<i64>,
 }
 
 impl ResultJson {
@@ -117,7 +121,23 @@ impl ResultJson {
             violation: r.violation,
             cpu_s: r.cpu_s,
             seed: r.seed,
+            instance_cost: None,
         }
+    }
+
+    /// [`of`](Self::of), with the instance's own cost when the network was read from `format`.
+    pub fn of_format(net: &Network, r: &TarResult, format: Format) -> ResultJson {
+        let mut j = Self::of(net, r);
+        if format == Format::Oplib {
+            let cost: f64 = r
+                .route
+                .windows(2)
+                .filter_map(|w| net.edge_between(w[0], w[1]))
+                .map(|k| net.edge(k).distance_m)
+                .sum();
+            j.instance_cost = Some(cost.round() as i64);
+        }
+        j
     }
 }
 
@@ -135,7 +155,7 @@ pub fn run(a: TarArgs) -> anyhow::Result<()> {
 }
 
 fn run_in_pool(a: TarArgs) -> anyhow::Result<()> {
-    let net = Network::read(&a.network)?;
+    let (net, format) = Network::read_with_format(&a.network)?;
     let mut cfg = load_tar_config(a.config.as_deref())?;
     if let Some(o) = a.objective {
         cfg.objective.kind = match o {
@@ -188,13 +208,20 @@ fn run_in_pool(a: TarArgs) -> anyhow::Result<()> {
         progress.inc();
     }
     progress.finish();
-    let json: Vec<ResultJson> = results.iter().map(|r| ResultJson::of(&net, r)).collect();
+    let json: Vec<ResultJson> = results
+        .iter()
+        .map(|r| ResultJson::of_format(&net, r, format))
+        .collect();
     if a.json {
         outln!("{}", serde_json::to_string_pretty(&json)?);
     } else {
         outln!(
-            "{}: {} waypoints, {} edges, {} tasks, budget {} s, shortest route {:.1} s",
+            "{}{}: {} waypoints, {} edges, {} tasks, budget {} s, shortest route {:.1} s",
             a.network.display(),
+            match format {
+                Format::Oplib | Format::Tsiligirides => format!(" ({})", format.name()),
+                Format::Json | Format::Toml => String::new(),
+            },
             net.node_count(),
             net.active_edges().count(),
             net.task_count(),

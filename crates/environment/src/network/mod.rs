@@ -1,8 +1,10 @@
 //! The waypoint network and its tasks (thesis §3.2, SPEC §2.4 and §6): the file format, its
 //! validation, edge quantities (3-3) and shortest times.
 
+pub mod formats;
 mod generate;
 
+pub use formats::Format;
 pub use generate::{NetworkConfig, generate};
 
 use std::cmp::Ordering;
@@ -390,28 +392,35 @@ impl Network {
         }
     }
 
-    /// Reads and validates a network file (`.toml` as TOML, anything else as JSON).
+    /// Reads and validates a network file: the native JSON (TOML with a `.toml` extension) or a
+    /// standard orienteering instance, detected by content ([`formats::detect`]: OPLib/TSPLIB,
+    /// Tsiligirides/Chao).
     pub fn read(path: &Path) -> Result<Network> {
+        Ok(Self::read_with_format(path)?.0)
+    }
+
+    /// [`read`](Self::read), also saying which format the file was in.
+    pub fn read_with_format(path: &Path) -> Result<(Network, Format)> {
         let text = std::fs::read_to_string(path).map_err(|source| EnvError::Io {
             path: path.to_path_buf(),
             source,
         })?;
+        let format = formats::detect(&text, path.extension().and_then(|e| e.to_str()));
         let parse_err = |message: String| EnvError::Parse {
-            path: path.display().to_string(),
+            path: format!("{} ({})", path.display(), format.name()),
             message,
         };
-        let file: NetworkFile = if path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
-        {
-            toml::from_str(&text).map_err(|e| parse_err(e.to_string()))?
-        } else {
-            serde_json::from_str(&text).map_err(|e| parse_err(e.to_string()))?
+        let file: NetworkFile = match format {
+            Format::Toml => toml::from_str(&text).map_err(|e| parse_err(e.to_string()))?,
+            Format::Json => serde_json::from_str(&text).map_err(|e| parse_err(e.to_string()))?,
+            Format::Oplib => formats::parse_oplib(&text).map_err(parse_err)?.file,
+            Format::Tsiligirides => formats::parse_tsiligirides(&text).map_err(parse_err)?.file,
         };
-        Network::from_file(&file).map_err(|e| match e {
+        let net = Network::from_file(&file).map_err(|e| match e {
             EnvError::Network(m) => EnvError::Network(format!("{}: {m}", path.display())),
             other => other,
-        })
+        })?;
+        Ok((net, format))
     }
 
     /// The network as pretty JSON text.
