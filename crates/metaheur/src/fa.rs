@@ -27,7 +27,8 @@ pub struct FaConfig {
     pub beta0: f64,
     /// Light absorption γ.
     pub gamma: f64,
-    /// Initial randomisation α0.
+    /// Initial randomisation α0 (a local search, [`Executor::initial_spread`](crate::Executor::initial_spread),
+    /// starts at `min(α0, √12 · spread)`).
     pub alpha0: f64,
     /// Damping δ of α per iteration (α_t = α0 δ^t).
     pub damping: f64,
@@ -99,7 +100,13 @@ impl Solver for Fa {
         let n = self.config.population;
         self.x = initial_points(ctx, n);
         self.costs = vec![0.0; n];
-        self.alpha = self.config.alpha0;
+        // A local search (a population drawn around given points with a spread) starts its
+        // random step at the same scale: uniform steps of α × width have the standard
+        // deviation α/√12 × width, the spread's is spread × width.
+        self.alpha = match ctx.initial_spread() {
+            Some(spread) => self.config.alpha0.min(12f64.sqrt() * spread),
+            None => self.config.alpha0,
+        };
         ctx.evaluate(&mut self.x, &mut self.costs);
     }
 
@@ -144,8 +151,11 @@ impl Solver for Fa {
             }
         }
         if c.greedy {
+            // A move is kept only if the firefly is no dimmer than before, so its new cost
+            // only matters when it is at most the old one: a bounded evaluation
+            // ([`Context::evaluate_below`]) gives the same decisions for less work.
             let mut new_costs = vec![0.0; n];
-            ctx.evaluate(&mut self.x, &mut new_costs);
+            ctx.evaluate_below(&mut self.x, &self.costs, &mut new_costs);
             for i in 0..n {
                 if new_costs[i] <= self.costs[i] {
                     self.costs[i] = new_costs[i];

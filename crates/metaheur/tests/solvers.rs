@@ -528,3 +528,35 @@ fn the_elite_is_the_cheapest_distinct_points_evaluated() {
         assert!(w[0].1 <= w[1].1 && w[0].0 != w[1].0);
     }
 }
+
+/// A local search (a population drawn around a warm start with a small spread) stays local
+/// with FA too: its random step starts at the spread's scale, not at α0 = 0.4 of the width
+/// (which throws fireflies up to a fifth of the box away on the first move).
+#[test]
+fn fa_local_search_steps_at_the_spread_scale() {
+    let p = recorder(TestFn::Sphere, 5, false);
+    let warm = vec![1.0; 5];
+    Executor::new(
+        &p,
+        Fa::new(FaConfig {
+            population: 10,
+            ..Default::default()
+        }),
+    )
+    .warm_start(vec![warm.clone()])
+    .initial_spread(0.01)
+    .termination(Termination::iterations(3))
+    .seed(4)
+    .parallel(false)
+    .run()
+    .unwrap();
+    let seen = p.seen.lock().unwrap();
+    assert!(seen.len() >= 30);
+    // Width 10.24: the spread's σ is 0.10, the step's half-range √12 · 0.01 / 2 · 10.24 = 0.18;
+    // with α0 the half-range would be 2.05.
+    let far = seen
+        .iter()
+        .flat_map(|x| x.iter().map(|v| (v - 1.0).abs()))
+        .fold(0.0, f64::max);
+    assert!(far < 1.0, "a point {far} from the warm start");
+}

@@ -139,6 +139,7 @@ struct ResultOut {
 #[derive(Serialize)]
 struct PlanOut {
     t_s: f64,
+    kind: armsp_orpp::PlanKind,
     adopted: bool,
     feasible: bool,
     time_s: f64,
@@ -243,6 +244,7 @@ fn run_in_pool(a: OrppArgs) -> anyhow::Result<()> {
                 .iter()
                 .map(|p| PlanOut {
                     t_s: p.t_s,
+                    kind: p.kind,
                     adopted: p.adopted,
                     feasible: p.eval.feasible,
                     time_s: p.eval.time_s,
