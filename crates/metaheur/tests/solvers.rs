@@ -560,3 +560,31 @@ fn fa_local_search_steps_at_the_spread_scale() {
         .fold(0.0, f64::max);
     assert!(far < 1.0, "a point {far} from the warm start");
 }
+
+/// A PSO local search keeps its particles at the spread's scale: its velocity clamp never
+/// exceeds the spread (with the thesis's inertia of 1.4 at the start, velocities otherwise
+/// grow to the global clamp, 0.2 of the width, within a few iterations).
+#[test]
+fn pso_local_search_moves_at_the_spread_scale() {
+    let p = recorder(TestFn::Sphere, 5, false);
+    Executor::new(
+        &p,
+        Pso::new(PsoConfig {
+            population: 10,
+            ..Default::default()
+        }),
+    )
+    .warm_start(vec![vec![0.0; 5]])
+    .initial_spread(0.01)
+    .termination(Termination::iterations(20))
+    .seed(4)
+    .parallel(false)
+    .run()
+    .unwrap();
+    let seen = p.seen.lock().unwrap();
+    let far = seen
+        .iter()
+        .flat_map(|x| x.iter().map(|v| v.abs()))
+        .fold(0.0, f64::max);
+    assert!(far < 1.0, "a point {far} from the warm start (the optimum)");
+}
