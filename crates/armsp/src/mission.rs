@@ -334,7 +334,8 @@ pub struct MissionSummary {
     pub violation: f64,
     /// CPU of the TAR, seconds.
     pub cpu_tar_s: f64,
-    /// CPU of the ORPP, seconds.
+    /// CPU of the ORPP, seconds: the legs' plans and re-plans and the plans made ahead for
+    /// the next leg while one is flown (used or not).
     pub cpu_orpp_s: f64,
     /// Wall time of the whole simulation, seconds.
     pub wall_s: f64,
@@ -516,6 +517,8 @@ struct Synchron<'a> {
     planned_route_time: f64,
     cpu_tar: f64,
     cpu_tar_replans: f64,
+    /// CPU of the plans made ahead for the next leg.
+    cpu_preplans: f64,
     failure: Option<MissionFailure>,
 }
 
@@ -567,6 +570,7 @@ impl<'a> Synchron<'a> {
             planned_route_time: 0.0,
             cpu_tar: 0.0,
             cpu_tar_replans: 0.0,
+            cpu_preplans: 0.0,
             failure: None,
         };
         let first = s
@@ -730,7 +734,9 @@ impl<'a> Synchron<'a> {
         // The next leg, planned for the expected arrival time while this one is flown.
         let t_next = elapsed + expected;
         let seed = self.seed;
-        let plan_next = || -> Option<(usize, usize, Vec<f64>)> {
+        // `(from, to, the plan if feasible, its CPU)`.
+        type Ahead = (usize, usize, Option<Vec<f64>>, f64);
+        let plan_next = || -> Option<Ahead> {
             let (ni, nj) = next?;
             let nk = net0.edge_between(ni, nj)?;
             if !setup.mission.concurrent || blocked.contains(&nk) {
@@ -747,10 +753,11 @@ impl<'a> Synchron<'a> {
             };
             armsp_orpp::plan_at(world, setup.orpp, &request, &make)
                 .ok()
-                .filter(|p| p.eval.feasible)
-                .map(|p| (ni, nj, p.x))
+                .map(|p| (ni, nj, p.eval.feasible.then_some(p.x), p.cpu_s))
         };
         let (exec, pre) = rayon::join(exec_now, plan_next);
+        self.cpu_preplans += pre.as_ref().map_or(0.0, |p| p.3);
+        let pre = pre.and_then(|(ni, nj, x, _)| Some((ni, nj, x?)));
         let exec = exec?;
         if !exec.feasible {
             return Ok(self.route_around_blocked(i, j, k, &exec));
@@ -964,7 +971,7 @@ impl<'a> Synchron<'a> {
             .map(|l| l.execution.true_violations.total())
             .sum();
         let path_replans: usize = legs.iter().map(|l| l.execution.replans).sum();
-        let cpu_orpp: f64 = legs.iter().map(|l| l.execution.cpu_s).sum();
+        let cpu_orpp: f64 = legs.iter().map(|l| l.execution.cpu_s).sum::<f64>() + self.cpu_preplans;
         let reached = failure.is_none()
             && legs
                 .last()

@@ -120,6 +120,16 @@ fn a_small_mission_reaches_the_destination_in_time() {
     }
     let elapsed: f64 = log.legs.iter().map(|l| l.actual_time_s).sum();
     assert!((s.budget_s - elapsed - s.residual_time_s).abs() < 1e-6);
+    // The ORPP's CPU counts the plans made ahead for the next leg too: a preplanned leg's own
+    // record holds only the check of the plan it reused.
+    let legs_cpu: f64 = log.legs.iter().map(|l| l.execution.cpu_s).sum();
+    let preplanned = log.legs.iter().filter(|l| l.preplanned).count();
+    assert!(preplanned >= 1, "no leg flew a plan made ahead");
+    assert!(
+        s.cpu_orpp_s > legs_cpu,
+        "ORPP CPU {} s, the legs' own {legs_cpu} s",
+        s.cpu_orpp_s
+    );
     // Every route planned is a valid route of the network it was planned on.
     for r in &log.routes {
         for w in r.route.windows(2) {
