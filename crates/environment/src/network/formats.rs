@@ -20,6 +20,10 @@
 
 use super::{EdgeRecord, NetworkFile, NodeRecord, TaskRecord};
 
+/// Most nodes a standard instance may have: its complete graph has `n(n−1)/2` edges (50 million
+/// at this size), beyond what the TAR's representation is for.
+pub const MAX_NODES: usize = 10_000;
+
 /// A network file's format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
@@ -324,6 +328,11 @@ pub fn parse_oplib(text: &str) -> Result<Instance, String> {
     let cost_limit = cost_limit.ok_or("no COST_LIMIT")?;
     let weight_type = weight_type.ok_or("no EDGE_WEIGHT_TYPE")?;
     let dimension = dimension.ok_or("no DIMENSION")?;
+    if !(2..=MAX_NODES).contains(&dimension) {
+        return Err(format!(
+            "DIMENSION = {dimension} (allowed: 2 to {MAX_NODES}; the network is a complete graph)"
+        ));
+    }
     if coords.len() != dimension {
         return Err(format!(
             "NODE_COORD_SECTION has {} nodes, DIMENSION says {dimension}",
@@ -467,6 +476,12 @@ pub fn parse_tsiligirides(text: &str) -> Result<Instance, String> {
                 ..TaskRecord::default()
             }),
         });
+    }
+    if nodes.len() > MAX_NODES {
+        return Err(format!(
+            "{} points (at most {MAX_NODES}; the network is a complete graph)",
+            nodes.len()
+        ));
     }
     if nodes.len() < 2 {
         return Err(format!(

@@ -21,6 +21,10 @@ fn one() -> f64 {
     1.0
 }
 
+/// Largest node coordinate a network file may give, metres (a thousand times the Earth's
+/// circumference: beyond it squared distances leave the floating-point range).
+pub const MAX_COORDINATE_M: f64 = 1e9;
+
 fn is_false(b: &bool) -> bool {
     !*b
 }
@@ -123,8 +127,10 @@ impl Task {
     pub fn from_record(record: &TaskRecord, what: &str) -> Result<Task> {
         let bad = |m: String| EnvError::Network(format!("{what}: {m}"));
         let duration_s = record.duration_s.unwrap_or(0.0);
-        if !(duration_s.is_finite() && duration_s >= 0.0) {
-            return Err(bad(format!("duration_s = {duration_s} (allowed: ≥ 0)")));
+        if !(duration_s.is_finite() && (0.0..=1e9).contains(&duration_s)) {
+            return Err(bad(format!(
+                "duration_s = {duration_s} (allowed: 0 to 1e9)"
+            )));
         }
         let weight = match (record.value, record.priority, record.risk) {
             (Some(v), None, None) => {
@@ -261,6 +267,12 @@ impl Network {
             if !(n.x.is_finite() && n.y.is_finite() && n.z.is_finite()) {
                 return err(format!("node {}: non-finite coordinates", n.id));
             }
+            if [n.x, n.y, n.z].iter().any(|c| c.abs() > MAX_COORDINATE_M) {
+                return err(format!(
+                    "node {}: coordinates ({}, {}, {}) beyond ±{MAX_COORDINATE_M:e} m",
+                    n.id, n.x, n.y, n.z
+                ));
+            }
             let task = n
                 .task
                 .as_ref()
@@ -329,6 +341,14 @@ impl Network {
                     }
                 }
             }
+        }
+        // A speed, length or duration at the edge of the floating-point range can still make
+        // a traversal time infinite.
+        if let Some(e) = net.edges.iter().find(|e| !e.time_s.is_finite()) {
+            return err(format!(
+                "edge {} – {}: traversal time {} s from {} m at {} m/s (values too large)",
+                net.nodes[e.a].id, net.nodes[e.b].id, e.time_s, e.distance_m, net.speed_mps
+            ));
         }
         Ok(net)
     }

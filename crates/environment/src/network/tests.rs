@@ -97,6 +97,12 @@ fn invalid_files_give_named_errors() {
             "distance_m = -1",
         ),
         (Box::new(|f| f.nodes[0].x = f64::INFINITY), "non-finite"),
+        (Box::new(|f| f.nodes[0].y = -2e9), "beyond ±1e9 m"),
+        (Box::new(|f| f.speed_mps = 1e-310), "traversal time inf s"),
+        (
+            Box::new(|f| f.edges[1].task.as_mut().unwrap().duration_s = Some(f64::MAX)),
+            "allowed: 0 to 1e9",
+        ),
     ];
     for (mutate, expected) in cases {
         let mut f = tiny_file();
