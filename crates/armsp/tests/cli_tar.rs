@@ -1,4 +1,5 @@
-//! `armsp tar` from the command line: a good run on an orienteering instance, the exact
+//! `armsp tar` from the command line: a good run on an orienteering instance, published OPLib
+//! and Tsiligirides files read as they are, the exact
 //! reference in and out of this build, and bad input, each asserting the exit code and what is
 //! printed.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -188,4 +189,76 @@ fn bad_input_is_a_clear_error() {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("simplex") && err.contains("aco"), "{err}");
+}
+
+/// A published OPLib file is read as it is: the route keeps the integer cost limit in the
+/// instance's own metric, which `--json` reports as `instance_cost`; a Tsiligirides file as
+/// published gives the same results as its JSON conversion; a broken OPLib file is an error
+/// naming the line.
+#[test]
+fn published_orienteering_files_are_read_as_they_are() {
+    let data = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tar/tests/data");
+    let oplib = data.join("oplib/eil51-gen1-50.oplib");
+    let r = json(&cli(&[
+        "tar",
+        "--network",
+        oplib.to_str().unwrap(),
+        "--algorithm",
+        "ga",
+        "--objective",
+        "max-weight",
+        "--json",
+    ]));
+    let r = &r[0];
+    let cost = r["instance_cost"]
+        .as_i64()
+        .expect("instance_cost for OPLib");
+    assert!(cost > 0 && cost <= 213, "cost {cost}, limit 213");
+    assert_eq!(cost as f64, r["route_time_s"].as_f64().unwrap());
+    assert_eq!(r["route"][0], 1, "the depot, OPLib node 1");
+    let text = cli(&[
+        "tar",
+        "--network",
+        oplib.to_str().unwrap(),
+        "--algorithm",
+        "ga",
+    ]);
+    assert!(text.status.success());
+    assert!(String::from_utf8_lossy(&text.stdout).contains("(OPLib/TSPLIB file)"));
+
+    let run = |path: &str| {
+        json(&cli(&[
+            "tar",
+            "--network",
+            path,
+            "--algorithm",
+            "pso",
+            "--objective",
+            "max-weight",
+            "--json",
+        ]))
+    };
+    let strip = |mut v: serde_json::Value| {
+        v[0].as_object_mut().unwrap().remove("cpu_s");
+        v
+    };
+    let published = data.join("orienteering/original/tsiligirides_problem_2_budget_30.txt");
+    let a = strip(run(published.to_str().unwrap()));
+    let b = strip(run(&instance("tsiligirides_problem_2_budget_30")));
+    assert!(a[0].get("instance_cost").is_none());
+    assert_eq!(a, b);
+
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.oplib");
+    let text = std::fs::read_to_string(&oplib)
+        .unwrap()
+        .replace("COST_LIMIT : 213", "COST_LIMIT : lots");
+    std::fs::write(&bad, text).unwrap();
+    let o = cli(&["tar", "--network", bad.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("OPLib/TSPLIB file") && err.contains("line 5") && err.contains("COST_LIMIT"),
+        "{err}"
+    );
 }
