@@ -80,8 +80,6 @@ pub struct Pso {
     pbest: Vec<Vec<f64>>,
     pbest_cost: Vec<f64>,
     costs: Vec<f64>,
-    /// The initial spread of a local search (a warm start drawn around its points).
-    local_spread: Option<f64>,
 }
 
 impl Pso {
@@ -94,7 +92,6 @@ impl Pso {
             pbest: vec![],
             pbest_cost: vec![],
             costs: vec![],
-            local_spread: None,
         }
     }
 }
@@ -137,14 +134,9 @@ impl Solver for Pso {
         self.x = initial_points(ctx, n);
         let b = ctx.bounds().clone();
         // A local start (initial spread) starts slow too.
-        self.local_spread = ctx
-            .initial_spread()
-            .filter(|_| !ctx.warm_start().is_empty());
-        let vmax = self
-            .local_spread
-            .map_or(self.config.max_velocity_frac, |s| {
-                s.min(self.config.max_velocity_frac)
-            });
+        let vmax = local_spread(ctx).map_or(self.config.max_velocity_frac, |s| {
+            s.min(self.config.max_velocity_frac)
+        });
         self.v = (0..n)
             .map(|_| {
                 (0..b.dim())
@@ -168,7 +160,7 @@ impl Solver for Pso {
         let c2 = c.c2_start + (c.c2_end - c.c2_start) * t;
         let vfrac = c.max_velocity_frac + (c.max_velocity_frac_end - c.max_velocity_frac) * t;
         // A local search keeps its particles at the spread's scale: the clamp never exceeds it.
-        let vfrac = self.local_spread.map_or(vfrac, |s| vfrac.min(s));
+        let vfrac = local_spread(ctx).map_or(vfrac, |s| vfrac.min(s));
         let g = ctx.best().0.to_vec();
         let b = ctx.bounds().clone();
         let mut streams = ctx.fork(self.x.len());
@@ -207,4 +199,10 @@ impl Solver for Pso {
     fn population_costs(&self) -> &[f64] {
         &self.pbest_cost
     }
+}
+
+/// The initial spread of a local search: a population drawn around warm starts.
+fn local_spread(ctx: &Context<'_>) -> Option<f64> {
+    ctx.initial_spread()
+        .filter(|_| !ctx.warm_start().is_empty())
 }

@@ -1066,57 +1066,50 @@ impl Flight<'_, '_> {
         let e_rest = leg.evaluate_points(&sensed.rest, None);
         let warm = vec![leg.follow_polyline(&sensed.rest)];
         // A path that is still feasible is only improved on (a warm re-plan with its own
-        // budget); one that the new information made infeasible gets a full plan with the
-        // reference fallback, as a first plan does, because following it means violating a
-        // constraint.
+        // budget). One that the new information made infeasible is first repaired by that
+        // same local search (`repair_first`); when the repair finds nothing feasible (or
+        // without it) it gets a full plan with the reference fallback, as a first plan does,
+        // because following it means violating a constraint (docs/MODEL.md, "Execution and
+        // re-planning").
         let urgent = !e_rest.feasible;
         let seed = self
             .seed
             .wrapping_add(self.updates.wrapping_mul(0x9E37_79B9));
-        // An infeasible path is first repaired by the warm re-plan's local search (when
-        // `repair_first`); only when that finds nothing feasible does the full plan run
-        // (docs/MODEL.md, "Repair before re-planning").
-        let repair = if urgent && cfg.repairs_first() {
-            let r = plan_leg(
+        let warm_plan = |warm: Vec<Vec<f64>>| {
+            plan_leg(
                 &leg,
                 (self.make_solver)(cfg.replan_population()),
                 &cfg.replan_budget(),
                 seed,
-                warm.clone(),
-            )?;
-            Some(r)
-        } else {
-            None
+                warm,
+            )
         };
-        let (p, kind) = match repair {
-            Some(r) if r.eval.feasible => (r, PlanKind::Repair),
-            repair => {
-                let (budget, population) = if urgent {
-                    (cfg.plan_budget(), cfg.plan_population())
-                } else {
-                    (cfg.replan_budget(), cfg.replan_population())
-                };
-                let mut p = plan_leg_with_fallback(
-                    &leg,
-                    (self.make_solver)(population),
-                    urgent.then(|| (self.make_solver)(None)),
-                    &budget,
-                    seed,
-                    warm,
-                )?;
-                if let Some(r) = repair {
-                    // The plan record accounts for both searches.
-                    p.evals += r.evals;
-                    p.cpu_s += r.cpu_s;
+        let (p, kind) = if !urgent {
+            (warm_plan(warm)?, PlanKind::Refine)
+        } else {
+            let repair = if cfg.repairs_first() {
+                Some(warm_plan(warm.clone())?)
+            } else {
+                None
+            };
+            match repair {
+                Some(r) if r.eval.feasible => (r, PlanKind::Repair),
+                repair => {
+                    let mut p = plan_leg_with_fallback(
+                        &leg,
+                        (self.make_solver)(cfg.plan_population()),
+                        Some((self.make_solver)(None)),
+                        &cfg.plan_budget(),
+                        seed,
+                        warm,
+                    )?;
+                    // The record accounts for both searches.
+                    if let Some(r) = repair {
+                        p.evals += r.evals;
+                        p.cpu_s += r.cpu_s;
+                    }
+                    (p, PlanKind::Full)
                 }
-                (
-                    p,
-                    if urgent {
-                        PlanKind::Full
-                    } else {
-                        PlanKind::Refine
-                    },
-                )
             }
         };
         self.cpu += p.cpu_s;

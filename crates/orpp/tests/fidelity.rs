@@ -5,21 +5,11 @@
 
 use armsp_environment::current::CurrentGrid;
 use armsp_metaheur::Problem;
-use armsp_orpp::scenario::{ScenarioFile, ScenarioWorld};
-use armsp_orpp::{
-    ExecutedLeg, LegProblem, LegRequest, OrppAlgorithm, SearchBudget, Violations, execute_leg,
-};
+use armsp_orpp::scenario::ScenarioWorld;
+use armsp_orpp::{ExecutedLeg, LegProblem, OrppAlgorithm, SearchBudget, Violations};
 
-const SCENARIOS: [&str; 4] = [
-    include_str!("../../../configs/orpp/scenario1.toml"),
-    include_str!("../../../configs/orpp/scenario2.toml"),
-    include_str!("../../../configs/orpp/scenario3.toml"),
-    include_str!("../../../configs/orpp/scenario4.toml"),
-];
-
-fn scenario(n: usize) -> ScenarioFile {
-    toml::from_str(SCENARIOS[n - 1]).unwrap()
-}
+mod common;
+use common::scenario;
 
 fn quantile(v: &mut [f64], q: f64) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -142,20 +132,7 @@ fn escape(v: &Violations) -> bool {
 fn fly(n: usize, seed: u64, alg: OrppAlgorithm, parallel: bool) -> ExecutedLeg {
     let mut file = scenario(n);
     file.orpp.parallel = parallel;
-    let world = ScenarioWorld::build(&file, seed).unwrap();
-    execute_leg(
-        &world.world(),
-        &file.orpp,
-        LegRequest {
-            start: world.start,
-            target: world.target,
-            t_start: file.scenario.t0_s,
-            seed,
-            initial: None,
-        },
-        &armsp_orpp::planner::factory(alg, &file.orpp),
-    )
-    .unwrap()
+    common::fly(&file, seed, alg)
 }
 
 #[test]

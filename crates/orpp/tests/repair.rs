@@ -4,27 +4,14 @@
 //! feasible.
 #![allow(clippy::unwrap_used)]
 
-use armsp_orpp::scenario::{ScenarioFile, ScenarioWorld};
-use armsp_orpp::{ExecutedLeg, LegRequest, OrppAlgorithm, PlanKind, execute_leg};
+use armsp_orpp::{ExecutedLeg, OrppAlgorithm, PlanKind};
+
+mod common;
 
 fn fly(seed: u64, alg: OrppAlgorithm, repair_first: bool) -> ExecutedLeg {
-    let mut file: ScenarioFile =
-        toml::from_str(include_str!("../../../configs/orpp/scenario4.toml")).unwrap();
+    let mut file = common::scenario(4);
     file.orpp.repair_first = repair_first;
-    let world = ScenarioWorld::build(&file, seed).unwrap();
-    execute_leg(
-        &world.world(),
-        &file.orpp,
-        LegRequest {
-            start: world.start,
-            target: world.target,
-            t_start: file.scenario.t0_s,
-            seed,
-            initial: None,
-        },
-        &armsp_orpp::planner::factory(alg, &file.orpp),
-    )
-    .unwrap()
+    common::fly(&file, seed, alg)
 }
 
 fn count(leg: &ExecutedLeg, kind: PlanKind) -> usize {

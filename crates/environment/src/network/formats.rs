@@ -156,18 +156,14 @@ fn geo_radians(p: (f64, f64)) -> (f64, f64) {
     (conv(p.0), conv(p.1))
 }
 
-/// What a standard instance adds to its network file: the instance's name and, for OPLib, its
-/// distance function (so that a route's cost can be given in the instance's own integers).
+/// A standard instance: the network file it reads as, and the instance's name (OPLib's
+/// `NAME`; the distances of every edge are already in the file).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Instance {
     /// The network file it reads as.
     pub file: NetworkFile,
-    /// Its format.
-    pub format: Format,
     /// `NAME` of an OPLib file.
     pub name: Option<String>,
-    /// `EDGE_WEIGHT_TYPE` of an OPLib file.
-    pub edge_weight_type: Option<EdgeWeightType>,
 }
 
 /// Reads an OPLib / TSPLIB `TYPE : OP` instance; errors name the line and what is wrong.
@@ -415,9 +411,7 @@ pub fn parse_oplib(text: &str) -> Result<Instance, String> {
             complete: true,
             proven_optimum: None,
         },
-        format: Format::Oplib,
         name,
-        edge_weight_type: Some(weight_type),
     })
 }
 
@@ -501,9 +495,7 @@ pub fn parse_tsiligirides(text: &str) -> Result<Instance, String> {
             complete: true,
             proven_optimum: None,
         },
-        format: Format::Tsiligirides,
         name: None,
-        edge_weight_type: None,
     })
 }
 
