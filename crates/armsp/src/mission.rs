@@ -54,6 +54,12 @@ pub struct MissionConfig {
     /// actual / expected times, if that is tighter than `reserve_fraction` (issue #9's
     /// measured reserve; on by default, docs/MODEL.md).
     pub reserve_from_overrun: bool,
+    /// Look before the leap: before it flies a leg, the Synchron reads the leg's first plan
+    /// (made at the waypoint, the plan the leg then flies) and, when its planned time would
+    /// make the rest of the route overrun what is left of the budget, learns that time for
+    /// the edge and routes again from the waypoint (SPEC 5-2's feedback from the ORPP to the
+    /// TAR; issue #9's late arrivals; docs/MODEL.md "Looking before the leap").
+    pub look_ahead: bool,
     /// Compute each flown leg's oracle (`oracle_time_s` of the leg records): the minimum time
     /// in the true world with perfect foresight, at the oracle's default 40 m grid (a few
     /// seconds of CPU per leg, so off by default).
@@ -73,6 +79,7 @@ impl Default for MissionConfig {
             blocked_edges: Vec::new(),
             reserve_fraction: 0.1,
             reserve_from_overrun: true,
+            look_ahead: true,
             oracle: false,
             faults: Vec::new(),
         }
@@ -416,6 +423,19 @@ pub enum RouteReason {
         /// The TAR's expectation, seconds.
         expected_s: f64,
     },
+    /// The leg's first plan, read before the leg was flown, takes so long that the rest of the
+    /// route would overrun the budget: its time learned for the edge, the route planned again
+    /// from the leg's start (look-ahead).
+    ForeseenSlowLeg {
+        /// The leg's node ids.
+        from: i64,
+        /// The leg's node ids.
+        to: i64,
+        /// The first plan's path time, seconds.
+        planned_s: f64,
+        /// The path time the route had assumed for the edge, seconds.
+        assumed_s: f64,
+    },
     /// The ORPP found no feasible path for an edge: routed around it with tasks.
     BlockedEdge {
         /// The edge's node ids.
@@ -455,6 +475,15 @@ impl std::fmt::Display for RouteReason {
             } => write!(
                 f,
                 "leg {from} – {to} took {actual_s:.0} s, expected {expected_s:.0} s"
+            ),
+            RouteReason::ForeseenSlowLeg {
+                from,
+                to,
+                planned_s,
+                assumed_s,
+            } => write!(
+                f,
+                "leg {from} – {to} planned at {planned_s:.0} s, the route assumed {assumed_s:.0} s"
             ),
             RouteReason::BlockedEdge { from, to, detail } => {
                 write!(f, "blocked edge {from} – {to} ({detail})")
@@ -506,8 +535,13 @@ struct Synchron<'a> {
     visited: Vec<usize>,
     /// Heading for the destination by the fastest route: no task route fits any more.
     heading_home: bool,
-    /// The next leg's plan made while the current one was flown: `(from, to, x)`.
-    preplan: Option<(usize, usize, Vec<f64>)>,
+    /// The next leg's plan made while the current one was flown: `(from, to, x, path time)`.
+    preplan: Option<(usize, usize, Vec<f64>, f64)>,
+    /// Edge times learned from first plans (`(edge, t_ij)`, the path time plus the edge's
+    /// task), used by every route planned after (look-ahead); cleared when the speed changes.
+    learned: Vec<(usize, f64)>,
+    /// Look-ahead re-routes at the waypoint the vehicle stands at: `(legs flown, count)`.
+    look_aheads: (usize, usize),
     routes: Vec<RouteRecord>,
     legs: Vec<LegRecord>,
     weight: f64,
@@ -517,7 +551,8 @@ struct Synchron<'a> {
     planned_route_time: f64,
     cpu_tar: f64,
     cpu_tar_replans: f64,
-    /// CPU of the plans made ahead for the next leg.
+    /// CPU of the plans that are not in a flown leg's record: plans made ahead for the next
+    /// leg, and look-ahead plans of legs the route then left.
     cpu_preplans: f64,
     failure: Option<MissionFailure>,
 }
@@ -561,6 +596,8 @@ impl<'a> Synchron<'a> {
             visited: vec![net0.start],
             heading_home: false,
             preplan: None,
+            learned: Vec::new(),
+            look_aheads: (0, 0),
             routes: Vec::new(),
             legs: Vec::new(),
             weight: net0.node_weight(net0.start),
@@ -607,11 +644,10 @@ impl<'a> Synchron<'a> {
     /// A task route from waypoint `from` within what is left of the budget, over the edges
     /// neither flown nor found blocked (its CPU booked as a re-plan's).
     fn task_route_from(&mut self, from: usize) -> Result<armsp_tar::TarResult, ArmspError> {
-        let net0 = Arc::clone(&self.net0);
-        let net0 = &*net0;
-        let remaining = net0.budget_s - self.elapsed;
+        let net = self.routing_net();
+        let remaining = net.budget_s - self.elapsed;
         let sub = reroute_network(
-            net0,
+            &net,
             from,
             remaining.max(1e-3),
             &[self.traversed.clone(), self.removed.clone()].concat(),
@@ -621,6 +657,22 @@ impl<'a> Synchron<'a> {
         self.cpu_tar += r.cpu_s;
         self.cpu_tar_replans += r.cpu_s;
         Ok(r)
+    }
+
+    /// The network routes are planned on: the edge times `t_ij` with the learned ones in place.
+    fn routing_net(&self) -> Network {
+        self.net0.with_edge_times(&self.learned)
+    }
+
+    /// The fastest way home from `from` on the routing network (see [`route_home`]).
+    fn home_from(&self, from: usize) -> Option<Vec<usize>> {
+        route_home(
+            &self.routing_net(),
+            from,
+            &self.traversed,
+            &self.removed,
+            &self.visited,
+        )
     }
 
     /// The fraction of the budget the TAR keeps in reserve: `mission.reserve_fraction`, or,
@@ -650,6 +702,7 @@ impl<'a> Synchron<'a> {
             self.speed_factor = f;
             let nominal = &self.setup.env.network;
             self.net0 = Arc::new(nominal.with_speed(nominal.speed_mps * f));
+            self.learned.clear();
         }
     }
 
@@ -670,7 +723,7 @@ impl<'a> Synchron<'a> {
             || (net0.is_closed_tour() && self.pos_in_route == 0 && self.route.len() > 1)
         {
             guard += 1;
-            if guard > 4 * net0.node_count() + 8 {
+            if guard > (4 + LOOK_AHEADS_MAX) * net0.node_count() + 8 {
                 self.failure = Some(MissionFailure::Looped);
                 return Ok(());
             }
@@ -702,40 +755,62 @@ impl<'a> Synchron<'a> {
         let leg_index = self.legs.len();
         let leg_seed = derive_seed(self.seed, "leg", leg_index as u64);
         let (a, b) = (net0.node(i).position, net0.node(j).position);
-        let next = self.route.get(self.pos_in_route + 2).map(|&n| (j, n));
         let expected = net0.edge(k).time_s + net0.node_time(j);
-        let reuse = self
-            .preplan
-            .take()
-            .filter(|(pi, pj, _)| (*pi, *pj) == (i, j))
-            .map(|(_, _, x)| x);
-        let preplanned = reuse.is_some();
+        let preplan = self.preplan.take().filter(|p| (p.0, p.1) == (i, j));
         let make = armsp_orpp::planner::factory(self.orpp_alg, setup.orpp);
-        let (world, blocked, elapsed) = (&self.world, &self.blocked, self.elapsed);
+        let leg_error = |e: armsp_orpp::OrppError| {
+            ArmspError::Mission(format!(
+                "leg {} – {}: {e}",
+                net0.node(i).id,
+                net0.node(j).id
+            ))
+        };
+        let request = armsp_orpp::LegRequest {
+            start: a,
+            target: b,
+            t_start: self.elapsed,
+            seed: leg_seed,
+            initial: preplan.as_ref().map(|p| p.2.clone()),
+        };
+        // Look before the leap: the leg's planned path time (its first plan, made here, or the
+        // plan made ahead) against what the route assumed.
+        let mut first = None;
+        if setup.mission.look_ahead && !self.blocked.contains(&k) {
+            let planned = match &preplan {
+                Some(p) => Some(p.3),
+                None => {
+                    let p = armsp_orpp::plan_at(&self.world, setup.orpp, &request, &make)
+                        .map_err(leg_error)?;
+                    let t = p.eval.feasible.then_some(p.eval.time_s);
+                    first = Some(p);
+                    t
+                }
+            };
+            if let Some(t) = planned
+                && let Some(flow) = self.look_ahead(i, j, k, t)
+            {
+                self.cpu_preplans += first.map_or(0.0, |p| p.cpu_s);
+                return Ok(flow);
+            }
+        }
+        let preplanned = preplan.is_some();
+        let next = self.route.get(self.pos_in_route + 2).map(|&n| (j, n));
+        let (world, blocked) = (&self.world, &self.blocked);
         let exec_now = || -> Result<ExecutedLeg, ArmspError> {
             if blocked.contains(&k) {
                 return Ok(blocked_leg());
             }
-            let request = armsp_orpp::LegRequest {
-                start: a,
-                target: b,
-                t_start: elapsed,
-                seed: leg_seed,
-                initial: reuse,
-            };
-            armsp_orpp::execute_leg(world, setup.orpp, request, &make).map_err(|e| {
-                ArmspError::Mission(format!(
-                    "leg {} – {}: {e}",
-                    net0.node(i).id,
-                    net0.node(j).id
-                ))
-            })
+            match first {
+                Some(p) => armsp_orpp::execute_leg_from(world, setup.orpp, request, p, &make),
+                None => armsp_orpp::execute_leg(world, setup.orpp, request, &make),
+            }
+            .map_err(leg_error)
         };
         // The next leg, planned for the expected arrival time while this one is flown.
-        let t_next = elapsed + expected;
+        let t_next = self.elapsed + expected;
         let seed = self.seed;
-        // `(from, to, the plan if feasible, its CPU)`.
-        type Ahead = (usize, usize, Option<Vec<f64>>, f64);
+        // `(from, to, the plan and its path time if feasible, its CPU)`.
+        type Ahead = (usize, usize, Option<(Vec<f64>, f64)>, f64);
         let plan_next = || -> Option<Ahead> {
             let (ni, nj) = next?;
             let nk = net0.edge_between(ni, nj)?;
@@ -753,11 +828,14 @@ impl<'a> Synchron<'a> {
             };
             armsp_orpp::plan_at(world, setup.orpp, &request, &make)
                 .ok()
-                .map(|p| (ni, nj, p.eval.feasible.then_some(p.x), p.cpu_s))
+                .map(|p| {
+                    let t = p.eval.time_s;
+                    (ni, nj, p.eval.feasible.then_some((p.x, t)), p.cpu_s)
+                })
         };
         let (exec, pre) = rayon::join(exec_now, plan_next);
         self.cpu_preplans += pre.as_ref().map_or(0.0, |p| p.3);
-        let pre = pre.and_then(|(ni, nj, x, _)| Some((ni, nj, x?)));
+        let pre = pre.and_then(|(ni, nj, x, _)| x.map(|(x, t)| (ni, nj, x, t)));
         let exec = exec?;
         if !exec.feasible {
             return Ok(self.route_around_blocked(i, j, k, &exec));
@@ -783,6 +861,77 @@ impl<'a> Synchron<'a> {
             return Ok(Flow::Continue);
         }
         Ok(self.replan_slow_leg(i, j, actual, expected))
+    }
+
+    /// The look-ahead at waypoint `i` before leg `i → j` (edge `k`) whose first plan takes
+    /// `path_s`: when that is longer than the route assumed for the edge and the rest of the
+    /// route (its expectations stretched by the reserve, `1 / (1 − reserve)`) would then
+    /// overrun the budget left, the edge's time is learned and the route planned again from
+    /// `i` (heading home: the fastest way home on the learned times). Returns the flow when the
+    /// route no longer starts with `k`, `None` when the leg is to be flown (it still fits, or
+    /// the new route starts with it, or [`LOOK_AHEADS_MAX`] re-routes were made at `i`).
+    fn look_ahead(&mut self, i: usize, j: usize, k: usize, path_s: f64) -> Option<Flow> {
+        let net = self.routing_net();
+        let edge_task = net.edge(k).task.as_ref().map_or(0.0, |t| t.duration_s);
+        let learned = path_s + edge_task;
+        let assumed = net.edge(k).time_s;
+        if learned <= assumed * (1.0 + 1e-9) {
+            return None;
+        }
+        if self.look_aheads.0 != self.legs.len() {
+            self.look_aheads = (self.legs.len(), 0);
+        }
+        if self.look_aheads.1 >= LOOK_AHEADS_MAX {
+            return None;
+        }
+        let remaining = net.budget_s - self.elapsed;
+        if !self.heading_home {
+            let rest = route_time_s(&net, &self.route[self.pos_in_route + 1..], &self.visited);
+            let task_j = if self.visited.contains(&j) {
+                0.0
+            } else {
+                net.node_time(j)
+            };
+            let stretch = 1.0 / (1.0 - self.reserve());
+            if learned + task_j + rest * stretch <= remaining {
+                return None;
+            }
+        }
+        self.look_aheads.1 += 1;
+        self.learned.retain(|&(e, _)| e != k);
+        self.learned.push((k, learned));
+        let why = RouteReason::ForeseenSlowLeg {
+            from: net.node(i).id,
+            to: net.node(j).id,
+            planned_s: path_s,
+            assumed_s: assumed - edge_task,
+        };
+        let starts_with_k = |route: &[usize]| route.get(1) == Some(&j);
+        if !self.heading_home {
+            self.mission_replans += 1;
+            match self.task_route_from(i) {
+                Ok(r) => {
+                    let same = starts_with_k(&r.route);
+                    let rec = task_record(&net, self.elapsed, why, &r, remaining);
+                    self.adopt(rec, r.route);
+                    return (!same).then_some(Flow::Continue);
+                }
+                Err(_) => self.heading_home = true,
+            }
+        }
+        match self.home_from(i) {
+            Some(r) if starts_with_k(&r) => None,
+            Some(r) => {
+                self.mission_replans += 1;
+                let rec = home_record(&net, self.elapsed, why, &r, remaining);
+                self.adopt(rec, r);
+                Some(Flow::Continue)
+            }
+            None => {
+                self.failure = Some(MissionFailure::NoRouteLeft);
+                Some(Flow::Stop)
+            }
+        }
     }
 
     /// Books a leg the vehicle turned back from: its time, and its record (to = from).
@@ -902,7 +1051,7 @@ impl<'a> Synchron<'a> {
                 Err(e) => Some(e.to_string()),
             }
         };
-        let Some(r) = route_home(net0, i, &self.traversed, &self.removed, &self.visited) else {
+        let Some(r) = self.home_from(i) else {
             self.failure = Some(MissionFailure::DestinationCutOff {
                 edge: [from, to],
                 no_route: no_task_route,
@@ -941,7 +1090,7 @@ impl<'a> Synchron<'a> {
             }
             Err(_) => {
                 self.heading_home = true;
-                match route_home(net0, j, &self.traversed, &self.removed, &self.visited) {
+                match self.home_from(j) {
                     Some(r) => {
                         let rec =
                             home_record(net0, self.elapsed, RouteReason::OverBudget, &r, remaining);
@@ -1110,6 +1259,27 @@ fn home_record(
         cost: f64::NAN,
         cpu_s: 0.0,
     }
+}
+
+/// At most this many look-ahead re-routes at one waypoint ([`Synchron::look_ahead`]); the
+/// leg is then flown.
+const LOOK_AHEADS_MAX: usize = 3;
+
+/// The expected time of `route` on `net` (edge times, and the node tasks not in `visited`,
+/// each once).
+fn route_time_s(net: &Network, route: &[usize], visited: &[usize]) -> f64 {
+    let mut done: Vec<usize> = visited.to_vec();
+    let mut t = 0.0;
+    for w in route.windows(2) {
+        if let Some(k) = net.edge_between(w[0], w[1]) {
+            t += net.edge(k).time_s;
+        }
+        if !done.contains(&w[1]) {
+            t += net.node_time(w[1]);
+            done.push(w[1]);
+        }
+    }
+    t
 }
 
 /// The fastest route from `from` to the network's destination (no budget).

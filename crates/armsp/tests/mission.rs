@@ -1034,3 +1034,93 @@ fn an_obstacle_appearing_on_the_path_is_avoided() {
         "clear of it when it appeared"
     );
 }
+
+/// The small world with a current of 1.2 m/s and a budget the routes barely fit, each leg
+/// planned when it starts (no plan made ahead).
+fn strong_current(seed: u64, look_ahead: bool) -> ArmspConfig {
+    let mut c = small();
+    c.seed = seed;
+    c.current.max_speed_mps = 1.2;
+    c.network.budget_s = 2200.0;
+    c.mission.concurrent = false;
+    c.mission.look_ahead = look_ahead;
+    c
+}
+
+#[test]
+fn a_leg_planned_too_slow_for_the_route_is_routed_round_before_it_is_flown() {
+    let mut foreseen = 0;
+    for seed in 1..=3 {
+        let log = fly_config(strong_current(seed, true));
+        for (r, route) in log.routes.iter().enumerate() {
+            let RouteReason::ForeseenSlowLeg {
+                from,
+                to,
+                planned_s,
+                assumed_s,
+            } = route.cause
+            else {
+                continue;
+            };
+            foreseen += 1;
+            assert!(planned_s > assumed_s, "seed {seed}: {:?}", route.cause);
+            assert_eq!(
+                route.route[0], from,
+                "the new route starts where the vehicle is"
+            );
+            assert!(route.planned_time_s <= route.budget_s + 1e-6, "{route:?}");
+            // The next leg flown starts at that waypoint then (after the last route planned
+            // there); when it is the same edge, it flies the very plan that was read.
+            if log.routes.get(r + 1).is_some_and(|n| n.t_s == route.t_s) {
+                continue;
+            }
+            let leg = log
+                .legs
+                .iter()
+                .find(|l| l.t_start_s >= route.t_s - 1e-9)
+                .unwrap_or_else(|| panic!("seed {seed}: no leg after route {r}"));
+            assert_eq!(leg.from, from);
+            if leg.to == to {
+                let first = &leg.execution.plans[0];
+                assert!((first.eval.time_s - planned_s).abs() < 1e-9, "{first:?}");
+            } else {
+                assert_eq!(route.route[1], leg.to);
+            }
+        }
+        // Without the look-ahead the same world never routes on a plan's time.
+        let off = fly_config(strong_current(seed, false));
+        assert!(
+            off.routes
+                .iter()
+                .all(|r| !matches!(r.cause, RouteReason::ForeseenSlowLeg { .. }))
+        );
+    }
+    assert!(
+        foreseen > 0,
+        "no leg of the three worlds was foreseen slow: the test shows nothing"
+    );
+}
+
+#[test]
+fn a_leg_flown_from_the_plan_read_ahead_is_the_leg_planned_at_its_start() {
+    // Where the look-ahead never re-routes, reading each first plan before the leg changes
+    // nothing: the missions are the same but for CPU times.
+    let run = |look_ahead| {
+        let mut c = small();
+        c.mission.concurrent = false;
+        c.mission.look_ahead = look_ahead;
+        let p = runner::prepare(c, None).unwrap();
+        let log = runner::fly(&p).unwrap();
+        assert!(
+            log.routes
+                .iter()
+                .all(|r| !matches!(r.cause, RouteReason::ForeseenSlowLeg { .. }))
+        );
+        let mut v = runner::mission_json(&p, &log);
+        strip_timing(&mut v);
+        v
+    };
+    let (on, off) = (run(true), run(false));
+    assert_eq!(on["legs"], off["legs"]);
+    assert_eq!(on["summary"], off["summary"]);
+}

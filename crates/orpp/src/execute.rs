@@ -476,6 +476,31 @@ pub fn execute_leg(
     request: LegRequest,
     make_solver: &SolverFactory<'_>,
 ) -> Result<ExecutedLeg, OrppError> {
+    execute(world, cfg, request, None, make_solver)
+}
+
+/// [`execute_leg`] with its first plan already made: `first` is what [`plan_at`] returned for
+/// the same request at its start time, which is what [`execute_leg`] would plan first (the
+/// same world, sensing, seed and budget), so the leg flies as it would have. For a caller that
+/// looks at the plan before it commits to the leg (the Synchron's look-ahead); the request's
+/// `initial` is then ignored.
+pub fn execute_leg_from(
+    world: &World<'_>,
+    cfg: &OrppConfig,
+    request: LegRequest,
+    first: LegPlan,
+    make_solver: &SolverFactory<'_>,
+) -> Result<ExecutedLeg, OrppError> {
+    execute(world, cfg, request, Some(first), make_solver)
+}
+
+fn execute(
+    world: &World<'_>,
+    cfg: &OrppConfig,
+    request: LegRequest,
+    first_plan: Option<LegPlan>,
+    make_solver: &SolverFactory<'_>,
+) -> Result<ExecutedLeg, OrppError> {
     let LegRequest {
         start,
         target,
@@ -496,15 +521,19 @@ pub fn execute_leg(
         target,
     )?;
     let reuse = initial
-        .filter(|x| x.len() == 3 * (cfg.control_points - 2))
+        .filter(|x| first_plan.is_none() && x.len() == 3 * (cfg.control_points - 2))
         .map(|x| {
             let e = leg.evaluate(&x);
             (x, e)
         });
-    let (plan, fidelity) = match reuse {
-        Some((x, e)) if e.feasible => (reused_plan(&leg, x), None),
+    let (plan, fidelity) = match (first_plan, reuse) {
+        (Some(p), _) => {
+            let f = Some(p.fidelity);
+            (p, f)
+        }
+        (None, Some((x, e))) if e.feasible => (reused_plan(&leg, x), None),
         // An infeasible initial plan seeds the new one.
-        stale => {
+        (None, stale) => {
             let p = plan_leg_with_fallback(
                 &leg,
                 make_solver(cfg.plan_population()),

@@ -29,7 +29,9 @@ pub use config::{
 };
 pub use error::OrppError;
 pub use eval::{PathEval, PathSample};
-pub use execute::{ExecutedLeg, LegFailure, LegRequest, PlanKind, World, execute_leg, plan_at};
+pub use execute::{
+    ExecutedLeg, LegFailure, LegRequest, PlanKind, World, execute_leg, execute_leg_from, plan_at,
+};
 pub use faults::{Fault, Faults};
 pub use leg::{LegProblem, LegView};
 pub use planner::{FidelityCheck, LegPlan, SolverFactory, plan_builtin, plan_leg};

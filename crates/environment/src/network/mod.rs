@@ -516,6 +516,25 @@ impl Network {
         net
     }
 
+    /// A copy where edge `k`'s traversal time `t_ij` is `time_s` for every `(k, time_s)` of
+    /// `times` (an index out of range or a time that is not finite and positive is left out):
+    /// the Synchron's times learned from the path planner (SPEC 5-2's feedback).
+    pub fn with_edge_times(&self, times: &[(usize, f64)]) -> Network {
+        let mut net = self.clone();
+        for &(k, t) in times {
+            if let Some(e) = net.edges.get_mut(k)
+                && t.is_finite()
+                && t > 0.0
+            {
+                e.time_s = t;
+            }
+        }
+        if !times.is_empty() {
+            net.proven_optimum = None;
+        }
+        net
+    }
+
     /// A copy with a new start, budget and some edges removed (the Synchron's re-routing,
     /// thesis §5.4.1). Node and edge indices stay those of `self`; removed edges keep their
     /// slot in [`edges`](Self::edges) but leave the adjacency lists, so no search can use them

@@ -36,6 +36,23 @@ fn edge_quantities_follow_3_3() {
 }
 
 #[test]
+fn learned_edge_times_replace_t_ij_and_steer_the_fastest_route() {
+    let net = Network::from_file(&tiny_file()).unwrap();
+    let direct = net.edge_between(0, 2).unwrap();
+    // 10 → 30 directly: 350 s; via 20: 250 + 10 + 270 s.
+    assert!((net.shortest_times_to(2, |_| false)[0] - 350.0).abs() < 1e-9);
+    let learned = net.with_edge_times(&[(direct, 900.0), (99, 1.0), (0, f64::NAN), (1, -3.0)]);
+    assert_eq!(learned.edge(direct).time_s, 900.0);
+    assert!((learned.shortest_times_to(2, |_| false)[0] - 530.0).abs() < 1e-9);
+    // Out of range, NaN and negative times are left out; the rest is unchanged.
+    for k in 0..net.edges().len() {
+        if k != direct {
+            assert_eq!(learned.edge(k).time_s, net.edge(k).time_s);
+        }
+    }
+}
+
+#[test]
 fn shortest_times_include_node_durations() {
     let net = Network::from_file(&tiny_file()).unwrap();
     // Direct 0–2 is 350 s; through node 1: 250 + 10 + 270 = 530 s.
