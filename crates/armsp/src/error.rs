@@ -10,6 +10,9 @@ pub enum ArmspError {
     /// The environment could not be built.
     #[error(transparent)]
     Environment(#[from] armsp_environment::EnvError),
+    /// The TAR could not plan.
+    #[error(transparent)]
+    Tar(#[from] armsp_tar::TarError),
     /// A figure could not be written.
     #[error(transparent)]
     Figure(#[from] armsp_viz::FigureError),

@@ -10,6 +10,7 @@ pub mod montecarlo;
 pub mod outputs;
 pub mod progress;
 pub mod render;
+pub mod reproduce;
 pub mod runner;
 pub mod scenarios;
 

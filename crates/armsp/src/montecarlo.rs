@@ -267,6 +267,7 @@ impl McResult {
                     title: format!("{label} over {} runs", self.meta.runs),
                     ylabel: (*label).into(),
                     groups,
+                    ..BoxPlot::default()
                 };
                 let w = (120 + 60 * self.pairs().len()).clamp(480, 1400);
                 (format!("box_{name}"), plot.figure(w, 420))

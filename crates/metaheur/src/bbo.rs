@@ -28,6 +28,12 @@ pub struct BboConfig {
     pub migration_alpha: f64,
     /// Habitats kept unchanged from one generation to the next.
     pub elites: usize,
+    /// One emigration rate `μ` for every habitat (immigration `λ = 1 − μ`), as thesis §3.5
+    /// sets it (`μ = 0.2`), instead of the rank-based rates of (3-8); the mutation rates
+    /// (3-10) stay those of the rank-based species probabilities (with equal rates every
+    /// habitat would have the same probability and (3-10) would never mutate). `None`
+    /// (default): rank-based.
+    pub emigration_rate: Option<f64>,
 }
 
 impl Default for BboConfig {
@@ -38,6 +44,7 @@ impl Default for BboConfig {
             mutation_scale: 0.02,
             migration_alpha: 0.9,
             elites: 2,
+            emigration_rate: None,
         }
     }
 }
@@ -122,6 +129,18 @@ pub fn rates(n: usize, m_max: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     (mus, lams, muts)
 }
 
+/// The emigration, immigration and mutation rates of `n` habitats under `config`, best first:
+/// [`rates`], with the emigration and immigration rates replaced by `config.emigration_rate`
+/// and its complement when it is set.
+pub fn habitat_rates(config: &BboConfig, n: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let (mut mu, mut lambda, mutation) = rates(n, config.mutation_max);
+    if let Some(m) = config.emigration_rate {
+        mu = vec![m; n];
+        lambda = vec![1.0 - m; n];
+    }
+    (mu, lambda, mutation)
+}
+
 impl Solver for Bbo {
     fn name(&self) -> &str {
         "bbo"
@@ -133,6 +152,9 @@ impl Solver for Bbo {
         check_range("bbo.mutation_max", c.mutation_max, 0.0, 1.0)?;
         check_range("bbo.mutation_scale", c.mutation_scale, 0.0, 10.0)?;
         check_range("bbo.migration_alpha", c.migration_alpha, 0.0, 1.0)?;
+        if let Some(m) = c.emigration_rate {
+            check_range("bbo.emigration_rate", m, 1e-9, 1.0 - 1e-9)?;
+        }
         if c.elites >= c.population {
             return Err(MetaheurError::param(
                 "bbo.elites",
@@ -149,8 +171,7 @@ impl Solver for Bbo {
         self.costs = vec![0.0; n];
         ctx.evaluate(&mut self.x, &mut self.costs);
         self.sort();
-        let (mu, lambda, mutation) = rates(n, self.config.mutation_max);
-        (self.mu, self.lambda, self.mutation) = (mu, lambda, mutation);
+        (self.mu, self.lambda, self.mutation) = habitat_rates(&self.config, n);
         self.mu_cumulative = self
             .mu
             .iter()
@@ -223,6 +244,25 @@ impl Bbo {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_fixed_emigration_rate_replaces_the_rank_based_migration_only() {
+        let c = BboConfig {
+            emigration_rate: Some(0.2),
+            mutation_max: 0.5,
+            ..BboConfig::default()
+        };
+        let (mu, lam, m) = habitat_rates(&c, 8);
+        assert!(mu.iter().all(|&x| x == 0.2) && lam.iter().all(|&x| x == 0.8));
+        let (_, _, m_ranked) = rates(8, 0.5);
+        assert_eq!(m, m_ranked);
+        assert!(m.iter().any(|&x| x > 0.0), "the habitats still mutate");
+        let bad = BboConfig {
+            emigration_rate: Some(1.0),
+            ..BboConfig::default()
+        };
+        assert!(Bbo::new(bad).validate(3).is_err());
+    }
 
     #[test]
     fn rates_are_rank_ordered() {

@@ -1,8 +1,8 @@
 //! The TAR planner: configuration, the built-in algorithms, any user solver, re-routing.
 
 use armsp_metaheur::{
-    Aco, AcoConfig, Bbo, BboConfig, De, DeConfig, Executor, Ga, GaConfig, IterRecord, Pso,
-    PsoConfig, Solver, Termination,
+    Aco, AcoConfig, Bbo, BboConfig, De, DeConfig, Executor, Ga, GaConfig, IterRecord, MutationOp,
+    Pso, PsoConfig, Solver, Termination,
 };
 use serde::{Deserialize, Serialize};
 
@@ -83,6 +83,9 @@ pub struct TarConfig {
     /// Route improvement (insert/drop/swap, 2-opt) in every evaluation; off reproduces the
     /// thesis as written.
     pub improve: bool,
+    /// Seed the priority-vector populations with the shortest start→destination route; off
+    /// reproduces the thesis as written.
+    pub seed_shortest: bool,
     /// Iterations `t_max`.
     pub iterations: usize,
     /// Evaluate populations in parallel.
@@ -107,6 +110,7 @@ impl Default for TarConfig {
             objective: Objective::default(),
             decoder: Decoder::BudgetAware,
             improve: true,
+            seed_shortest: true,
             iterations: 100,
             parallel: false,
             pso: PsoConfig::tar_thesis(),
@@ -123,6 +127,41 @@ impl Default for TarConfig {
 }
 
 impl TarConfig {
+    /// The thesis as written (§3.4–3.5; issue #10's preset): the thesis decoder (a dead end is
+    /// an infeasible route), no route improvement, random initial populations (no shortest
+    /// route seeded), the GA's thesis operators only (insertion, inversion, swap: no Gaussian
+    /// mutation), BBO with one emigration rate `μ = 0.2` (`λ = 0.8`) and `m(S) = 0.5`, and ACO
+    /// as (3-6)/(3-7): evaporation on every trail and a deposit by the iteration's best ant
+    /// only, with no pheromone limits (the thesis's evaporation "1.8" is not a rate: the
+    /// default 0.1 stays). Populations of 70 and 100 iterations as everywhere.
+    pub fn thesis_as_written() -> Self {
+        let d = TarConfig::default();
+        TarConfig {
+            decoder: Decoder::Thesis,
+            improve: false,
+            seed_shortest: false,
+            ga: GaConfig {
+                operators: vec![
+                    MutationOp::Insertion,
+                    MutationOp::Inversion,
+                    MutationOp::Swap,
+                ],
+                ..d.ga.clone()
+            },
+            bbo: BboConfig {
+                emigration_rate: Some(0.2),
+                ..d.bbo.clone()
+            },
+            aco: AcoConfig {
+                elitist: false,
+                tau_min: 1e-12,
+                tau_max: 1e12,
+                ..d.aco.clone()
+            },
+            ..d
+        }
+    }
+
     /// Checks the planner's own settings (solver parameters are checked when a run starts).
     pub fn validate(&self) -> Result<(), TarError> {
         self.objective.validate().map_err(TarError::Config)?;
@@ -254,7 +293,7 @@ impl<'a> Planner<'a> {
 
     /// Runs any continuous `metaheur` solver — a user's own included — on priority vectors
     /// (one per waypoint, in [−200, 100]) through the decoder. The population is seeded with
-    /// the shortest start→destination route.
+    /// the shortest start→destination route (unless `seed_shortest` is off).
     pub fn plan_with<S: Solver>(
         &self,
         name: &str,
@@ -263,12 +302,16 @@ impl<'a> Planner<'a> {
     ) -> Result<TarResult, TarError> {
         let ctx = self.context();
         let problem = PriorityProblem::new(&ctx)?;
-        let warm = self.shortest_route_priorities(&ctx);
+        let warm = if self.config.seed_shortest {
+            vec![self.shortest_route_priorities(&ctx)]
+        } else {
+            Vec::new()
+        };
         let run = Executor::new(&problem, solver)
             .termination(Termination::iterations(self.config.iterations))
             .seed(seed)
             .parallel(self.config.parallel)
-            .warm_start(vec![warm])
+            .warm_start(warm)
             .run()?;
         let best = ctx.evaluate_priorities(&run.best_x);
         self.finish(

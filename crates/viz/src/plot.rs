@@ -422,6 +422,11 @@ pub struct BoxPlot {
     pub ylabel: String,
     /// `(label, values)` per box.
     pub groups: Vec<(String, Vec<f64>)>,
+    /// A colour per box (`colors[i % len]`, so one colour can mean one thing across groups);
+    /// empty: [`PALETTE`] in order.
+    pub colors: Vec<Color>,
+    /// Horizontal reference lines (limits), drawn dashed red with a label.
+    pub limits: Vec<(f64, String)>,
 }
 
 impl BoxPlot {
@@ -433,7 +438,12 @@ impl BoxPlot {
             w: (r.w - 75.0).max(10.0),
             h: (r.h - 70.0).max(10.0),
         };
-        let y = data_range(self.groups.iter().flat_map(|g| g.1.iter().copied()));
+        let y = data_range(
+            self.groups
+                .iter()
+                .flat_map(|g| g.1.iter().copied())
+                .chain(self.limits.iter().map(|l| l.0)),
+        );
         let n = self.groups.len().max(1) as f64;
         let axes = Axes {
             area,
@@ -442,8 +452,29 @@ impl BoxPlot {
         };
         axes.draw(fig, &self.title, "", &self.ylabel, false);
         let ink = Color::rgb(40, 40, 40);
+        for (v, label) in &self.limits {
+            let (_, py) = axes.map(0.0, *v);
+            fig.line(
+                (area.x, py),
+                (area.x + area.w, py),
+                Stroke::dashed(Color::rgb(200, 0, 0), 1.2, 5.0),
+            );
+            fig.text(
+                area.x + area.w - 3.0,
+                py - 3.0,
+                label.clone(),
+                8.0,
+                Color::rgb(200, 0, 0),
+                Anchor::End,
+            );
+        }
+        let palette: &[Color] = if self.colors.is_empty() {
+            &PALETTE
+        } else {
+            &self.colors
+        };
         for (i, (label, values)) in self.groups.iter().enumerate() {
-            let c = PALETTE[i % PALETTE.len()];
+            let c = palette[i % palette.len()];
             let xc = i as f64 + 0.5;
             let (px, _) = axes.map(xc, y.0);
             let bw = (area.w / n * 0.5).min(40.0);
@@ -574,6 +605,7 @@ mod tests {
             title: "b".into(),
             ylabel: "y".into(),
             groups: vec![("g".into(), vec![1.0, 2.0, 3.0])],
+            ..BoxPlot::default()
         };
         assert!(b.figure(300, 200).to_svg().contains("<rect"));
         assert_eq!(colormap(0.0), Color::rgb(40, 30, 110));

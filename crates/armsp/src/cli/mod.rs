@@ -13,6 +13,7 @@ mod env;
 mod montecarlo;
 mod optimize;
 mod orpp;
+mod reproduce;
 mod run;
 mod tar;
 
@@ -46,6 +47,9 @@ enum Command {
     Montecarlo(montecarlo::McArgs),
     /// Merge Monte Carlo shard outputs.
     Merge(montecarlo::MergeArgs),
+    /// Rerun the thesis's experiments: figures under the thesis's numbers and a report with
+    /// the thesis's values beside ours (chapter 3 today).
+    Reproduce(reproduce::ReproduceArgs),
     /// Print the default configuration (every key with its default) as TOML.
     Config,
 }
@@ -86,6 +90,7 @@ pub fn main() -> ExitCode {
         Command::Orpp(a) => orpp::run(a),
         Command::Montecarlo(a) => montecarlo::run(a),
         Command::Merge(a) => montecarlo::merge(a),
+        Command::Reproduce(a) => reproduce::run(a),
         Command::Config => print_default_config(),
     };
     match result {
