@@ -6,6 +6,7 @@ use std::process::Command;
 
 use armsp::progress::Progress;
 use armsp::reproduce::ch3::{self, PRESETS, Settings};
+use armsp::reproduce::{ch4, ch5};
 
 fn small() -> Settings {
     Settings {
@@ -103,20 +104,13 @@ fn armsp(args: &[&str]) -> std::process::Output {
 }
 
 #[test]
-fn chapters_not_reproduced_yet_are_named_not_faked() {
+fn bad_reproduce_arguments_are_named_and_write_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("r");
-    let o = armsp(&["reproduce", "--only", "ch4", "--out", out.to_str().unwrap()]);
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains("not reproduced by `armsp reproduce` yet") && err.contains("orpp_study"),
-        "{err}"
-    );
-    assert!(!out.exists(), "nothing is written");
     let o = armsp(&["reproduce", "--only", "ch9", "--out", out.to_str().unwrap()]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("allowed: ch3, ch4, ch5"));
+    assert!(!out.exists(), "nothing is written");
     let o = armsp(&[
         "reproduce",
         "--pictures",
@@ -126,4 +120,74 @@ fn chapters_not_reproduced_yet_are_named_not_faked() {
     ]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--pictures none"));
+}
+
+#[test]
+fn chapter_4_flies_every_scenario_and_draws_the_thesis_figures() {
+    let c = ch4::run(&ch4::Settings { seeds: vec![2] }, &Progress::hidden()).unwrap();
+    assert_eq!(c.runs.len(), 4 * 4, "scenarios × algorithms");
+    for r in &c.runs {
+        assert_eq!(
+            r.best_cost.len(),
+            101,
+            "the thesis's 100 iterations and the start"
+        );
+        assert_eq!(r.best_collision.len(), 101);
+        assert!(r.best_cost.windows(2).all(|w| w[1] <= w[0]), "{r:?}");
+        assert!(r.best_collision.iter().all(|v| v.is_finite() && *v >= 0.0));
+        assert!(r.path_time_s > 0.0 || !r.feasible);
+    }
+    // A best path without collision costs less than any with one (the infeasibility offset).
+    for r in &c.runs {
+        if let (Some(&last), Some(&first)) = (r.best_collision.last(), r.best_collision.first())
+            && first > 0.0
+        {
+            assert!(last <= first);
+        }
+    }
+    let names: Vec<String> = c.figures().unwrap().into_iter().map(|f| f.0).collect();
+    for n in [
+        "fig-4.7", "fig-4.8", "fig-4.9", "fig-4.10", "fig-4.11", "fig-4.12", "fig-4.13",
+        "fig-4.14", "fig-4.15", "fig-4.16",
+    ] {
+        assert!(names.iter().any(|x| x == n), "{n} missing from {names:?}");
+    }
+    let md = c.markdown();
+    assert!(md.contains("FA best in cost and violation") && md.contains("fig-4.15.png"));
+}
+
+#[test]
+fn chapter_5_flies_both_experiments_as_the_monte_carlo_does() {
+    let s = ch5::Settings {
+        exp1_runs: 1,
+        exp2_runs: 1,
+        seed: 3,
+    };
+    let c = ch5::run(&s, &Progress::hidden()).unwrap();
+    assert_eq!(c.exp1.rows.len(), 1);
+    assert_eq!(
+        (c.exp1.rows[0].tar.as_str(), c.exp1.rows[0].orpp.as_str()),
+        ("de", "fa")
+    );
+    assert_eq!(c.exp1.rows[0].budget_s, 7200.0);
+    let mut pairs: Vec<(String, String)> = c
+        .exp2
+        .rows
+        .iter()
+        .map(|r| (r.tar.clone(), r.orpp.clone()))
+        .collect();
+    pairs.sort();
+    pairs.dedup();
+    assert_eq!(pairs.len(), 16, "every TAR × ORPP pair once");
+    assert!(c.exp2.rows.iter().all(|r| r.budget_s == 10_800.0));
+    let names: Vec<String> = c.figures().into_iter().map(|f| f.0).collect();
+    assert_eq!(
+        names,
+        [
+            "fig-5.6", "fig-5.7", "fig-5.8", "fig-5.9", "fig-5.14", "fig-5.15", "fig-5.16",
+            "fig-5.17"
+        ]
+    );
+    let md = c.markdown();
+    assert!(md.contains("almost between 4.5 to 7") && md.contains("no failure has occurred"));
 }

@@ -12,9 +12,9 @@ use armsp_environment::seeding::derive_seed;
 use armsp_environment::{Vec3, builtin};
 use serde::{Deserialize, Serialize};
 
-use crate::config::OrppConfig;
+use crate::config::{OrppAlgorithm, OrppConfig};
 use crate::error::OrppError;
-use crate::execute::World;
+use crate::execute::{ExecutedLeg, LegRequest, World, execute_leg};
 use crate::leg::LegView;
 
 /// The `[scenario]` table.
@@ -166,6 +166,28 @@ impl ScenarioWorld {
             t0,
             incoming: None,
         }
+    }
+
+    /// Plans, flies and re-plans the leg with `alg` under `cfg` from the scenario's start time
+    /// (Algorithm 4.1), each plan's solver a built-in one: what `armsp orpp` flies.
+    pub fn fly(
+        &self,
+        cfg: &OrppConfig,
+        alg: OrppAlgorithm,
+        seed: u64,
+    ) -> Result<ExecutedLeg, OrppError> {
+        execute_leg(
+            &self.world(),
+            cfg,
+            LegRequest {
+                start: self.start,
+                target: self.target,
+                t_start: self.file.scenario.t0_s,
+                seed,
+                initial: None,
+            },
+            &crate::planner::factory(alg, cfg),
+        )
     }
 
     /// The world as the executor sees it.

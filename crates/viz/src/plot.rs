@@ -92,6 +92,16 @@ pub struct Region {
 }
 
 impl Region {
+    /// Panel `(col, row)` of a grid of `w` × `h`-pixel panels from the figure's top left.
+    pub fn cell(col: usize, row: usize, w: usize, h: usize) -> Region {
+        Region {
+            x: (col * w) as f64,
+            y: (row * h) as f64,
+            w: w as f64,
+            h: h as f64,
+        }
+    }
+
     /// The whole figure.
     pub fn of(fig: &Figure) -> Region {
         Region {

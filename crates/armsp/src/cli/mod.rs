@@ -17,6 +17,8 @@ mod reproduce;
 mod run;
 mod tar;
 
+pub(crate) use orpp::{plot as orpp_plot, reference_time as orpp_reference_time};
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -48,7 +50,7 @@ enum Command {
     /// Merge Monte Carlo shard outputs.
     Merge(montecarlo::MergeArgs),
     /// Rerun the thesis's experiments: figures under the thesis's numbers and a report with
-    /// the thesis's values beside ours (chapter 3 today).
+    /// the thesis's values beside ours (chapters 3, 4 and 5).
     Reproduce(reproduce::ReproduceArgs),
     /// Print the default configuration (every key with its default) as TOML.
     Config,

@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use armsp_environment::builtin;
 use armsp_orpp::scenario::{ScenarioFile, ScenarioWorld};
-use armsp_orpp::{ExecutedLeg, LegRequest, OrppAlgorithm, PathSample, Violations, execute_leg};
+use armsp_orpp::{ExecutedLeg, OrppAlgorithm, PathSample, Violations};
 use armsp_viz::plot::{LineChart, PALETTE, Region, Series};
 use armsp_viz::{Anchor, Color, Figure, Stroke};
 
@@ -203,20 +203,9 @@ fn run_in_pool(a: OrppArgs) -> anyhow::Result<()> {
     };
     let mut results = Vec::new();
     for alg in &algs {
-        let cfg = &file.orpp;
-        let leg = execute_leg(
-            &world.world(),
-            cfg,
-            LegRequest {
-                start: world.start,
-                target: world.target,
-                t_start: spec.t0_s,
-                seed: a.seed,
-                initial: None,
-            },
-            &armsp_orpp::planner::factory(*alg, cfg),
-        )
-        .with_context(|| format!("{} on {}", alg.name(), spec.name))?;
+        let leg = world
+            .fly(&file.orpp, *alg, a.seed)
+            .with_context(|| format!("{} on {}", alg.name(), spec.name))?;
         results.push((*alg, leg));
     }
     let out: Vec<ResultOut> = results
@@ -372,7 +361,8 @@ fn flown_reason(l: &armsp_orpp::ExecutedLeg) -> Option<String> {
     })
 }
 
-fn reference_time(world: &ScenarioWorld) -> Option<f64> {
+/// The grid reference planner's time for the scenario's leg at its start.
+pub(crate) fn reference_time(world: &ScenarioWorld) -> Option<f64> {
     let snap = world.current.snapshot(world.file.scenario.t0_s);
     let est = world
         .obstacles
@@ -390,8 +380,8 @@ fn reference_time(world: &ScenarioWorld) -> Option<f64> {
     armsp_orpp::reference::plan(&leg).map(|r| r.eval.time_s)
 }
 
-/// The leg picture (thesis Figures 4.9, 4.13 and 4.16).
-fn plot(
+/// The leg picture (thesis Figures 4.7, 4.9, 4.11 and 4.13).
+pub(crate) fn plot(
     world: &ScenarioWorld,
     results: &[(OrppAlgorithm, ExecutedLeg)],
     reference: Option<f64>,

@@ -564,15 +564,7 @@ impl Ch3 {
                     colors: PALETTE[..4].to_vec(),
                     limits,
                 };
-                plot.draw(
-                    &mut fig,
-                    Region {
-                        x: 0.0,
-                        y: (row * h) as f64,
-                        w: w as f64,
-                        h: h as f64,
-                    },
-                );
+                plot.draw(&mut fig, Region::cell(0, row, w, h));
             }
             out.push((name.to_string(), fig));
         }
@@ -612,15 +604,7 @@ impl Ch3 {
                 ..LineChart::default()
             };
             let (col, row) = (k % 3, k / 3);
-            chart.draw(
-                &mut fig,
-                Region {
-                    x: (col * pw) as f64,
-                    y: (row * ph) as f64,
-                    w: pw as f64,
-                    h: ph as f64,
-                },
-            );
+            chart.draw(&mut fig, Region::cell(col, row, pw, ph));
         }
         for (j, preset_name) in PRESETS.iter().enumerate() {
             let series = ALGORITHMS
@@ -648,15 +632,7 @@ impl Ch3 {
             };
             // Panels 5 and 6 of the 3 × 2 grid.
             let slot = 4 + j;
-            chart.draw(
-                &mut fig,
-                Region {
-                    x: ((slot % 3) * pw) as f64,
-                    y: ((slot / 3) * ph) as f64,
-                    w: pw as f64,
-                    h: ph as f64,
-                },
-            );
+            chart.draw(&mut fig, Region::cell(slot % 3, slot / 3, pw, ph));
         }
         fig
     }

@@ -2,13 +2,15 @@
 //! the thesis's number (`fig-3.5.png`, …) beside a Markdown report (`REPORT.md`) that puts
 //! the thesis's reported values beside ours (issue #10).
 //!
-//! What it covers today: **chapter 3** (the TAR: Figure 3.4, the 150-run Monte Carlo of
-//! Figures 3.5–3.7 and Table 3.1, under this project's defaults and the thesis as written).
-//! Chapters 4 and 5 are not run by this command yet; the report says where their studies are
-//! (`docs/orpp_study.md`, `docs/REPRODUCTION.md`) and `--only ch4|ch5` is an error that says
-//! so.
+//! Covered: **chapter 3** (the TAR: Figure 3.4, the 150-run Monte Carlo of Figures 3.5–3.7 and
+//! Table 3.1, under this project's defaults and the thesis as written), **chapter 4** (the
+//! ORPP's four scenarios: Figures 4.7–4.16 but 4.17) and **chapter 5** (experiments 1 and 2:
+//! Figures 5.6–5.9 and 5.14–5.17). Not drawn: Figures 4.17 and 5.10–5.13 (each chapter's
+//! section says so).
 
 pub mod ch3;
+pub mod ch4;
+pub mod ch5;
 
 use std::fmt::Write as _;
 
@@ -40,25 +42,6 @@ impl Chapter {
             ))),
         }
     }
-
-    /// Where the chapter's studies are when this command does not run it.
-    fn elsewhere(self) -> Option<&'static str> {
-        match self {
-            Chapter::Ch3 => None,
-            Chapter::Ch4 => Some(
-                "the four scenarios of chapter 4 are studied by `cargo run --release -p armsp \
-                 --example orpp_study` (docs/orpp_study.md: feasibility, path time against the \
-                 grid reference and the oracle, CPU, for 20 seeds × 4 algorithms × 4 scenarios); \
-                 their figures 4.7–4.17 are not drawn yet",
-            ),
-            Chapter::Ch5 => Some(
-                "the chapter-5 experiments run with `armsp montecarlo` (docs/REPRODUCTION.md: \
-                 experiment 1, 50 missions, and experiment 2, 16 pairs × 100 missions, with \
-                 the thesis's values beside ours); their figures 5.8 and 5.10–5.13 are not \
-                 drawn yet",
-            ),
-        }
-    }
 }
 
 /// What to reproduce.
@@ -84,18 +67,6 @@ pub struct Reproduction {
 
 /// Runs what `options` asks for.
 pub fn run(options: &Options) -> Result<Reproduction, ArmspError> {
-    if let Some(ch) = options.only
-        && let Some(where_) = ch.elsewhere()
-    {
-        return Err(ArmspError::Config(format!(
-            "--only {}: not reproduced by `armsp reproduce` yet; {where_}",
-            match ch {
-                Chapter::Ch3 => "ch3",
-                Chapter::Ch4 => "ch4",
-                Chapter::Ch5 => "ch5",
-            }
-        )));
-    }
     let started = std::time::Instant::now();
     let mut report = String::new();
     let _ = writeln!(
@@ -104,7 +75,9 @@ pub fn run(options: &Options) -> Result<Reproduction, ArmspError> {
          is written under the thesis's number; every number the thesis reports is beside ours.\n",
         if options.quick { " --quick" } else { "" },
         match options.only {
-            Some(_) => " --only ch3",
+            Some(Chapter::Ch3) => " --only ch3",
+            Some(Chapter::Ch4) => " --only ch4",
+            Some(Chapter::Ch5) => " --only ch5",
             None => "",
         },
         options.seed
@@ -116,38 +89,65 @@ pub fn run(options: &Options) -> Result<Reproduction, ArmspError> {
              `armsp reproduce` without `--quick` runs the thesis's counts.\n"
         );
     }
-    let settings = if options.quick {
-        ch3::Settings::quick(options.seed)
-    } else {
-        ch3::Settings::full(options.seed)
-    };
-    let progress = Progress::stderr("reproduce ch3", ch3::units(&settings), "networks");
-    let c3 = ch3::run(&settings, &progress)?;
-    progress.finish();
-    report.push_str(&c3.markdown());
-    if options.only.is_none() {
-        for ch in [Chapter::Ch4, Chapter::Ch5] {
-            if let Some(where_) = ch.elsewhere() {
-                let n = if ch == Chapter::Ch4 { 4 } else { 5 };
-                let _ = writeln!(
-                    report,
-                    "## Chapter {n}\n\nNot run by this command yet: {where_}.\n"
-                );
-            }
-        }
+    let wants = |ch: Chapter| options.only.is_none_or(|o| o == ch);
+    let mut figures = Vec::new();
+    let mut data = Vec::new();
+    if wants(Chapter::Ch3) {
+        let settings = if options.quick {
+            ch3::Settings::quick(options.seed)
+        } else {
+            ch3::Settings::full(options.seed)
+        };
+        let progress = Progress::stderr("reproduce ch3", ch3::units(&settings), "networks");
+        let c3 = ch3::run(&settings, &progress)?;
+        progress.finish();
+        report.push_str(&c3.markdown());
+        figures.extend(c3.figures());
+        data.push(("ch3_runs.csv".to_string(), c3.csv()));
+        data.push(("ch3.json".to_string(), json("ch3.json", &c3)?));
+    }
+    if wants(Chapter::Ch4) {
+        let settings = if options.quick {
+            ch4::Settings::quick(options.seed)
+        } else {
+            ch4::Settings::full(options.seed)
+        };
+        let progress = Progress::stderr("reproduce ch4", ch4::units(&settings), "scenario legs");
+        let c4 = ch4::run(&settings, &progress)?;
+        progress.finish();
+        report.push_str(&c4.markdown());
+        figures.extend(c4.figures()?);
+        data.push(("ch4.json".to_string(), json("ch4.json", &c4.runs)?));
+    }
+    if wants(Chapter::Ch5) {
+        let settings = if options.quick {
+            ch5::Settings::quick(options.seed)
+        } else {
+            ch5::Settings::full(options.seed)
+        };
+        let progress = Progress::stderr("reproduce ch5", ch5::units(&settings), "missions");
+        let c5 = ch5::run(&settings, &progress)?;
+        progress.finish();
+        report.push_str(&c5.markdown());
+        figures.extend(c5.figures());
+        data.push(("ch5_experiment1_runs.csv".to_string(), c5.exp1.csv()));
+        data.push(("ch5_experiment2_runs.csv".to_string(), c5.exp2.csv()));
     }
     let _ = writeln!(
         report,
         "---\n\n{:.0} s wall for the whole reproduction.",
         started.elapsed().as_secs_f64()
     );
-    let json = serde_json::to_string_pretty(&c3).map_err(|e| ArmspError::Output {
-        path: "ch3.json".into(),
-        message: e.to_string(),
-    })?;
     Ok(Reproduction {
         report,
-        figures: c3.figures(),
-        data: vec![("ch3_runs.csv".into(), c3.csv()), ("ch3.json".into(), json)],
+        figures,
+        data,
+    })
+}
+
+fn json<T: Serialize>(name: &str, value: &T) -> Result<String, ArmspError> {
+    serde_json::to_string_pretty(value).map_err(|e| ArmspError::Output {
+        path: name.into(),
+        message: e.to_string(),
     })
 }

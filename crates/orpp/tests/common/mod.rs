@@ -2,7 +2,7 @@
 #![allow(clippy::unwrap_used, dead_code)]
 
 use armsp_orpp::scenario::{ScenarioFile, ScenarioWorld};
-use armsp_orpp::{ExecutedLeg, LegRequest, OrppAlgorithm, execute_leg};
+use armsp_orpp::{ExecutedLeg, OrppAlgorithm};
 
 /// Built-in scenario `n` (1–4) as its file in `configs/orpp/`.
 pub fn scenario(n: usize) -> ScenarioFile {
@@ -19,17 +19,5 @@ pub fn scenario(n: usize) -> ScenarioFile {
 /// Flies `file`'s leg in its world of `seed` with `alg`, from the scenario's start time.
 pub fn fly(file: &ScenarioFile, seed: u64, alg: OrppAlgorithm) -> ExecutedLeg {
     let world = ScenarioWorld::build(file, seed).unwrap();
-    execute_leg(
-        &world.world(),
-        &file.orpp,
-        LegRequest {
-            start: world.start,
-            target: world.target,
-            t_start: file.scenario.t0_s,
-            seed,
-            initial: None,
-        },
-        &armsp_orpp::planner::factory(alg, &file.orpp),
-    )
-    .unwrap()
+    world.fly(&file.orpp, alg, seed).unwrap()
 }

@@ -1,0 +1,354 @@
+//! Chapter 5 of the thesis (§5.5): ARMSP missions.
+//!
+//! - **Experiment 1** (Figures 5.6–5.9): 50 missions at `T_∇ = 7200` s with DE in the TAR and FA
+//!   in the ORPP (`configs/chapter5-missions.toml`) — weight and tasks (5.6), the TAR's cost
+//!   and the flown violation (5.7), CPU time (5.8), residual and route time (5.9).
+//! - **Experiment 2** (Figures 5.14–5.17): 100 Monte Carlo runs at 10 800 s for every TAR ×
+//!   ORPP pair (`configs/chapter5-montecarlo.toml`) — CPU (5.14), weight and tasks (5.15),
+//!   `Cost_total` (5.16), residual time (5.17).
+//!
+//! Both are [`crate::montecarlo::run`] on the shipped configurations (compiled in), so a run
+//! here equals `armsp montecarlo` with the same configuration, runs and seed. Not drawn: the
+//! single-mission Figures 5.10–5.13 and the per-leg `T_℘` against `T_ε` of 5.8 (the Monte
+//! Carlo keeps one row per mission).
+
+use std::fmt::Write as _;
+
+use armsp_viz::Figure;
+use armsp_viz::plot::{BoxPlot, PALETTE, Region, quantile};
+use serde::Serialize;
+
+use crate::config::ArmspConfig;
+use crate::error::ArmspError;
+use crate::montecarlo::{self, McMeta, McResult, RunRow};
+use crate::progress::Progress;
+
+const EXPERIMENT_1: &str = include_str!("../../../../configs/chapter5-missions.toml");
+const EXPERIMENT_2: &str = include_str!("../../../../configs/chapter5-montecarlo.toml");
+
+/// How much of chapter 5 to run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Settings {
+    /// Missions of experiment 1.
+    pub exp1_runs: usize,
+    /// Runs per pair of experiment 2.
+    pub exp2_runs: usize,
+    /// Master seed.
+    pub seed: u64,
+}
+
+impl Settings {
+    /// The thesis's counts: 50 missions, 100 runs per pair.
+    pub fn full(seed: u64) -> Settings {
+        Settings {
+            exp1_runs: 50,
+            exp2_runs: 100,
+            seed,
+        }
+    }
+
+    /// 10 missions, 3 runs per pair.
+    pub fn quick(seed: u64) -> Settings {
+        Settings {
+            exp1_runs: 10,
+            exp2_runs: 3,
+            seed,
+        }
+    }
+}
+
+/// The missions [`run`] flies (for the progress total).
+pub fn units(s: &Settings) -> u64 {
+    (s.exp1_runs + 16 * s.exp2_runs) as u64
+}
+
+/// Both experiments' missions.
+pub struct Ch5 {
+    /// What was run.
+    pub settings: Settings,
+    /// Experiment 1.
+    pub exp1: McResult,
+    /// Experiment 2.
+    pub exp2: McResult,
+    /// Wall time, seconds.
+    pub wall_s: f64,
+}
+
+const ALGS: [&str; 4] = ["aco", "ga", "bbo", "pso"];
+const ORPPS: [&str; 4] = ["pso", "bbo", "de", "fa"];
+
+/// Runs chapter 5; `progress` counts missions.
+pub fn run(s: &Settings, progress: &Progress) -> Result<Ch5, ArmspError> {
+    let started = std::time::Instant::now();
+    let base1 = ArmspConfig::from_toml(EXPERIMENT_1, "configs/chapter5-missions.toml")?;
+    let base2 = ArmspConfig::from_toml(EXPERIMENT_2, "configs/chapter5-montecarlo.toml")?;
+    let meta1 = McMeta {
+        runs: s.exp1_runs,
+        seed: s.seed,
+        tar: vec!["de".into()],
+        orpp: vec!["fa".into()],
+        shard: None,
+    };
+    let meta2 = McMeta {
+        runs: s.exp2_runs,
+        seed: s.seed,
+        tar: ALGS.iter().map(|a| (*a).to_string()).collect(),
+        orpp: ORPPS.iter().map(|a| (*a).to_string()).collect(),
+        shard: None,
+    };
+    let exp1 = montecarlo::run(&base1, None, &meta1, progress)?;
+    let exp2 = montecarlo::run(&base2, None, &meta2, progress)?;
+    Ok(Ch5 {
+        settings: s.clone(),
+        exp1,
+        exp2,
+        wall_s: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// A column of the Monte Carlo rows.
+struct Column {
+    label: &'static str,
+    value: fn(&RunRow) -> f64,
+}
+
+const WEIGHT: Column = Column {
+    label: "weight",
+    value: |r| r.weight,
+};
+const TASKS: Column = Column {
+    label: "tasks completed",
+    value: |r| r.tasks_completed as f64,
+};
+const TAR_COST: Column = Column {
+    label: "C_TAR (3-5)",
+    value: |r| r.tar_cost,
+};
+const VIOLATION: Column = Column {
+    label: "violation flown (integrated)",
+    value: |r| r.violation,
+};
+const CPU_TAR: Column = Column {
+    label: "CPU TAR, s",
+    value: |r| r.cpu_tar_s,
+};
+const CPU_ORPP: Column = Column {
+    label: "CPU ORPP, s",
+    value: |r| r.cpu_orpp_s,
+};
+const RESIDUAL: Column = Column {
+    label: "residual time, s",
+    value: |r| r.residual_time_s,
+};
+const ROUTE_TIME: Column = Column {
+    label: "route time, s",
+    value: |r| r.route_time_s,
+};
+const COST_TOTAL: Column = Column {
+    label: "Cost_total (5-3)",
+    value: |r| r.cost_total,
+};
+
+fn quartiles(mut v: Vec<f64>) -> String {
+    v.retain(|x| x.is_finite());
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        return "—".into();
+    }
+    let f = |x: f64| {
+        if x.abs() >= 100.0 {
+            format!("{x:.0}")
+        } else {
+            format!("{x:.3}")
+        }
+    };
+    format!(
+        "{} / {} / {}",
+        f(quantile(&v, 0.25)),
+        f(quantile(&v, 0.5)),
+        f(quantile(&v, 0.75))
+    )
+}
+
+/// Rows of one pair.
+fn pair<'r>(res: &'r McResult, tar: &'r str, orpp: &'r str) -> impl Iterator<Item = &'r RunRow> {
+    res.rows
+        .iter()
+        .filter(move |r| r.tar == tar && r.orpp == orpp)
+}
+
+/// A figure of box-plot panels, one per column, the groups being the pairs of `res`.
+fn panels(res: &McResult, title: &str, cols: &[(&Column, Option<f64>)]) -> Figure {
+    let pairs: Vec<(String, String)> = res
+        .meta
+        .tar
+        .iter()
+        .flat_map(|t| res.meta.orpp.iter().map(move |o| (t.clone(), o.clone())))
+        .collect();
+    let w = (160 + 62 * pairs.len()).clamp(520, 1200);
+    let h = 380;
+    let mut fig = Figure::new(w, h * cols.len());
+    for (k, (col, limit)) in cols.iter().enumerate() {
+        let groups = pairs
+            .iter()
+            .map(|(t, o)| {
+                (
+                    format!("{}/{}", t.to_uppercase(), o.to_uppercase()),
+                    pair(res, t, o).map(col.value).collect(),
+                )
+            })
+            .collect();
+        // One colour per TAR algorithm.
+        let colors = pairs
+            .iter()
+            .map(|(t, _)| PALETTE[ALGS.iter().position(|a| a == t).unwrap_or(4) % PALETTE.len()])
+            .collect();
+        BoxPlot {
+            title: format!("{title}: {}", col.label),
+            ylabel: col.label.into(),
+            groups,
+            colors,
+            limits: limit
+                .map(|l| vec![(l, format!("{l:.0}"))])
+                .unwrap_or_default(),
+        }
+        .draw(&mut fig, Region::cell(0, k, w, h));
+    }
+    fig
+}
+
+impl Ch5 {
+    /// The chapter's section of the report.
+    pub fn markdown(&self) -> String {
+        let mut md = String::new();
+        let s = &self.settings;
+        let e1 = &self.exp1;
+        let ok1 = e1.rows.iter().filter(|r| r.success).count();
+        let _ = writeln!(
+            md,
+            "## Chapter 5: ARMSP missions (§5.5)\n\n{:.0} s wall for the chapter; the same \
+             missions as `armsp montecarlo --config configs/chapter5-missions.toml --tar de \
+             --orpp fa --runs {} --seed {}` and `armsp montecarlo --config \
+             configs/chapter5-montecarlo.toml --runs {} --seed {}`.\n",
+            self.wall_s, s.exp1_runs, s.seed, s.exp2_runs, s.seed
+        );
+        let _ = writeln!(
+            md,
+            "### Experiment 1: {} missions at 7200 s, DE / FA (Figures 5.6–5.9)\n\n| quantity | thesis | ours (q1 / median / q3) |\n|---|---|---|",
+            s.exp1_runs
+        );
+        let rows1: [(&Column, &str); 8] = [
+            (&RESIDUAL, "small and positive in every mission (5.9)"),
+            (&ROUTE_TIME, "approaches T_∇ = 7200 s (5.9)"),
+            (&WEIGHT, "box plot, no numbers (5.6)"),
+            (&TASKS, "box plot, no numbers (5.6)"),
+            (&TAR_COST, "box plot (5.7)"),
+            (&VIOLATION, "\"considerably approach zero\" (5.7)"),
+            (&CPU_TAR, "\"in range of seconds\" (5.8, MATLAB)"),
+            (&CPU_ORPP, "\"in range of seconds\" (5.8, MATLAB)"),
+        ];
+        let _ = writeln!(
+            md,
+            "| missions reaching the destination in time, without collision or broken limit | all (\"no failure has occurred\") | {ok1} of {} |",
+            e1.rows.len()
+        );
+        for (col, thesis) in rows1 {
+            let _ = writeln!(
+                md,
+                "| {} | {thesis} | {} |",
+                col.label,
+                quartiles(e1.rows.iter().map(col.value).collect())
+            );
+        }
+        let _ = writeln!(
+            md,
+            "\n![Figure 5.6](fig-5.6.png)\n\n![Figure 5.7](fig-5.7.png)\n\n![Figure 5.8](fig-5.8.png)\n\n![Figure 5.9](fig-5.9.png)\n"
+        );
+        let e2 = &self.exp2;
+        let _ = writeln!(
+            md,
+            "### Experiment 2: {} runs at 10 800 s for every TAR × ORPP pair (Figures 5.14–5.17)\n\nThesis: CPU \"in a very narrow boundary in range of seconds\" (5.14); weight and tasks \"almost in a same range for all applied algorithms\" (5.15); `Cost_total` \"almost between 4.5 to 7\" for all pairs (5.16; ours adds this machine's CPU seconds to our `C_TAR`, so its scale is not the thesis's); residual time positive \"except some outliers\" (5.17).\n",
+            s.exp2_runs
+        );
+        let _ = writeln!(
+            md,
+            "| TAR / ORPP | success | residual s | weight | tasks | Cost_total | CPU TAR s | CPU ORPP s |\n|---|---|---|---|---|---|---|---|"
+        );
+        for t in ALGS {
+            for o in ORPPS {
+                let rows: Vec<&RunRow> = pair(e2, t, o).collect();
+                let q = |c: &Column| quartiles(rows.iter().map(|r| (c.value)(r)).collect());
+                let _ = writeln!(
+                    md,
+                    "| {t} / {o} | {} of {} | {} | {} | {} | {} | {} | {} |",
+                    rows.iter().filter(|r| r.success).count(),
+                    rows.len(),
+                    q(&RESIDUAL),
+                    q(&WEIGHT),
+                    q(&TASKS),
+                    q(&COST_TOTAL),
+                    q(&CPU_TAR),
+                    q(&CPU_ORPP)
+                );
+            }
+        }
+        let failures: Vec<String> = e2
+            .rows
+            .iter()
+            .filter(|r| !r.success)
+            .map(|r| format!("run {} {}/{}: {}", r.run, r.tar, r.orpp, r.failure))
+            .collect();
+        let _ = writeln!(
+            md,
+            "\nFailures ({} of {}): {}.\n\n![Figure 5.14](fig-5.14.png)\n\n![Figure 5.15](fig-5.15.png)\n\n![Figure 5.16](fig-5.16.png)\n\n![Figure 5.17](fig-5.17.png)\n\nNot drawn: the single-mission Figures 5.10–5.13 (`armsp run --out DIR` draws one mission) and 5.8's per-leg `T_℘` against `T_ε`.\n",
+            failures.len(),
+            e2.rows.len(),
+            if failures.is_empty() {
+                "none".to_string()
+            } else {
+                failures.join("; ")
+            }
+        );
+        md
+    }
+
+    /// The figures, by the thesis's numbers.
+    pub fn figures(&self) -> Vec<(String, Figure)> {
+        let e1 = &self.exp1;
+        let e2 = &self.exp2;
+        let t1 = "Experiment 1";
+        let t2 = "Experiment 2";
+        vec![
+            (
+                "fig-5.6".into(),
+                panels(e1, t1, &[(&WEIGHT, None), (&TASKS, None)]),
+            ),
+            (
+                "fig-5.7".into(),
+                panels(e1, t1, &[(&TAR_COST, None), (&VIOLATION, None)]),
+            ),
+            (
+                "fig-5.8".into(),
+                panels(e1, t1, &[(&CPU_TAR, None), (&CPU_ORPP, None)]),
+            ),
+            (
+                "fig-5.9".into(),
+                panels(
+                    e1,
+                    t1,
+                    &[(&RESIDUAL, Some(0.0)), (&ROUTE_TIME, Some(7200.0))],
+                ),
+            ),
+            (
+                "fig-5.14".into(),
+                panels(e2, t2, &[(&CPU_TAR, None), (&CPU_ORPP, None)]),
+            ),
+            (
+                "fig-5.15".into(),
+                panels(e2, t2, &[(&WEIGHT, None), (&TASKS, None)]),
+            ),
+            ("fig-5.16".into(), panels(e2, t2, &[(&COST_TOTAL, None)])),
+            ("fig-5.17".into(), panels(e2, t2, &[(&RESIDUAL, Some(0.0))])),
+        ]
+    }
+}
