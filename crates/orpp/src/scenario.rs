@@ -58,6 +58,40 @@ impl Default for ScenarioSpec {
     }
 }
 
+impl ScenarioSpec {
+    /// Checks the leg and times against a window of `width_m` × `height_m` metres: finite
+    /// ends inside it, a finite start time at or after 0, a positive `T_ε` if given, a finite
+    /// non-negative obstacle spread. Errors name the key.
+    pub fn validate(&self, width_m: f64, height_m: f64) -> Result<(), OrppError> {
+        let err = |m: String| Err(OrppError::Config(format!("scenario.{m}")));
+        for (key, p) in [("start", self.start), ("target", self.target)] {
+            if !p.iter().all(|c| c.is_finite()) {
+                return err(format!("{key} = {p:?} (allowed: finite coordinates)"));
+            }
+            if !(0.0..=width_m).contains(&p[0]) || !(0.0..=height_m).contains(&p[1]) {
+                return err(format!(
+                    "{key} = {p:?} is outside the window (x in [0, {width_m}], y in [0, {height_m}] m)"
+                ));
+            }
+        }
+        if !(self.t0_s.is_finite() && self.t0_s >= 0.0) {
+            return err(format!("t0_s = {} (allowed: finite, ≥ 0)", self.t0_s));
+        }
+        if let Some(t) = self.expected_time_s
+            && !(t.is_finite() && t > 0.0)
+        {
+            return err(format!("expected_time_s = {t} (allowed: finite, > 0)"));
+        }
+        if !(self.obstacle_spread_m.is_finite() && self.obstacle_spread_m >= 0.0) {
+            return err(format!(
+                "obstacle_spread_m = {} (allowed: finite, ≥ 0)",
+                self.obstacle_spread_m
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// A scenario file: the scenario, the world's current and obstacles, the planner.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -106,6 +140,7 @@ impl ScenarioWorld {
                 .with_source(window.source().to_string(), window.georef().copied())
                 .with_origin(window.origin_m())
         };
+        s.validate(map.width_m(), map.height_m())?;
         let mask = map.coast_mask(file.orpp.clearance_m);
         // Relative NetCDF paths were resolved against the scenario file by its loader.
         let current =
