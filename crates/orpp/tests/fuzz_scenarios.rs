@@ -140,7 +140,7 @@ fn what_the_fuzzing_found_is_named() {
             .lines()
             .filter(|l| {
                 let k = edit.split('=').next().unwrap_or_default().trim();
-                !(l.starts_with(k) && !l.contains(edit))
+                !l.starts_with(k) || l.contains(edit)
             })
             .collect::<Vec<_>>()
             .join("\n");
