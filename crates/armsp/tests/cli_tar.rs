@@ -262,3 +262,34 @@ fn published_orienteering_files_are_read_as_they_are() {
         "{err}"
     );
 }
+
+#[test]
+fn the_thesis_as_written_is_a_preset_and_plans_worse_routes_than_ours() {
+    // Tsiligirides' problem 2 at 30: this project's defaults reach its proven optimum (265);
+    // the thesis's decoder without route improvement falls short of it.
+    let net = instance("tsiligirides_problem_2_budget_30");
+    let run = |preset: &str| {
+        let r = json(&cli(&[
+            "tar",
+            "--network",
+            &net,
+            "--objective",
+            "max-weight",
+            "--preset",
+            preset,
+            "--json",
+        ]));
+        r.as_array()
+            .unwrap()
+            .iter()
+            .map(|o| o["weight"].as_f64().unwrap())
+            .collect::<Vec<f64>>()
+    };
+    let (ours, thesis) = (run("ours"), run("thesis"));
+    let best = |v: &[f64]| v.iter().copied().fold(f64::MIN, f64::max);
+    assert!(best(&ours) >= 265.0 - 1e-9, "{ours:?}");
+    assert!(best(&thesis) < best(&ours), "{thesis:?} against {ours:?}");
+    let o = cli(&["tar", "--network", &net, "--preset", "matlab"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("possible values: ours, thesis"));
+}

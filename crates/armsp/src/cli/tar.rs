@@ -51,6 +51,16 @@ pub enum DecoderArg {
     BudgetAware,
 }
 
+/// TAR presets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TarPresetArg {
+    /// The configuration's settings (by default this project's: budget-aware decoder, route
+    /// improvement, the shortest route seeded).
+    Ours,
+    /// The thesis as written (§3.4–3.5).
+    Thesis,
+}
+
 /// Arguments of `armsp tar`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct TarArgs {
@@ -66,6 +76,12 @@ pub struct TarArgs {
     /// Decoder (default: the config's, budget-aware unless set).
     #[arg(long, value_enum)]
     decoder: Option<DecoderArg>,
+    /// The thesis as written (`TarConfig::thesis_as_written`: its decoder, no route
+    /// improvement, random populations, its GA, BBO and ACO settings), replacing the
+    /// config's `[tar]` but for its objective and iterations; `--objective` and `--decoder`
+    /// still apply after it.
+    #[arg(long, value_enum, value_name = "PRESET")]
+    preset: Option<TarPresetArg>,
     /// Switch the route-improvement step off (the thesis as written).
     #[arg(long)]
     no_improve: bool,
@@ -157,6 +173,15 @@ pub fn run(a: TarArgs) -> anyhow::Result<()> {
 fn run_in_pool(a: TarArgs) -> anyhow::Result<()> {
     let (net, format) = Network::read_with_format(&a.network)?;
     let mut cfg = load_tar_config(a.config.as_deref())?;
+    if a.preset == Some(TarPresetArg::Thesis) {
+        cfg = TarConfig {
+            objective: cfg.objective.clone(),
+            iterations: cfg.iterations,
+            parallel: cfg.parallel,
+            exact: cfg.exact.clone(),
+            ..TarConfig::thesis_as_written()
+        };
+    }
     if let Some(o) = a.objective {
         cfg.objective.kind = match o {
             ObjectiveArg::Thesis => ObjectiveKind::Thesis,
