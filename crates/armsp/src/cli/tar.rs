@@ -175,7 +175,7 @@ fn run_in_pool(a: TarArgs) -> anyhow::Result<()> {
     let mut cfg = load_tar_config(a.config.as_deref())?;
     if a.preset == Some(TarPresetArg::Thesis) {
         cfg = TarConfig {
-            objective: cfg.objective.clone(),
+            objective: cfg.objective,
             iterations: cfg.iterations,
             parallel: cfg.parallel,
             exact: cfg.exact.clone(),
