@@ -72,8 +72,10 @@ pub fn run(a: OptimizeArgs) -> anyhow::Result<()> {
     let function = TestFn::parse(&a.function)?;
     let problem = TestProblem::new(function, a.dim)?;
     let name = format!("{:?}", a.algorithm).to_ascii_lowercase();
-    if a.max_evals == 0 {
-        anyhow::bail!("--max-evals must be at least 1");
+    // Found by fuzzing: 9223372036854775807 evaluations were accepted and run.
+    const MAX_EVALS: usize = 1_000_000_000;
+    if !(1..=MAX_EVALS).contains(&a.max_evals) {
+        anyhow::bail!("--max-evals {} (allowed: 1 to {MAX_EVALS})", a.max_evals);
     }
     let solver = match &a.params {
         None => solver_by_name(&name)?,

@@ -35,12 +35,16 @@ pub struct RunArgs {
     threads: Option<usize>,
 }
 
+/// Most worker threads a command accepts.
+pub const MAX_THREADS: usize = 1024;
+
 /// A rayon pool of `threads` (or the default) workers.
 pub fn pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {
     let mut b = rayon::ThreadPoolBuilder::new();
     if let Some(n) = threads {
-        if n == 0 {
-            anyhow::bail!("--threads must be at least 1");
+        // Found by fuzzing: 100 000 threads were being spawned one by one for minutes.
+        if !(1..=MAX_THREADS).contains(&n) {
+            anyhow::bail!("--threads {n} (allowed: 1 to {MAX_THREADS})");
         }
         b = b.num_threads(n);
     }
