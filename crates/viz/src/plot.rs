@@ -125,6 +125,31 @@ pub struct Axes {
 }
 
 impl Axes {
+    /// Horizontal reference lines at data heights `limits[i].0`, dashed red, each labelled at
+    /// its right end; a line outside the plot's range is left out.
+    pub fn draw_limits(&self, fig: &mut Figure, limits: &[(f64, String)]) {
+        let red = Color::rgb(200, 0, 0);
+        let area = self.area;
+        for (v, label) in limits {
+            let (_, py) = self.map(self.x.0, *v);
+            if py >= area.y - 0.5 && py <= area.y + area.h + 0.5 {
+                fig.line(
+                    (area.x, py),
+                    (area.x + area.w, py),
+                    Stroke::dashed(red, 1.2, 5.0),
+                );
+                fig.text(
+                    area.x + area.w - 3.0,
+                    py - 3.0,
+                    label.clone(),
+                    8.0,
+                    red,
+                    Anchor::End,
+                );
+            }
+        }
+    }
+
     /// Pixel position of data point `(x, y)`.
     pub fn map(&self, x: f64, y: f64) -> (f64, f64) {
         let fx = (x - self.x.0) / (self.x.1 - self.x.0);
@@ -276,24 +301,7 @@ impl LineChart {
         });
         let axes = Axes { area, x, y };
         axes.draw(fig, &self.title, &self.xlabel, &self.ylabel, true);
-        for (v, label) in &self.limits {
-            let (_, py) = axes.map(x.0, *v);
-            if py >= area.y && py <= area.y + area.h {
-                fig.line(
-                    (area.x, py),
-                    (area.x + area.w, py),
-                    Stroke::dashed(Color::rgb(200, 0, 0), 1.2, 5.0),
-                );
-                fig.text(
-                    area.x + area.w - 3.0,
-                    py - 3.0,
-                    label.clone(),
-                    8.0,
-                    Color::rgb(200, 0, 0),
-                    Anchor::End,
-                );
-            }
-        }
+        axes.draw_limits(fig, &self.limits);
         for s in &self.series {
             let pts: Vec<(f64, f64)> = s
                 .points
@@ -462,22 +470,7 @@ impl BoxPlot {
         };
         axes.draw(fig, &self.title, "", &self.ylabel, false);
         let ink = Color::rgb(40, 40, 40);
-        for (v, label) in &self.limits {
-            let (_, py) = axes.map(0.0, *v);
-            fig.line(
-                (area.x, py),
-                (area.x + area.w, py),
-                Stroke::dashed(Color::rgb(200, 0, 0), 1.2, 5.0),
-            );
-            fig.text(
-                area.x + area.w - 3.0,
-                py - 3.0,
-                label.clone(),
-                8.0,
-                Color::rgb(200, 0, 0),
-                Anchor::End,
-            );
-        }
+        axes.draw_limits(fig, &self.limits);
         let palette: &[Color] = if self.colors.is_empty() {
             &PALETTE
         } else {
