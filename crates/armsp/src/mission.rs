@@ -871,10 +871,14 @@ impl<'a> Synchron<'a> {
     /// route no longer starts with `k`, `None` when the leg is to be flown (it still fits, or
     /// the new route starts with it, or [`LOOK_AHEADS_MAX`] re-routes were made at `i`).
     fn look_ahead(&mut self, i: usize, j: usize, k: usize, path_s: f64) -> Option<Flow> {
-        let net = self.routing_net();
-        let edge_task = net.edge(k).task.as_ref().map_or(0.0, |t| t.duration_s);
+        let edge = self.net0.edge(k);
+        let edge_task = edge.task.as_ref().map_or(0.0, |t| t.duration_s);
         let learned = path_s + edge_task;
-        let assumed = net.edge(k).time_s;
+        let assumed = self
+            .learned
+            .iter()
+            .find(|l| l.0 == k)
+            .map_or(edge.time_s, |l| l.1);
         if learned <= assumed * (1.0 + 1e-9) {
             return None;
         }
@@ -884,14 +888,16 @@ impl<'a> Synchron<'a> {
         if self.look_aheads.1 >= LOOK_AHEADS_MAX {
             return None;
         }
+        let net = self.routing_net();
         let remaining = net.budget_s - self.elapsed;
         if !self.heading_home {
-            let rest = route_time_s(&net, &self.route[self.pos_in_route + 1..], &self.visited);
-            let task_j = if self.visited.contains(&j) {
-                0.0
-            } else {
-                net.node_time(j)
-            };
+            // The route's expectations after the leg: its edges and the node tasks not done
+            // yet, but `j`'s, which the leg ends with; a route that cannot be timed does not
+            // fit.
+            let todo = net.clone().with_node_tasks_done(&self.visited);
+            let task_j = todo.node_time(j);
+            let rest = armsp_tar::route::metrics(&todo, &self.route[self.pos_in_route + 1..])
+                .map_or(f64::INFINITY, |m| m.time_s - task_j);
             let stretch = 1.0 / (1.0 - self.reserve());
             if learned + task_j + rest * stretch <= remaining {
                 return None;
@@ -1264,23 +1270,6 @@ fn home_record(
 /// At most this many look-ahead re-routes at one waypoint ([`Synchron::look_ahead`]); the
 /// leg is then flown.
 const LOOK_AHEADS_MAX: usize = 3;
-
-/// The expected time of `route` on `net` (edge times, and the node tasks not in `visited`,
-/// each once).
-fn route_time_s(net: &Network, route: &[usize], visited: &[usize]) -> f64 {
-    let mut done: Vec<usize> = visited.to_vec();
-    let mut t = 0.0;
-    for w in route.windows(2) {
-        if let Some(k) = net.edge_between(w[0], w[1]) {
-            t += net.edge(k).time_s;
-        }
-        if !done.contains(&w[1]) {
-            t += net.node_time(w[1]);
-            done.push(w[1]);
-        }
-    }
-    t
-}
 
 /// The fastest route from `from` to the network's destination (no budget).
 fn fastest_route(net: &Network, from: usize) -> Option<Vec<usize>> {

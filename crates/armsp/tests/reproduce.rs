@@ -1,12 +1,13 @@
-//! `armsp reproduce`: chapter 3 on a few networks, the report and figures it writes, and the
-//! chapters it does not run yet named as such.
+//! `armsp reproduce`: each chapter on small settings, the report and figures it makes, and
+//! bad arguments named.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
-
-use std::process::Command;
 
 use armsp::progress::Progress;
 use armsp::reproduce::ch3::{self, PRESETS, Settings};
 use armsp::reproduce::{ch4, ch5};
+
+mod common;
+use common::cli;
 
 fn small() -> Settings {
     Settings {
@@ -96,22 +97,15 @@ fn chapter_3_plans_every_network_under_both_presets_and_reports_it() {
     assert_eq!(strip(&c), strip(&again));
 }
 
-fn armsp(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_armsp"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
 #[test]
 fn bad_reproduce_arguments_are_named_and_write_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("r");
-    let o = armsp(&["reproduce", "--only", "ch9", "--out", out.to_str().unwrap()]);
+    let o = cli(&["reproduce", "--only", "ch9", "--out", out.to_str().unwrap()]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("allowed: ch3, ch4, ch5"));
     assert!(!out.exists(), "nothing is written");
-    let o = armsp(&[
+    let o = cli(&[
         "reproduce",
         "--pictures",
         "none",

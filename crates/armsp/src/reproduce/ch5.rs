@@ -59,7 +59,7 @@ impl Settings {
 
 /// The missions [`run`] flies (for the progress total).
 pub fn units(s: &Settings) -> u64 {
-    (s.exp1_runs + 16 * s.exp2_runs) as u64
+    (s.exp1_runs + ALGS.len() * ORPPS.len() * s.exp2_runs) as u64
 }
 
 /// Both experiments' missions.
