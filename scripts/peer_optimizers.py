@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Compare ARMSP-rs's metaheuristics with peer libraries on equal evaluation budgets.
 
-Runs `armsp optimize` (pso, de, fa, bbo, ga) and two peers -- SciPy's
+Runs `armsp optimize` (pso, de, fa, bbo, ga with the thesis's parameters; lshade with the
+paper's, the crate's general-purpose default) and two peers -- SciPy's
 `differential_evolution` and PySwarms' `GlobalBestPSO` -- on 10-D Rastrigin, Rosenbrock and
 Ackley, 25 seeds each, every run limited to the same number of objective evaluations, and
 prints a Markdown table of the medians (also written to docs/generated/optimizers.md).
@@ -83,7 +84,7 @@ def main():
         subprocess.check_call(["cargo", "build", "--release", "-p", "armsp"], cwd=ROOT)
     py = ensure_venv()
     funcs = ["rastrigin", "rosenbrock", "ackley"]
-    ours = ["pso", "de", "fa", "bbo", "ga"]
+    ours = ["pso", "de", "fa", "bbo", "ga", "lshade"]
     # Our solvers with non-thesis parameter files from configs/optimize/.
     tuned = {"de-best": ("de", "configs/optimize/de-best.toml"),
              "pso-standard": ("pso", "configs/optimize/pso-standard.toml")}
@@ -109,17 +110,21 @@ def main():
         print(f"{fn}: done", file=sys.stderr)
     ours = ours + list(tuned)
     cols = ours + ["scipy-de", "pyswarms-gbest"]
+    defaults = ["pso", "de", "fa", "bbo", "ga", "lshade"]
     lines = [f"Median best value over {a.seeds} seeds, {a.dim}-D, {a.evals} evaluations per run "
              f"(`python3 scripts/peer_optimizers.py --evals {a.evals} --seeds {a.seeds} --dim {a.dim}`). "
-             "pso … ga: thesis defaults; de-best, pso-standard: parameter files in configs/optimize/.", "",
-             "| function | " + " | ".join(cols) + " | best of ours vs best peer |",
-             "|---|" + "---|" * (len(cols) + 1)]
+             "pso … ga: thesis defaults; lshade: the paper's defaults (the crate's general-purpose default); "
+             "de-best, pso-standard: parameter files in configs/optimize/.", "",
+             "| function | " + " | ".join(cols) + " | best of ours vs best peer | best default of ours vs scipy-de |",
+             "|---|" + "---|" * (len(cols) + 2)]
     for fn in funcs:
         row = table[fn]
         best_ours = min(row[c] for c in ours)
         best_peer = min(row["scipy-de"], row["pyswarms-gbest"])
         verdict = "matches or beats" if best_ours <= best_peer * (1 + 1e-9) + 1e-12 else "behind"
-        lines.append(f"| {fn} | " + " | ".join(f"{row[c]:.3g}" for c in cols) + f" | {verdict} |")
+        best_default = min(row[c] for c in defaults)
+        vs_scipy = "matches or beats" if best_default <= row["scipy-de"] * (1 + 1e-9) + 1e-12 else "behind"
+        lines.append(f"| {fn} | " + " | ".join(f"{row[c]:.3g}" for c in cols) + f" | {verdict} | {vs_scipy} |")
     text = "\n".join(lines) + "\n"
     os.makedirs(os.path.join(ROOT, "docs", "generated"), exist_ok=True)
     with open(os.path.join(ROOT, "docs", "generated", "optimizers.md"), "w") as fh:

@@ -330,6 +330,59 @@ fn optimize_reports_its_run_and_names_bad_parameters() {
 }
 
 #[test]
+fn optimize_runs_lshade_with_its_defaults_or_a_parameter_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "optimize",
+            "--algorithm",
+            "lshade",
+            "--function",
+            "rosenbrock",
+            "--max-evals",
+            "30000",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        cli(&args)
+    };
+    let v: serde_json::Value = serde_json::from_str(&ok(&run(&[]))).unwrap();
+    assert_eq!(v["algorithm"], "lshade");
+    assert_eq!(v["evals"].as_u64(), Some(30_000));
+    // 18 × 10 members at the start, fewer at the end.
+    let h = v["history"].as_array().unwrap();
+    assert_eq!(h[0]["evals"].as_u64(), Some(180));
+    let step = |i: usize| h[i + 1]["evals"].as_u64().unwrap() - h[i]["evals"].as_u64().unwrap();
+    assert!(step(h.len() - 3) < step(0) / 4);
+    assert!(
+        v["best_value"].as_f64().unwrap() < 1e-3,
+        "{}",
+        v["best_value"]
+    );
+    let fixed = dir.path().join("fixed.toml");
+    std::fs::write(&fixed, "population = 50\npopulation_min = 50\n").unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&ok(&run(&["--params", fixed.to_str().unwrap()]))).unwrap();
+    let h = v["history"].as_array().unwrap();
+    assert!(
+        h.windows(2)
+            .all(|w| w[1]["evals"].as_u64().unwrap() - w[0]["evals"].as_u64().unwrap() == 50),
+        "a population held at 50"
+    );
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "p_best = 2.0\n").unwrap();
+    fails_with(
+        &run(&["--params", bad.to_str().unwrap()]),
+        &["lshade.p_best", "2"],
+    );
+    std::fs::write(&bad, "memmory = 3\n").unwrap();
+    fails_with(
+        &run(&["--params", bad.to_str().unwrap()]),
+        &["unknown field `memmory`"],
+    );
+}
+
+#[test]
 fn orpp_flies_a_scenario_leg_and_refuses_an_unknown_one() {
     let dir = tempfile::tempdir().unwrap();
     let o = dir.path().join("leg");

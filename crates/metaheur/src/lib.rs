@@ -3,7 +3,9 @@
 //! - [`Problem`]: a bounded continuous objective (with hooks for batch evaluation, Lamarckian
 //!   repair, and evaluations that may stop once they pass a bound — DE and PSO use it);
 //! - [`Solver`]: `init` + `step` over the solver's explicit state: [`Pso`], [`De`], [`Fa`],
-//!   [`Bbo`], [`Ga`], or any solver a user writes;
+//!   [`Bbo`], [`Ga`] (the thesis's, with its parameters as defaults), [`Lshade`] (the
+//!   general-purpose default for a problem of your own: self-adaptive DE with the paper's
+//!   settings), or any solver a user writes;
 //! - [`Executor`]: owns a run — termination (iterations, evaluations, target cost, wall time),
 //!   evaluation (budgeted exactly, parallel behind the `parallel` feature), warm starts,
 //!   observers and the convergence history;
@@ -31,6 +33,7 @@ pub mod error;
 pub mod executor;
 pub mod fa;
 pub mod ga;
+pub mod lshade;
 mod population;
 pub mod problem;
 pub mod pso;
@@ -46,10 +49,13 @@ pub use executor::{
 };
 pub use fa::{Fa, FaConfig};
 pub use ga::{Ga, GaConfig, MutationOp};
+pub use lshade::{Lshade, LshadeConfig};
 pub use problem::{Bounds, FnProblem, Problem};
 pub use pso::{Pso, PsoConfig};
 
-/// The built-in continuous solvers by name, with their default (thesis) parameters.
+/// The built-in continuous solvers by name, with their default parameters: the thesis's for
+/// `pso`, `de`, `fa`, `bbo`, `ga`; the paper's for `lshade` (the crate's general-purpose
+/// default, see [`lshade`]).
 pub fn solver_by_name(name: &str) -> Result<Box<dyn Solver + Send>, MetaheurError> {
     Ok(match name.to_ascii_lowercase().as_str() {
         "pso" => Box::new(Pso::default()),
@@ -57,11 +63,12 @@ pub fn solver_by_name(name: &str) -> Result<Box<dyn Solver + Send>, MetaheurErro
         "fa" => Box::new(Fa::default()),
         "bbo" => Box::new(Bbo::default()),
         "ga" => Box::new(Ga::default()),
+        "lshade" => Box::new(Lshade::default()),
         other => {
             return Err(MetaheurError::param(
                 "algorithm",
                 other,
-                "pso, de, fa, bbo, ga",
+                "pso, de, fa, bbo, ga, lshade",
             ));
         }
     })

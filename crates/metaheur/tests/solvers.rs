@@ -9,7 +9,7 @@ use armsp_metaheur::*;
 use proptest::prelude::*;
 
 fn solvers() -> Vec<(&'static str, Box<dyn Solver + Send>)> {
-    ["pso", "de", "fa", "bbo", "ga"]
+    ["pso", "de", "fa", "bbo", "ga", "lshade"]
         .into_iter()
         .map(|n| (n, solver_by_name(n).unwrap()))
         .collect()
@@ -301,7 +301,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
 
     #[test]
-    fn every_evaluated_point_is_within_bounds(which in 0usize..5, seed in 0u64..1000, f in 0usize..6) {
+    fn every_evaluated_point_is_within_bounds(which in 0usize..6, seed in 0u64..1000, f in 0usize..6) {
         let (name, solver) = solvers().swap_remove(which);
         let p = recorder(TestFn::ALL[f], 5, false);
         Executor::new(&p, solver).termination(Termination::iterations(15)).seed(seed).run().unwrap();
@@ -313,11 +313,11 @@ proptest! {
     }
 
     #[test]
-    fn warm_starts_are_in_the_initial_population(which in 0usize..5, seed in 0u64..1000, k in 1usize..5) {
+    fn warm_starts_are_in_the_initial_population(which in 0usize..6, seed in 0u64..1000, k in 1usize..5) {
         let (name, solver) = solvers().swap_remove(which);
         let p = recorder(TestFn::Rastrigin, 4, false);
         let warm: Vec<Vec<f64>> = (0..k).map(|i| vec![0.1 * i as f64 - 0.2; 4]).collect();
-        let pop = match name { "ga" => 70, _ => 100 };
+        let pop = match name { "ga" => 70, "lshade" => 18 * 4, _ => 100 };
         Executor::new(&p, solver).termination(Termination::iterations(1)).seed(seed).parallel(false).warm_start(warm.clone()).run().unwrap();
         let seen = p.seen.lock().unwrap();
         let initial = &seen[..pop];
@@ -327,7 +327,7 @@ proptest! {
     }
 
     #[test]
-    fn evaluation_and_iteration_limits_are_exact(which in 0usize..5, seed in 0u64..1000, max_evals in 1usize..700, max_iter in 0usize..12) {
+    fn evaluation_and_iteration_limits_are_exact(which in 0usize..6, seed in 0u64..1000, max_evals in 1usize..700, max_iter in 0usize..12) {
         let (name, solver) = solvers().swap_remove(which);
         let p = recorder(TestFn::Sphere, 3, false);
         let r = Executor::new(&p, solver)
@@ -587,4 +587,100 @@ fn pso_local_search_moves_at_the_spread_scale() {
         .flat_map(|x| x.iter().map(|v| v.abs()))
         .fold(0.0, f64::max);
     assert!(far < 1.0, "a point {far} from the warm start (the optimum)");
+}
+
+#[test]
+fn lshade_shrinks_its_population_linearly_with_the_budget() {
+    let p = TestProblem::new(TestFn::Rastrigin, 5).unwrap();
+    let r = Executor::new(&p, Lshade::default())
+        .termination(Termination::evaluations(20_000))
+        .seed(3)
+        .run()
+        .unwrap();
+    assert_eq!(r.evals, 20_000);
+    // Evaluations per iteration are the population: 18 × 5 at the start, 4 at the end, never
+    // growing on the way.
+    let sizes: Vec<usize> = r
+        .history
+        .windows(2)
+        .map(|w| w[1].evals - w[0].evals)
+        .collect();
+    assert_eq!(r.history[0].evals, 90);
+    assert_eq!(sizes[0], 90);
+    assert!(sizes.windows(2).all(|w| w[1] <= w[0]), "{sizes:?}");
+    let last = sizes[sizes.len() - 2];
+    assert!(last <= 5, "population near the end: {last}");
+    // Half-way through the budget the population is about half-way too.
+    let half = r.history.iter().position(|h| h.evals >= 10_000).unwrap();
+    let mid = sizes[half.min(sizes.len() - 1)];
+    assert!((30..=60).contains(&mid), "population half-way: {mid}");
+}
+
+#[test]
+fn lshade_defaults_solve_10d_rosenbrock_where_the_thesis_de_does_not() {
+    // The crate's general-purpose default against the thesis DE's parameters, 50 000
+    // evaluations (docs/benchmarks.md compares both with SciPy's defaults over 25 seeds).
+    let p = TestProblem::new(TestFn::Rosenbrock, 10).unwrap();
+    let run = |s: Box<dyn Solver + Send>, seed| {
+        Executor::new(&p, s)
+            .termination(Termination::evaluations(50_000))
+            .seed(seed)
+            .run()
+            .unwrap()
+            .best_cost
+    };
+    for seed in 0..3 {
+        let l = run(Box::<Lshade>::default(), seed);
+        let d = run(Box::<De>::default(), seed);
+        assert!(l < 1e-8, "seed {seed}: L-SHADE {l:e}");
+        assert!(l < d, "seed {seed}: L-SHADE {l:e}, thesis DE {d:e}");
+    }
+}
+
+#[test]
+fn lshade_parameters_out_of_range_are_errors() {
+    let p = TestProblem::new(TestFn::Sphere, 3).unwrap();
+    for (cfg, key) in [
+        (
+            LshadeConfig {
+                population: Some(3),
+                ..LshadeConfig::default()
+            },
+            "lshade.population",
+        ),
+        (
+            LshadeConfig {
+                population_min: 2,
+                ..LshadeConfig::default()
+            },
+            "lshade.population_min",
+        ),
+        (
+            LshadeConfig {
+                memory: 0,
+                ..LshadeConfig::default()
+            },
+            "lshade.memory",
+        ),
+        (
+            LshadeConfig {
+                p_best: 1.5,
+                ..LshadeConfig::default()
+            },
+            "lshade.p_best",
+        ),
+        (
+            LshadeConfig {
+                archive_rate: f64::NAN,
+                ..LshadeConfig::default()
+            },
+            "lshade.archive_rate",
+        ),
+    ] {
+        let e = Executor::new(&p, Lshade::new(cfg))
+            .run()
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(key), "{key}: {e}");
+    }
 }

@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use armsp_metaheur::testfns::{TestFn, TestProblem};
 use armsp_metaheur::{
-    Bbo, De, Executor, Fa, Ga, IterRecord, Pso, Solver, Termination, solver_by_name,
+    Bbo, De, Executor, Fa, Ga, IterRecord, Lshade, Pso, Solver, Termination, solver_by_name,
 };
 
 /// The continuous solvers.
@@ -22,12 +22,15 @@ pub enum Algorithm {
     Bbo,
     /// Genetic algorithm.
     Ga,
+    /// L-SHADE: self-adaptive differential evolution (not a thesis algorithm; the paper's
+    /// settings).
+    Lshade,
 }
 
 /// Arguments of `armsp optimize`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct OptimizeArgs {
-    /// The solver (thesis default parameters).
+    /// The solver (thesis default parameters; L-SHADE the paper's).
     #[arg(long, value_enum)]
     algorithm: Algorithm,
     /// sphere, rastrigin, rosenbrock, ackley, griewank or schwefel.
@@ -153,5 +156,6 @@ fn solver_from_params(
         Algorithm::Fa => Box::new(Fa::new(toml::from_str(&text).map_err(err)?)),
         Algorithm::Bbo => Box::new(Bbo::new(toml::from_str(&text).map_err(err)?)),
         Algorithm::Ga => Box::new(Ga::new(toml::from_str(&text).map_err(err)?)),
+        Algorithm::Lshade => Box::new(Lshade::new(toml::from_str(&text).map_err(err)?)),
     })
 }
