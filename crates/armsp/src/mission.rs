@@ -378,6 +378,22 @@ pub struct FaultRecord {
     pub leg: Option<usize>,
 }
 
+/// Makes a fresh solver for each of the TAR's route plans (a user's own, say).
+pub type TarSolverFactory<'f> = dyn Fn() -> Box<dyn armsp_metaheur::Solver + Send> + Sync + 'f;
+
+/// Solvers of one's own a mission plans with, in place of the built-in algorithms that
+/// `mission.tar` and `mission.orpp` name (`None` keeps the named one). The mission's log and
+/// records carry each solver's own name.
+#[derive(Clone, Copy, Default)]
+pub struct Solvers<'a> {
+    /// The TAR's solver: run on priority vectors through the decoder
+    /// ([`armsp_tar::Planner::plan_with`]), one per route plan.
+    pub tar: Option<&'a TarSolverFactory<'a>>,
+    /// The ORPP's solvers: one per path plan and re-plan, with the population asked for
+    /// ([`armsp_orpp::SolverFactory`]).
+    pub orpp: Option<&'a armsp_orpp::SolverFactory<'a>>,
+}
+
 /// The inputs of a mission.
 pub struct MissionSetup<'a> {
     /// The world.
@@ -390,6 +406,8 @@ pub struct MissionSetup<'a> {
     pub orpp: &'a OrppConfig,
     /// Mission settings.
     pub mission: &'a MissionConfig,
+    /// Solvers of one's own in place of the named algorithms (default: none).
+    pub solvers: Solvers<'a>,
 }
 
 fn ids(net: &Network, route: &[usize]) -> Vec<i64> {
@@ -636,9 +654,16 @@ impl<'a> Synchron<'a> {
         let planning = net.with_start_budget_removed(net.start, b, &[]);
         let planner = Planner::new(&planning, self.setup.tar.clone())
             .map_err(|e| ArmspError::Mission(e.to_string()))?;
-        planner
-            .plan(self.tar_alg, derive_seed(self.seed, "tar", k))
-            .map_err(|e| ArmspError::Mission(e.to_string()))
+        let seed = derive_seed(self.seed, "tar", k);
+        match self.setup.solvers.tar {
+            Some(make) => {
+                let solver = make();
+                let name = solver.name().to_string();
+                planner.plan_with(&name, solver, seed)
+            }
+            None => planner.plan(self.tar_alg, seed),
+        }
+        .map_err(|e| ArmspError::Mission(e.to_string()))
     }
 
     /// A task route from waypoint `from` within what is left of the budget, over the edges
@@ -757,7 +782,8 @@ impl<'a> Synchron<'a> {
         let (a, b) = (net0.node(i).position, net0.node(j).position);
         let expected = net0.edge(k).time_s + net0.node_time(j);
         let preplan = self.preplan.take().filter(|p| (p.0, p.1) == (i, j));
-        let make = armsp_orpp::planner::factory(self.orpp_alg, setup.orpp);
+        let builtin = armsp_orpp::planner::factory(self.orpp_alg, setup.orpp);
+        let make: &armsp_orpp::SolverFactory<'_> = setup.solvers.orpp.unwrap_or(&builtin);
         let leg_error = |e: armsp_orpp::OrppError| {
             ArmspError::Mission(format!(
                 "leg {} – {}: {e}",
@@ -779,7 +805,7 @@ impl<'a> Synchron<'a> {
             let planned = match &preplan {
                 Some(p) => Some(p.3),
                 None => {
-                    let p = armsp_orpp::plan_at(&self.world, setup.orpp, &request, &make)
+                    let p = armsp_orpp::plan_at(&self.world, setup.orpp, &request, make)
                         .map_err(leg_error)?;
                     let t = p.eval.feasible.then_some(p.eval.time_s);
                     first = Some(p);
@@ -801,8 +827,8 @@ impl<'a> Synchron<'a> {
                 return Ok(blocked_leg());
             }
             match first {
-                Some(p) => armsp_orpp::execute_leg_from(world, setup.orpp, request, p, &make),
-                None => armsp_orpp::execute_leg(world, setup.orpp, request, &make),
+                Some(p) => armsp_orpp::execute_leg_from(world, setup.orpp, request, p, make),
+                None => armsp_orpp::execute_leg(world, setup.orpp, request, make),
             }
             .map_err(leg_error)
         };
@@ -826,7 +852,7 @@ impl<'a> Synchron<'a> {
                 seed: s,
                 initial: None,
             };
-            armsp_orpp::plan_at(world, setup.orpp, &request, &make)
+            armsp_orpp::plan_at(world, setup.orpp, &request, make)
                 .ok()
                 .map(|p| {
                     let t = p.eval.time_s;
@@ -1181,8 +1207,14 @@ impl<'a> Synchron<'a> {
         };
         MissionLog {
             summary,
-            tar: self.tar_alg.name().into(),
-            orpp: self.orpp_alg.name().into(),
+            tar: match self.setup.solvers.tar {
+                Some(make) => make().name().into(),
+                None => self.tar_alg.name().into(),
+            },
+            orpp: match self.setup.solvers.orpp {
+                Some(make) => make(None).name().into(),
+                None => self.orpp_alg.name().into(),
+            },
             seed: self.seed,
             routes: self.routes,
             faults: self

@@ -94,6 +94,7 @@ pub fn fly(p: &Prepared) -> Result<MissionLog, ArmspError> {
         tar: &p.config.tar,
         orpp: &p.config.orpp,
         mission: &p.config.mission,
+        solvers: Default::default(),
     };
     run_mission(&setup, p.config.seed)
 }

@@ -1124,3 +1124,55 @@ fn a_leg_flown_from_the_plan_read_ahead_is_the_leg_planned_at_its_start() {
     assert_eq!(on["legs"], off["legs"]);
     assert_eq!(on["summary"], off["summary"]);
 }
+
+#[test]
+fn a_mission_flies_with_solvers_of_ones_own() {
+    // Factories that hand out the very solvers the configuration names (GA for the TAR, DE
+    // for the ORPP), counting their calls: the mission is the built-in one to the bit, and
+    // every route plan and path plan went through the factories.
+    use armsp::mission::{MissionSetup, Solvers, run_mission};
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let p = runner::prepare(small(), None).unwrap();
+    let builtin = runner::fly(&p).unwrap();
+    let (tar_calls, orpp_calls) = (AtomicUsize::new(0), AtomicUsize::new(0));
+    let tar = || -> Box<dyn armsp_metaheur::Solver + Send> {
+        tar_calls.fetch_add(1, Ordering::Relaxed);
+        Box::new(armsp_metaheur::Ga::new(p.config.tar.ga.clone()))
+    };
+    let orpp = |population: Option<usize>| {
+        orpp_calls.fetch_add(1, Ordering::Relaxed);
+        armsp_orpp::planner::solver_with_population(
+            armsp_orpp::OrppAlgorithm::De,
+            &p.config.orpp,
+            population,
+        )
+    };
+    let setup = MissionSetup {
+        env: &p.env,
+        mask: &p.mask,
+        tar: &p.config.tar,
+        orpp: &p.config.orpp,
+        mission: &p.config.mission,
+        solvers: Solvers {
+            tar: Some(&tar),
+            orpp: Some(&orpp),
+        },
+    };
+    let own = run_mission(&setup, p.config.seed).unwrap();
+    let json = |log| {
+        let mut v = runner::mission_json(&p, log);
+        strip_timing(&mut v);
+        v
+    };
+    assert_eq!(json(&own), json(&builtin));
+    assert_eq!((own.tar.as_str(), own.orpp.as_str()), ("ga", "de"));
+    let path_plans: usize = own.legs.iter().map(|l| l.execution.plans.len()).sum();
+    assert!(
+        tar_calls.load(Ordering::Relaxed) > own.routes.len(),
+        "one per route plan, and the name"
+    );
+    assert!(
+        orpp_calls.load(Ordering::Relaxed) >= path_plans,
+        "one per path plan at least"
+    );
+}

@@ -34,7 +34,7 @@ pub mod executor;
 pub mod fa;
 pub mod ga;
 pub mod lshade;
-mod population;
+pub mod population;
 pub mod problem;
 pub mod pso;
 pub mod rng;

@@ -1,4 +1,7 @@
-//! Helpers shared by the population-based solvers.
+//! Helpers shared by the population-based solvers, public for solvers of one's own (see
+//! `crates/armsp/examples/custom_solver.rs`): the initial population with warm starts and
+//! local spreads, rankings, and the random draws the built-in solvers use, so that a solver
+//! needs no random-number crate of its own.
 
 use rand::RngExt;
 use rand_distr::Distribution;
@@ -41,6 +44,18 @@ pub fn ranking(costs: &[f64]) -> Vec<usize> {
     let mut idx: Vec<usize> = (0..costs.len()).collect();
     idx.sort_by(|&a, &b| costs[a].total_cmp(&costs[b]).then(a.cmp(&b)));
     idx
+}
+
+/// A standard normal draw.
+#[inline]
+pub fn standard_normal(rng: &mut Rng) -> f64 {
+    rand_distr::StandardNormal.sample(rng)
+}
+
+/// A uniform index in `0..n` (`n ≥ 1`).
+#[inline]
+pub fn index(rng: &mut Rng, n: usize) -> usize {
+    rng.random_range(0..n)
 }
 
 /// A uniform draw in `[lo, hi)`.
