@@ -863,6 +863,20 @@ impl<'a> Synchron<'a> {
         self.cpu_preplans += pre.as_ref().map_or(0.0, |p| p.3);
         let pre = pre.and_then(|(ni, nj, x, _)| x.map(|(x, t)| (ni, nj, x, t)));
         let exec = exec?;
+        // A waypoint made unreachable mid-leg (`Fault::TargetBlocked`) stays closed: every other
+        // edge into it goes with the one this leg flew.
+        let closed = exec.appeared.iter().any(|a| {
+            a.id.checked_sub(armsp_orpp::execute::APPEARED_ID0)
+                .and_then(|f| setup.mission.faults.get(f))
+                .is_some_and(|f| matches!(f, armsp_orpp::Fault::TargetBlocked { .. }))
+        });
+        if closed {
+            for &(_, e) in net0.neighbours(j) {
+                if e != k && !self.removed.contains(&e) {
+                    self.removed.push(e);
+                }
+            }
+        }
         if !exec.feasible {
             return Ok(self.route_around_blocked(i, j, k, &exec));
         }

@@ -1176,3 +1176,50 @@ fn a_mission_flies_with_solvers_of_ones_own() {
         "one per path plan at least"
     );
 }
+
+#[test]
+fn a_waypoint_made_unreachable_mid_leg_is_left_and_never_visited_again() {
+    let plain = fly_config(small());
+    let first = &plain.legs[0];
+    assert!(
+        first.execution.time_s > 200.0,
+        "a first leg long enough to block mid-way"
+    );
+    let log = fly_config(with_faults(
+        "[[mission.faults]]\nkind = \"target-blocked\"\nat_s = 90.0\nradius_m = 40.0\n",
+    ));
+    ended_safely(&log);
+    assert!(
+        log.faults[0].description.contains("unreachable"),
+        "{}",
+        log.faults[0].description
+    );
+    assert_eq!(log.faults[0].leg, Some(0));
+    // The obstacle appeared on the first leg's target at the update after 90 s, and the
+    // vehicle did not reach it: it held, turned back, and the leg is booked as the way back
+    // to its start.
+    let leg = &log.legs[0];
+    assert_eq!((leg.from, leg.to), (first.from, first.from));
+    let a = &leg.execution.appeared;
+    assert_eq!(a.len(), 1, "{a:?}");
+    assert_eq!(a[0].t_s, 120.0);
+    let end = first.execution.samples.last().unwrap();
+    let d = ((a[0].centre[0] - end.x).powi(2) + (a[0].centre[1] - end.y).powi(2)).sqrt();
+    assert!(d < 1.0, "on the target: {d} m from it");
+    assert!(!leg.execution.reached);
+    assert!(
+        leg.execution.returned.is_some(),
+        "{:?}",
+        leg.execution.reason
+    );
+    assert_eq!(leg.execution.collisions, 0);
+    // The waypoint is closed: no later leg goes there, and the mission re-routed.
+    assert!(
+        log.legs[1..].iter().all(|l| l.to != first.to),
+        "{:?}",
+        log.legs.iter().map(|l| (l.from, l.to)).collect::<Vec<_>>()
+    );
+    assert!(log.summary.mission_replans > 0);
+    // Without the fault the first leg reaches it.
+    assert!(first.execution.reached);
+}

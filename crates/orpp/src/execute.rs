@@ -904,11 +904,22 @@ impl Flight<'_, '_> {
         self.continuing = false;
     }
 
-    /// Places the obstacles of `Fault::ObstacleAhead` that are due (once each, at the first
-    /// update of the leg at or after the fault's time): on the path, the fault's distance ahead
-    /// of the vehicle.
+    /// Places the obstacles of `Fault::ObstacleAhead` and `Fault::TargetBlocked` that are due
+    /// (once each, at the first update of the leg at or after the fault's time): on the path,
+    /// the fault's distance ahead of the vehicle, or on the leg's target.
     fn place_appearing(&mut self) {
         for (i, f) in self.world.faults.0.iter().enumerate() {
+            let id = APPEARED_ID0 + i;
+            if let crate::faults::Fault::TargetBlocked { at_s, radius_m } = *f {
+                // On the target, when the vehicle is not within reach of it already.
+                if (self.t_start..=self.t).contains(&at_s)
+                    && !self.appeared.iter().any(|a| a.0 == id)
+                    && (self.target - self.pos).norm() > 2.0 * radius_m
+                {
+                    self.appeared.push((id, self.target, radius_m, self.t));
+                }
+                continue;
+            }
             let crate::faults::Fault::ObstacleAhead {
                 at_s,
                 ahead_m,
@@ -917,7 +928,6 @@ impl Flight<'_, '_> {
             else {
                 continue;
             };
-            let id = APPEARED_ID0 + i;
             if !(self.t_start..=self.t).contains(&at_s) || self.appeared.iter().any(|a| a.0 == id) {
                 continue;
             }

@@ -13,6 +13,10 @@
 //! - [`Fault::ObstacleAhead`]: at a time, a quasi-static obstacle appears on the path the vehicle
 //!   follows, some distance ahead (for the rest of that leg; the legs after it do not meet it).
 //!
+//! - [`Fault::TargetBlocked`]: at a time, a quasi-static obstacle appears on the target of the
+//!   leg in flight, so that the waypoint becomes unreachable mid-leg: the vehicle holds, turns
+//!   back, and (in a mission) the Synchron closes the waypoint for the rest of the mission.
+//!
 //! Faults compose: two surges multiply, as do two drops.
 
 use serde::{Deserialize, Serialize};
@@ -46,6 +50,16 @@ pub enum Fault {
         at_s: f64,
         /// Distance along the path ahead of the vehicle, metres.
         ahead_m: f64,
+        /// Its radius, metres.
+        radius_m: f64,
+    },
+    /// The target of the leg in flight becomes unreachable: a quasi-static obstacle of radius
+    /// `radius_m` appears centred on it at the first field update from `at_s` on (when the
+    /// vehicle is then more than twice the radius from the target; else it does not appear).
+    /// In a mission the waypoint stays closed: no route visits it again.
+    TargetBlocked {
+        /// Mission time it appears, seconds.
+        at_s: f64,
         /// Its radius, metres.
         radius_m: f64,
     },
@@ -97,6 +111,14 @@ impl Fault {
                     return bad("radius_m", radius_m, "(0, 1000]");
                 }
             }
+            Fault::TargetBlocked { at_s, radius_m } => {
+                if !time(at_s) {
+                    return bad("at_s", at_s, ">= 0");
+                }
+                if !(radius_m.is_finite() && radius_m > 0.0 && radius_m <= 1000.0) {
+                    return bad("radius_m", radius_m, "(0, 1000]");
+                }
+            }
             Fault::SpeedDrop { at_s, factor } => {
                 if !time(at_s) {
                     return bad("at_s", at_s, ">= 0");
@@ -115,6 +137,7 @@ impl Fault {
             Fault::SensorSilent { at_s, .. }
             | Fault::CurrentSurge { at_s, .. }
             | Fault::ObstacleAhead { at_s, .. }
+            | Fault::TargetBlocked { at_s, .. }
             | Fault::SpeedDrop { at_s, .. } => at_s,
         }
     }
@@ -135,6 +158,9 @@ impl Fault {
                 radius_m,
             } => format!(
                 "an obstacle of radius {radius_m} m appears {ahead_m} m ahead on the path at the first update from {at_s:.0} s"
+            ),
+            Fault::TargetBlocked { at_s, radius_m } => format!(
+                "an obstacle of radius {radius_m} m appears on the leg's target at the first update from {at_s:.0} s: the waypoint becomes unreachable"
             ),
             Fault::SpeedDrop { at_s, factor } => format!(
                 "speed through water {factor}× nominal from {at_s:.0} s (plans after it use the lower speed)"
