@@ -276,6 +276,44 @@ impl McResult {
     }
 }
 
+impl RunRow {
+    /// The row of a mission that did not fly (its world or its mission stopped with an
+    /// error, `failure`): unsuccessful, no cause, nothing measured.
+    fn not_flown(
+        item: usize,
+        run: usize,
+        (tar, orpp): (&String, &String),
+        cfg: &ArmspConfig,
+        failure: String,
+    ) -> RunRow {
+        RunRow {
+            item,
+            run,
+            tar: tar.clone(),
+            orpp: orpp.clone(),
+            seed: cfg.seed,
+            waypoints: 0,
+            budget_s: cfg.network.budget_s,
+            success: false,
+            failure,
+            cause: None,
+            residual_time_s: f64::NAN,
+            route_time_s: f64::NAN,
+            weight: 0.0,
+            tasks_completed: 0,
+            mission_replans: 0,
+            path_replans: 0,
+            collisions: 0,
+            violation: 0.0,
+            tar_cost: f64::NAN,
+            cost_total: f64::NAN,
+            cpu_tar_s: 0.0,
+            cpu_orpp_s: 0.0,
+            wall_s: 0.0,
+        }
+    }
+}
+
 /// The configuration of Monte Carlo run `run`: the base with its own world seed.
 pub fn run_config(base: &ArmspConfig, seed: u64, run: usize) -> ArmspConfig {
     let mut c = base.clone();
@@ -311,12 +349,34 @@ pub fn run(
         .filter(|r| (0..p).any(|j| wanted(r * p + j)))
         .collect();
     let maps = runner::MapCache::default();
-    let results: Vec<Result<Vec<RunRow>, ArmspError>> = runs
+    // Each world's rows, and the error that kept it from being built.
+    type WorldRows = (Vec<RunRow>, Option<ArmspError>);
+    let results: Vec<Result<WorldRows, ArmspError>> = runs
         .par_iter()
         .map(|&r| {
             let cfg = run_config(base, meta.seed, r);
             let mut rows = Vec::new();
-            let prepared = runner::prepare_cached(cfg.clone(), base_dir, &maps)?;
+            let prepared = match runner::prepare_cached(cfg.clone(), base_dir, &maps) {
+                Ok(p) => p,
+                // A world that cannot be built fails its missions, named, and the others fly
+                // on: the rest of a long run is not lost to one world.
+                Err(e) => {
+                    for (j, (t, o)) in pairs.iter().enumerate() {
+                        let k = r * p + j;
+                        if wanted(k) {
+                            rows.push(RunRow::not_flown(
+                                k,
+                                r,
+                                (t, o),
+                                &cfg,
+                                format!("world {} (seed {}) not built: {e}", r, cfg.seed),
+                            ));
+                            progress.inc();
+                        }
+                    }
+                    return Ok((rows, Some(e)));
+                }
+            };
             for (j, (t, o)) in pairs.iter().enumerate() {
                 let k = r * p + j;
                 if !wanted(k) {
@@ -363,41 +423,35 @@ pub fn run(
                         }
                     }
                     Err(e) => RunRow {
-                        item: k,
-                        run: r,
-                        tar: t.clone(),
-                        orpp: o.clone(),
-                        seed: cfg.seed,
                         waypoints: pr.env.network.node_count(),
-                        budget_s: pr.env.network.budget_s,
-                        success: false,
-                        failure: e.to_string(),
-                        cause: None,
-                        residual_time_s: f64::NAN,
-                        route_time_s: f64::NAN,
-                        weight: 0.0,
-                        tasks_completed: 0,
-                        mission_replans: 0,
-                        path_replans: 0,
-                        collisions: 0,
-                        violation: 0.0,
-                        tar_cost: f64::NAN,
-                        cost_total: f64::NAN,
-                        cpu_tar_s: 0.0,
-                        cpu_orpp_s: 0.0,
-                        wall_s: 0.0,
+                        ..RunRow::not_flown(k, r, (t, o), &cfg, e.to_string())
                     },
                 };
                 rows.push(row);
                 progress.inc();
             }
-            Ok(rows)
+            Ok((rows, None))
         })
         .collect();
     progress.finish();
     let mut rows = Vec::new();
+    let (mut built, mut first_error) = (0, None);
     for r in results {
-        rows.extend(r?);
+        let (r, e) = r?;
+        rows.extend(r);
+        match e {
+            None => built += 1,
+            Some(e) => {
+                first_error.get_or_insert(e);
+            }
+        }
+    }
+    // No world at all: the configuration, not the luck of the draw (a clear error, as for a
+    // single mission).
+    if built == 0
+        && let Some(e) = first_error
+    {
+        return Err(e);
     }
     rows.sort_by_key(|r| r.item);
     Ok(McResult {

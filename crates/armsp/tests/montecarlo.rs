@@ -183,3 +183,76 @@ fn cluster_indices_select_the_slice() {
             .contains("| ga | de | 2 |")
     );
 }
+
+#[test]
+fn a_world_that_cannot_be_built_fails_its_missions_and_the_rest_fly() {
+    // Networks of 4–12 waypoints asked for 12 tasks: the smaller ones have too few edges.
+    let text = SMALL
+        .replace("waypoints_min = 7", "waypoints_min = 4")
+        .replace("waypoints_max = 8", "waypoints_max = 12")
+        .replace("tasks = 3", "tasks = 12");
+    let base = ArmspConfig::from_toml(&text, "test").unwrap();
+    let meta = McMeta {
+        runs: 8,
+        seed: 1,
+        tar: vec!["pso".into()],
+        orpp: vec!["de".into()],
+        shard: None,
+    };
+    let r = montecarlo::run(&base, None, &meta, &Progress::hidden()).unwrap();
+    assert_eq!(r.rows.len(), 8);
+    let unbuilt: Vec<&RunRow> = r.rows.iter().filter(|x| x.waypoints == 0).collect();
+    assert!(
+        !unbuilt.is_empty() && unbuilt.len() < 8,
+        "{} of 8 not built",
+        unbuilt.len()
+    );
+    for x in &unbuilt {
+        assert!(!x.success && x.cause.is_none());
+        assert!(
+            x.failure.contains(&format!("(seed {})", x.seed)),
+            "{}",
+            x.failure
+        );
+        assert!(x.failure.contains("tasks asked for"), "{}", x.failure);
+    }
+    assert!(
+        r.rows
+            .iter()
+            .any(|x| x.waypoints > 0 && x.residual_time_s.is_finite())
+    );
+    // When no world at all can be built, the configuration is wrong: an error.
+    let none = ArmspConfig::from_toml(
+        &text.replace("waypoints_max = 12", "waypoints_max = 5"),
+        "test",
+    )
+    .unwrap();
+    let e = montecarlo::run(
+        &none,
+        None,
+        &McMeta { runs: 3, ..meta },
+        &Progress::hidden(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("tasks asked for"), "{e}");
+}
+
+#[test]
+fn monte_carlo_world_6420_of_seed_2_keeps_its_waypoints_on_the_map() {
+    // Found by the 10 000-mission hunt: a waypoint drawn 4 mm inside the map's last row was
+    // written on its edge, and the world was refused ("outside the map"), stopping the run.
+    let base = ArmspConfig::from_toml(
+        include_str!("../../../configs/chapter5-montecarlo.toml"),
+        "chapter5",
+    )
+    .unwrap();
+    let p = armsp::runner::prepare(montecarlo::run_config(&base, 2, 6420), None).unwrap();
+    let h = p.env.map.height_m();
+    let ys: Vec<f64> = p.env.network.nodes().iter().map(|n| n.position.y).collect();
+    assert!(ys.iter().all(|&y| y < h), "{ys:?}");
+    assert!(
+        ys.iter().any(|&y| y > h - 0.02),
+        "the waypoint by the edge is still drawn there"
+    );
+}

@@ -211,8 +211,11 @@ pub fn generate(config: &NetworkConfig, map: &TerrainMap, seed: u64) -> Result<N
             tries += 1;
             let cell = candidates[rng.random_range(0..candidates.len())];
             let (ix, iy) = (cell % map.nx(), cell / map.nx());
-            let x = (ix as f64 + rng.random::<f64>()) * c;
-            let y = (iy as f64 + rng.random::<f64>()) * c;
+            // On the centimetre grid the network file is written on, inside the cell: a point
+            // drawn in the last 5 mm of the map's last row was written 1 cm outside the map
+            // (Monte Carlo world 6420 of master seed 2 was refused as "outside the map").
+            let x = in_cell_cm(ix, rng.random::<f64>(), c);
+            let y = in_cell_cm(iy, rng.random::<f64>(), c);
             let z = config.depth_min_m
                 + rng.random::<f64>() * (config.depth_max_m - config.depth_min_m);
             let sep2 = config.min_separation_m * config.min_separation_m;
@@ -566,6 +569,24 @@ fn to_network(
 /// Coordinates are written to the centimetre so that a file round trip is exact.
 fn round_cm(v: f64) -> f64 {
     (v * 100.0).round() / 100.0
+}
+
+/// The point a fraction `u ∈ [0, 1)` across cell `i` (of `c` metres), rounded to the centimetre
+/// and kept inside the cell: `round_cm` of it is itself and lies in `[i c, (i + 1) c)` (cells
+/// under 2 cm hold no such centimetre surely: there the point is not rounded).
+pub(crate) fn in_cell_cm(i: usize, u: f64, c: f64) -> f64 {
+    let (lo, hi) = (i as f64 * c, (i + 1) as f64 * c);
+    if c < 0.02 {
+        return lo + u * c;
+    }
+    let v = round_cm(lo + u * c);
+    if v >= hi {
+        round_cm(v - 0.01)
+    } else if v < lo {
+        round_cm(v + 0.01)
+    } else {
+        v
+    }
 }
 
 fn round_task(t: &TaskRecord) -> TaskRecord {

@@ -310,3 +310,29 @@ fn bridges_are_the_edges_whose_loss_splits_the_graph() {
     // Two components, one a path.
     assert_eq!(bridges(5, &[(0, 1), (2, 3), (3, 4), (2, 4)]), vec![(0, 1)]);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    /// A waypoint drawn in a cell is written (to the centimetre) in that cell: Monte Carlo
+    /// world 6420 of master seed 2 had a waypoint drawn 4 mm inside the map's last row and
+    /// written on its edge, outside the map.
+    #[test]
+    fn a_drawn_waypoint_stays_in_its_cell_on_the_centimetre_grid(
+        i in 0usize..5000,
+        u in prop_oneof![0.0f64..1.0, (1.0 - 1e-6)..1.0, Just(0.0), Just(1.0 - f64::EPSILON)],
+        c in prop_oneof![Just(10.0f64), Just(20.0), Just(2.5), 0.02f64..100.0],
+    ) {
+        let v = super::generate::in_cell_cm(i, u, c);
+        prop_assert!(v >= i as f64 * c && v < (i + 1) as f64 * c, "{v} outside cell {i} of {c} m");
+        prop_assert_eq!((v * 100.0).round() / 100.0, v);
+    }
+}
+
+#[test]
+fn the_last_row_of_the_map_keeps_its_waypoints_inside() {
+    // The draw of world 6420: u within half a centimetre of the cell's far edge.
+    let v = super::generate::in_cell_cm(999, 0.9996, 10.0);
+    assert!(v < 10_000.0, "{v}");
+    assert_eq!(v, 9999.99);
+}
