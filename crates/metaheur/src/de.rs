@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{MetaheurError, check_population, check_range};
 use crate::executor::{Context, Solver};
-use crate::population::{initial_points, ranking, uniform};
+use crate::population::{initial_points, midway_into_bounds, ranking, uniform};
 use crate::rng::Rng;
 
 /// The base vector of the mutation.
@@ -153,13 +153,7 @@ impl Solver for De {
                 let parent = self.x[i][d];
                 trial[d] = if d == forced || rng.random::<f64>() < c.crossover {
                     let m = base[d] + f * (self.x[r[0]][d] - self.x[r[1]][d]);
-                    if m < b.lower()[d] {
-                        0.5 * (parent + b.lower()[d])
-                    } else if m > b.upper()[d] {
-                        0.5 * (parent + b.upper()[d])
-                    } else {
-                        m
-                    }
+                    midway_into_bounds(m, parent, b.lower()[d], b.upper()[d])
                 } else {
                     parent
                 };

@@ -31,7 +31,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{MetaheurError, check_population, check_range};
 use crate::executor::{Context, Solver};
-use crate::population::{initial_points, ranking};
+use crate::population::{initial_points, midway_into_bounds, ranking};
 use crate::rng::Rng;
 
 /// L-SHADE parameters; `Default` is the paper's (CEC 2014): `N_init = 18 D`, `N_min = 4`,
@@ -215,13 +215,7 @@ impl Solver for Lshade {
                 let parent = xi[d];
                 trial[d] = if d == forced || rng.random::<f64>() < cr {
                     let v = parent + f * (xp[d] - parent) + f * (x1[d] - x2[d]);
-                    if v < b.lower()[d] {
-                        0.5 * (parent + b.lower()[d])
-                    } else if v > b.upper()[d] {
-                        0.5 * (parent + b.upper()[d])
-                    } else {
-                        v
-                    }
+                    midway_into_bounds(v, parent, b.lower()[d], b.upper()[d])
                 } else {
                     parent
                 };

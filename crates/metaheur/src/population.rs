@@ -58,6 +58,19 @@ pub fn index(rng: &mut Rng, n: usize) -> usize {
     rng.random_range(0..n)
 }
 
+/// `v`, or — when outside `[lo, hi]` — the point midway between the parent's coordinate
+/// `parent` and the violated bound (DE's and L-SHADE's bound handling).
+#[inline]
+pub fn midway_into_bounds(v: f64, parent: f64, lo: f64, hi: f64) -> f64 {
+    if v < lo {
+        0.5 * (parent + lo)
+    } else if v > hi {
+        0.5 * (parent + hi)
+    } else {
+        v
+    }
+}
+
 /// A uniform draw in `[lo, hi)`.
 #[inline]
 pub fn uniform(rng: &mut Rng, lo: f64, hi: f64) -> f64 {
