@@ -908,53 +908,54 @@ impl Flight<'_, '_> {
     /// (once each, at the first update of the leg at or after the fault's time): on the path,
     /// the fault's distance ahead of the vehicle, or on the leg's target.
     fn place_appearing(&mut self) {
+        use crate::faults::Fault;
         for (i, f) in self.world.faults.0.iter().enumerate() {
             let id = APPEARED_ID0 + i;
-            if let crate::faults::Fault::TargetBlocked { at_s, radius_m } = *f {
-                // On the target, when the vehicle is not within reach of it already.
-                if (self.t_start..=self.t).contains(&at_s)
-                    && !self.appeared.iter().any(|a| a.0 == id)
-                    && (self.target - self.pos).norm() > 2.0 * radius_m
-                {
-                    self.appeared.push((id, self.target, radius_m, self.t));
-                }
+            let due = (self.t_start..=self.t).contains(&f.at_s())
+                && !self.appeared.iter().any(|a| a.0 == id);
+            if !due {
                 continue;
             }
-            let crate::faults::Fault::ObstacleAhead {
-                at_s,
-                ahead_m,
-                radius_m,
-            } = *f
-            else {
-                continue;
+            // Each appears only beyond the vehicle's reach now (an obstacle around the vehicle
+            // is a collision no vehicle could avoid, not a test of one).
+            let placed = match *f {
+                Fault::TargetBlocked { radius_m, .. } => ((self.target - self.pos).norm()
+                    > 2.0 * radius_m)
+                    .then_some((self.target, radius_m)),
+                Fault::ObstacleAhead {
+                    ahead_m, radius_m, ..
+                } => self.point_ahead(ahead_m, radius_m).map(|p| (p, radius_m)),
+                _ => None,
             };
-            if !(self.t_start..=self.t).contains(&at_s) || self.appeared.iter().any(|a| a.0 == id) {
-                continue;
+            if let Some((centre, radius_m)) = placed {
+                self.appeared.push((id, centre, radius_m, self.t));
             }
-            // Only where the rest of the leg has room for it, beyond the vehicle's reach now
-            // (otherwise it does not appear: an obstacle on the target within reach is a
-            // collision no vehicle could avoid, not a test of one).
-            let rest: f64 = std::iter::once(&self.pos)
-                .chain(&self.path[self.k + 1..])
-                .zip(&self.path[self.k + 1..])
-                .map(|(a, b)| (b - a).norm())
-                .sum();
-            if rest < ahead_m + radius_m {
-                continue;
-            }
-            let mut left = ahead_m;
-            let mut p = self.pos;
-            for q in &self.path[self.k + 1..] {
-                let d = (q - p).norm();
-                if d >= left {
-                    p += (q - p) * (left / d);
-                    break;
-                }
-                left -= d;
-                p = *q;
-            }
-            self.appeared.push((id, p, radius_m, self.t));
         }
+    }
+
+    /// The point `ahead_m` ahead of the vehicle along the rest of its path, when the rest has
+    /// room for an obstacle of `radius_m` there.
+    fn point_ahead(&self, ahead_m: f64, radius_m: f64) -> Option<Vec3> {
+        let rest: f64 = std::iter::once(&self.pos)
+            .chain(&self.path[self.k + 1..])
+            .zip(&self.path[self.k + 1..])
+            .map(|(a, b)| (b - a).norm())
+            .sum();
+        if rest < ahead_m + radius_m {
+            return None;
+        }
+        let mut left = ahead_m;
+        let mut p = self.pos;
+        for q in &self.path[self.k + 1..] {
+            let d = (q - p).norm();
+            if d >= left {
+                p += (q - p) * (left / d);
+                break;
+            }
+            left -= d;
+            p = *q;
+        }
+        Some(p)
     }
 
     /// The true obstacles at `t`: the world's and those that appeared.
