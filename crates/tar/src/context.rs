@@ -11,6 +11,13 @@ use crate::objective::{Objective, WeightScale};
 
 const NO_EDGE: u32 = u32::MAX;
 
+/// Length of a neighbour list: a waypoint with more neighbours than this (a dense network,
+/// such as an orienteering instance's complete graph) offers the route improvement and the
+/// decoder only its nearest `NEAR` (by edge time) as candidates for a new edge; a waypoint
+/// with at most this many offers all of them, in the network's order. Measured in
+/// `docs/benchmarks.md` ("The TAR on dense networks").
+pub const NEAR: usize = 12;
+
 /// A route as evaluated: its time, weight and cost.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Evaluated {
@@ -39,6 +46,14 @@ pub struct TarContext<'a> {
     pub(crate) budget: f64,
     /// `(neighbour, edge)` per node (removed edges excluded).
     pub(crate) adjacency: Vec<Vec<(usize, usize)>>,
+    /// Candidate list per node: its adjacency when it has at most [`NEAR`] neighbours, else
+    /// its `NEAR` nearest `(neighbour, edge)` by edge time (ties by index).
+    pub(crate) near: Vec<Vec<(usize, usize)>>,
+    /// Whether some node has more than [`NEAR`] neighbours (the candidate lists are cut).
+    pub(crate) dense: bool,
+    /// Whether some active edge carries weight (a 2-opt move can change the route's weight,
+    /// so time alone cannot prune it).
+    pub(crate) edge_weighted: bool,
     edge_matrix: Vec<u32>,
     pub(crate) edge_time: Vec<f64>,
     pub(crate) edge_weight: Vec<f64>,
@@ -70,6 +85,24 @@ impl<'a> TarContext<'a> {
             edge_matrix[e.b * n + e.a] = k as u32;
         }
         let edge_time: Vec<f64> = net.edges().iter().map(|e| e.time_s).collect();
+        let dense = adjacency.iter().any(|a| a.len() > NEAR);
+        let near: Vec<Vec<(usize, usize)>> = adjacency
+            .iter()
+            .map(|a| {
+                if a.len() <= NEAR {
+                    return a.clone();
+                }
+                let mut l = a.clone();
+                l.sort_by(|x, y| {
+                    edge_time[x.1]
+                        .total_cmp(&edge_time[y.1])
+                        .then(x.0.cmp(&y.0))
+                });
+                l.truncate(NEAR);
+                l
+            })
+            .collect();
+        let edge_weighted = net.active_edges().any(|(_, e)| e.weight != 0.0);
         let edge_weight: Vec<f64> = net.edges().iter().map(|e| e.weight).collect();
         let node_time: Vec<f64> = (0..n).map(|v| net.node_time(v)).collect();
         let node_weight: Vec<f64> = (0..n).map(|v| net.node_weight(v)).collect();
@@ -118,6 +151,9 @@ impl<'a> TarContext<'a> {
             closed: net.is_closed_tour(),
             budget: net.budget_s,
             adjacency,
+            near,
+            dense,
+            edge_weighted,
             edge_matrix,
             edge_time,
             edge_weight,

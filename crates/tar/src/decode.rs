@@ -5,7 +5,7 @@ use std::collections::BinaryHeap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::context::TarContext;
+use crate::context::{NEAR, TarContext};
 
 /// How a priority vector becomes a route.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -52,6 +52,8 @@ pub struct Scratch {
     generation: u32,
     heap: BinaryHeap<Item>,
     cands: Vec<(usize, usize)>,
+    /// Waypoints by descending priority (ties by index), for the dense decode.
+    order: Vec<usize>,
 }
 
 thread_local! {
@@ -159,6 +161,7 @@ impl TarContext<'_> {
     pub fn decode(&self, priorities: &[f64], decoder: Decoder, s: &mut Scratch) -> Decoded {
         let n = self.n;
         s.reset(n);
+        s.order.clear();
         let (start, dest, closed) = (self.start, self.destination, self.closed);
         let budget = self.budget * (1.0 + 1e-12);
         let mut route = vec![start];
@@ -172,19 +175,38 @@ impl TarContext<'_> {
             };
         }
         loop {
-            s.cands.clear();
-            for &(w, k) in &self.adjacency[cur] {
-                let closing = closed && w == start && route.len() >= 3;
-                if !s.visited[w] || closing {
-                    s.cands.push((w, k));
-                }
-            }
+            let eligible =
+                |w: usize, s: &Scratch| !s.visited[w] || (closed && w == start && route.len() >= 3);
             let mut cands = std::mem::take(&mut s.cands);
-            cands.sort_by(|a, b| {
-                priorities[b.0]
-                    .total_cmp(&priorities[a.0])
-                    .then(a.0.cmp(&b.0))
-            });
+            cands.clear();
+            if self.adjacency[cur].len() > NEAR {
+                // Dense: one sort of all waypoints per decode, filtered at each step (the
+                // same order as sorting the neighbours).
+                if s.order.len() != n {
+                    s.order.clear();
+                    s.order.extend(0..n);
+                    s.order
+                        .sort_by(|&a, &b| priorities[b].total_cmp(&priorities[a]).then(a.cmp(&b)));
+                }
+                for &w in &s.order {
+                    if let Some(k) = self.edge(cur, w) {
+                        if eligible(w, s) {
+                            cands.push((w, k));
+                        }
+                    }
+                }
+            } else {
+                for &(w, k) in &self.adjacency[cur] {
+                    if eligible(w, s) {
+                        cands.push((w, k));
+                    }
+                }
+                cands.sort_by(|a, b| {
+                    priorities[b.0]
+                        .total_cmp(&priorities[a.0])
+                        .then(a.0.cmp(&b.0))
+                });
+            }
             let mut chosen = None;
             for &(w, k) in &cands {
                 match decoder {

@@ -1,8 +1,18 @@
 //! Route improvement: insert, drop and swap waypoints, and 2-opt on the order, accepting a
 //! move whenever it lowers the objective's cost (first improvement). Used by all four
 //! metaheuristics when `improve` is on (the default); off reproduces the thesis as written.
+//!
+//! On a sparse network (every waypoint has at most [`NEAR`] neighbours, as the thesis's
+//! networks do) every move is tried, 2-opt in lexicographic order. On a dense one (an
+//! orienteering instance's complete graph) the candidates come from the neighbour lists: a new
+//! edge joins a waypoint to one of its `NEAR` nearest, and 2-opt, when no edge carries weight,
+//! tries only moves whose first new edge is shorter than the edge it replaces (every improving
+//! move has one), so a pass costs O(m·NEAR) instead of O(m²) or O(m·n).
 
 use crate::context::TarContext;
+
+/// `(neighbour, edge)`.
+type Hop = (usize, usize);
 
 impl TarContext<'_> {
     fn valid_len(&self, route_len: usize) -> bool {
@@ -21,35 +31,30 @@ impl TarContext<'_> {
         for &v in &r {
             on_route[v] = true;
         }
+        let mut pos = Vec::new();
         let budget = self.budget * (1.0 + 1e-12);
         let limit = 8 * self.n + 16;
         let mut improvements = 0;
+        let mut inserted_last = false;
+        // Dense networks: the neighbour lists until they offer no move, then one pass over
+        // every move (`full`) before the route counts as improved.
+        let mut full = !self.dense;
         'outer: while improvements < limit {
             let m = r.len();
             // 2-opt: reverse r[i..=j].
-            for i in 1..m.saturating_sub(1) {
-                for j in i + 1..m - 1 {
-                    let (a, b, c, d) = (r[i - 1], r[i], r[j], r[j + 1]);
-                    let (Some(e1), Some(e2)) = (self.edge(a, c), self.edge(b, d)) else {
-                        continue;
-                    };
-                    let (Some(o1), Some(o2)) = (self.edge(a, b), self.edge(c, d)) else {
-                        continue;
-                    };
-                    let nt = t + self.edge_time[e1] + self.edge_time[e2]
-                        - self.edge_time[o1]
-                        - self.edge_time[o2];
-                    let nw = w + self.edge_weight[e1] + self.edge_weight[e2]
-                        - self.edge_weight[o1]
-                        - self.edge_weight[o2];
-                    let nc = self.cost_of(nt, nw);
-                    if nt <= budget && nc < cost - 1e-12 {
-                        r[i..=j].reverse();
-                        (t, w, cost) = (nt, nw, nc);
-                        improvements += 1;
-                        continue 'outer;
-                    }
-                }
+            let found = if full {
+                self.two_opt_full(&r, t, w, cost, budget)
+            } else if inserted_last {
+                None
+            } else {
+                self.two_opt_near(&r, &mut pos, t, w, cost, budget)
+            };
+            if let Some((i, j, nt, nw, nc)) = found {
+                r[i..=j].reverse();
+                (t, w, cost) = (nt, nw, nc);
+                improvements += 1;
+                full = !self.dense;
+                continue 'outer;
             }
             // Insert the off-route waypoint that lowers the cost most per second it costs
             // (best ratio over all positions: the classic orienteering insertion).
@@ -58,11 +63,10 @@ impl TarContext<'_> {
                 for i in 0..m.saturating_sub(1) {
                     let (a, b) = (r[i], r[i + 1]);
                     let Some(o) = self.edge(a, b) else { continue };
-                    for &(v, e1) in &self.adjacency[a] {
+                    for (v, e1, e2) in self.between(a, b, full) {
                         if on_route[v] {
                             continue;
                         }
-                        let Some(e2) = self.edge(v, b) else { continue };
                         let dt = self.edge_time[e1] + self.edge_time[e2] + self.node_time[v]
                             - self.edge_time[o];
                         let nt = t + dt;
@@ -87,6 +91,12 @@ impl TarContext<'_> {
                 on_route[v] = true;
                 (t, w, cost) = (nt, nw, nc);
                 improvements += 1;
+                inserted_last = self.dense;
+                full = !self.dense;
+                continue 'outer;
+            }
+            if inserted_last {
+                inserted_last = false;
                 continue 'outer;
             }
             // Closed tour [S]: open it with a triangle S–u–v–S.
@@ -117,6 +127,7 @@ impl TarContext<'_> {
                             on_route[v] = true;
                             (t, w, cost) = (nt, nw, nc);
                             improvements += 1;
+                            full = !self.dense;
                             continue 'outer;
                         }
                     }
@@ -139,16 +150,16 @@ impl TarContext<'_> {
                             on_route[x] = false;
                             (t, w, cost) = (nt, nw, nc);
                             improvements += 1;
+                            full = !self.dense;
                             continue 'outer;
                         }
                     }
                 }
                 // Swap x for an off-route waypoint.
-                for &(v, e1) in &self.adjacency[a] {
+                for (v, e1, e2) in self.between(a, b, full) {
                     if on_route[v] {
                         continue;
                     }
-                    let Some(e2) = self.edge(v, b) else { continue };
                     let nt = base_t + self.edge_time[e1] + self.edge_time[e2] + self.node_time[v];
                     let nw =
                         base_w + self.edge_weight[e1] + self.edge_weight[e2] + self.node_weight[v];
@@ -159,12 +170,148 @@ impl TarContext<'_> {
                         on_route[v] = true;
                         (t, w, cost) = (nt, nw, nc);
                         improvements += 1;
+                        full = !self.dense;
                         continue 'outer;
                     }
                 }
             }
+            if !full {
+                full = true;
+                continue 'outer;
+            }
             break;
         }
         r
+    }
+
+    /// Off-route candidates `(v, edge a–v, edge v–b)` for a waypoint between `a` and `b`: the
+    /// neighbours of `a` adjacent to `b` — on a dense network, unless `full`, only the near
+    /// neighbours of `a` and of `b` (a waypoint may then appear twice; the moves are the same).
+    fn between(
+        &self,
+        a: usize,
+        b: usize,
+        full: bool,
+    ) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+        let none: &[Hop] = &[];
+        let (from_a, from_b): (&[Hop], &[Hop]) = if full {
+            (&self.adjacency[a], none)
+        } else if self.dense {
+            (&self.near[a], &self.near[b])
+        } else {
+            (&self.near[a], none)
+        };
+        let from_a = from_a
+            .iter()
+            .filter_map(move |&(v, e1)| Some((v, e1, self.edge(v, b)?)));
+        from_a.chain(
+            from_b
+                .iter()
+                .filter_map(move |&(v, e2)| Some((v, self.edge(a, v)?, e2))),
+        )
+    }
+
+    /// The 2-opt move reversing `r[i..=j]`, if it keeps the budget and lowers the cost: its
+    /// new time, weight and cost.
+    #[inline]
+    fn two_opt_gain(
+        &self,
+        r: &[usize],
+        i: usize,
+        j: usize,
+        (t, w, cost): (f64, f64, f64),
+        budget: f64,
+    ) -> Option<(f64, f64, f64)> {
+        let (a, b, c, d) = (r[i - 1], r[i], r[j], r[j + 1]);
+        let (e1, e2) = (self.edge(a, c)?, self.edge(b, d)?);
+        let (o1, o2) = (self.edge(a, b)?, self.edge(c, d)?);
+        let nt =
+            t + self.edge_time[e1] + self.edge_time[e2] - self.edge_time[o1] - self.edge_time[o2];
+        let nw = w + self.edge_weight[e1] + self.edge_weight[e2]
+            - self.edge_weight[o1]
+            - self.edge_weight[o2];
+        let nc = self.cost_of(nt, nw);
+        (nt <= budget && nc < cost - 1e-12).then_some((nt, nw, nc))
+    }
+
+    /// The first improving 2-opt move in lexicographic `(i, j)` order (sparse networks).
+    fn two_opt_full(
+        &self,
+        r: &[usize],
+        t: f64,
+        w: f64,
+        cost: f64,
+        budget: f64,
+    ) -> Option<(usize, usize, f64, f64, f64)> {
+        let m = r.len();
+        for i in 1..m.saturating_sub(1) {
+            for j in i + 1..m - 1 {
+                if let Some((nt, nw, nc)) = self.two_opt_gain(r, i, j, (t, w, cost), budget) {
+                    return Some((i, j, nt, nw, nc));
+                }
+            }
+        }
+        None
+    }
+
+    /// The first improving 2-opt move found through the neighbour lists (dense networks).
+    /// The move reversing `r[p+1..=q]` replaces edges `(r[p], r[p+1])` and `(r[q], r[q+1])`
+    /// by `(r[p], r[q])` and `(r[p+1], r[q+1])`; when it shortens the route, one new edge is
+    /// shorter than the old edge at its end, so each waypoint looks for the other end among
+    /// its nearest — forwards past its successor, backwards past its predecessor.
+    fn two_opt_near(
+        &self,
+        r: &[usize],
+        pos: &mut Vec<usize>,
+        t: f64,
+        w: f64,
+        cost: f64,
+        budget: f64,
+    ) -> Option<(usize, usize, f64, f64, f64)> {
+        let m = r.len();
+        if m < 4 {
+            return None;
+        }
+        pos.clear();
+        pos.resize(self.n, usize::MAX);
+        for (k, &v) in r.iter().enumerate().take(m - 1) {
+            pos[v] = k;
+        }
+        let prune = !self.edge_weighted;
+        let state = (t, w, cost);
+        for p in 0..m - 1 {
+            let (x, succ) = (r[p], r[p + 1]);
+            let limit = self
+                .edge(x, succ)
+                .map_or(f64::INFINITY, |k| self.edge_time[k]);
+            // Forwards: new edge (x = r[p], y = r[q]) with q ≥ p + 2.
+            for &(y, k) in &self.near[x] {
+                if prune && self.edge_time[k] >= limit {
+                    break;
+                }
+                let q = pos[y];
+                if q == usize::MAX || q < p + 2 || q > m - 2 {
+                    continue;
+                }
+                if let Some((nt, nw, nc)) = self.two_opt_gain(r, p + 1, q, state, budget) {
+                    return Some((p + 1, q, nt, nw, nc));
+                }
+            }
+            // Backwards: new edge (succ = r[p+1] as r[q+1], y = r[p'+1]) with p' + 1 ≤ p - 1.
+            let s = p + 1;
+            for &(y, k) in &self.near[succ] {
+                if prune && self.edge_time[k] >= limit {
+                    break;
+                }
+                let q1 = pos[y];
+                if q1 == usize::MAX || q1 == 0 || q1 + 2 > s {
+                    continue;
+                }
+                if let Some((nt, nw, nc)) = self.two_opt_gain(r, q1, s - 1, state, budget) {
+                    return Some((q1, s - 1, nt, nw, nc));
+                }
+            }
+        }
+        None
     }
 }

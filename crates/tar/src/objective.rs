@@ -59,6 +59,7 @@ pub struct WeightScale {
 impl Objective {
     /// Thesis cost (3-5), normalised by the budget (SPEC §3):
     /// `C = {Φ1 |T_R − T_budget| / T_budget + Φ2 / Σw} · (1 + Φ5 · Viol)`.
+    #[inline]
     pub fn thesis_cost(&self, time_s: f64, weight: f64, budget_s: f64) -> f64 {
         let w_term = if weight > 0.0 {
             self.phi2 / weight
@@ -72,6 +73,7 @@ impl Objective {
     /// The cost a solver minimises for a route of `time_s` and `weight`. For max-weight:
     /// `−Σw + ε·T/T_budget` when within budget (ties go to the faster route), and
     /// `W_total · Viol` (worse than any feasible route) over it.
+    #[inline]
     pub fn cost(&self, time_s: f64, weight: f64, budget_s: f64, scale: &WeightScale) -> f64 {
         match self.kind {
             ObjectiveKind::Thesis => self.thesis_cost(time_s, weight, budget_s),

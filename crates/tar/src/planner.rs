@@ -2,7 +2,7 @@
 
 use armsp_metaheur::{
     Aco, AcoConfig, Bbo, BboConfig, De, DeConfig, Executor, Ga, GaConfig, IterRecord, MutationOp,
-    Pso, PsoConfig, Solver, Termination,
+    Pso, PsoConfig, Solver, Stagnation, Termination,
 };
 use serde::{Deserialize, Serialize};
 
@@ -71,6 +71,10 @@ impl Algorithm {
     }
 }
 
+/// The default [`TarConfig::stagnation_window`]: iterations without a better route after which
+/// a run stops (measured in `docs/benchmarks.md`, "The TAR on dense networks").
+pub const STAGNATION_WINDOW: usize = 20;
+
 /// The `[tar]` table: objective, decoder, improvement step and each algorithm's parameters.
 /// Defaults are the thesis's (§3.5: 100 iterations, populations of 70).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -88,6 +92,9 @@ pub struct TarConfig {
     pub seed_shortest: bool,
     /// Iterations `t_max`.
     pub iterations: usize,
+    /// Stop a run once this many iterations in a row found no better route (SPEC §4,
+    /// termination); 0: never, always `iterations` (the thesis as written).
+    pub stagnation_window: usize,
     /// Evaluate populations in parallel.
     pub parallel: bool,
     /// PSO parameters.
@@ -112,6 +119,7 @@ impl Default for TarConfig {
             improve: true,
             seed_shortest: true,
             iterations: 100,
+            stagnation_window: STAGNATION_WINDOW,
             parallel: false,
             pso: PsoConfig::tar_thesis(),
             ga: GaConfig::default(),
@@ -133,13 +141,14 @@ impl TarConfig {
     /// mutation), BBO with one emigration rate `μ = 0.2` (`λ = 0.8`) and `m(S) = 0.5`, and ACO
     /// as (3-6)/(3-7): evaporation on every trail and a deposit by the iteration's best ant
     /// only, with no pheromone limits (the thesis's evaporation "1.8" is not a rate: the
-    /// default 0.1 stays). Populations of 70 and 100 iterations as everywhere.
+    /// default 0.1 stays). Populations of 70 and always 100 iterations (no stagnation stop).
     pub fn thesis_as_written() -> Self {
         let d = TarConfig::default();
         TarConfig {
             decoder: Decoder::Thesis,
             improve: false,
             seed_shortest: false,
+            stagnation_window: 0,
             ga: GaConfig {
                 operators: vec![
                     MutationOp::Insertion,
@@ -165,6 +174,12 @@ impl TarConfig {
     /// Checks the planner's own settings (solver parameters are checked when a run starts).
     pub fn validate(&self) -> Result<(), TarError> {
         self.objective.validate().map_err(TarError::Config)?;
+        if self.stagnation_window > 1_000_000 {
+            return Err(TarError::Config(format!(
+                "tar.stagnation_window = {} (allowed: 0 (never) to 1000000)",
+                self.stagnation_window
+            )));
+        }
         if self.iterations == 0 || self.iterations > 1_000_000 {
             return Err(TarError::Config(format!(
                 "tar.iterations = {} (allowed: 1..=1000000)",
@@ -235,6 +250,15 @@ impl<'a> Planner<'a> {
     /// The configuration.
     pub fn config(&self) -> &TarConfig {
         &self.config
+    }
+
+    /// The termination of every run: `iterations`, and the stagnation stop when on.
+    fn termination(&self) -> Termination {
+        let t = Termination::iterations(self.config.iterations);
+        match self.config.stagnation_window {
+            0 => t,
+            w => t.with_stagnation(Stagnation::new(w, 0.0)),
+        }
     }
 
     fn context(&self) -> TarContext<'a> {
@@ -308,7 +332,7 @@ impl<'a> Planner<'a> {
             Vec::new()
         };
         let run = Executor::new(&problem, solver)
-            .termination(Termination::iterations(self.config.iterations))
+            .termination(self.termination())
             .seed(seed)
             .parallel(self.config.parallel)
             .warm_start(warm)
@@ -335,11 +359,7 @@ impl<'a> Planner<'a> {
             config: self.config.aco.clone(),
             parallel: self.config.parallel,
         };
-        let r = aco.run(
-            &problem,
-            &Termination::iterations(self.config.iterations),
-            seed,
-        )?;
+        let r = aco.run(&problem, &self.termination(), seed)?;
         self.finish(
             "aco",
             r.best,

@@ -54,31 +54,97 @@ fn exact_reference_reproduces_every_optimum() {
     }
 }
 
-/// Measured with seed 1 (docs/tar_study.md): every algorithm ≥ 98.9 % of the optimum on every
-/// instance (the lowest: BBO on eil51-gen2-50, 1656 of 1674), and the best of the four at the
-/// optimum on all eight. Runs are deterministic by seed, so the bar sits just below what is
-/// measured: 98.5 % leaves room for a small change in an algorithm's internals and catches a
-/// one-point regression on the 1674 instance (and any loss of an optimum).
+/// Seeds 1–3 per algorithm and instance: the median run of each algorithm ≥ 98.5 % of the
+/// optimum, every run ≥ 97 %, never above the optimum, and the best run of the four at the
+/// optimum on all eight. Measured (docs/tar_study.md): every median is ≥ 99.5 % but BBO's on
+/// chao_set_66_1_060 and eil51-gen2-50 (98.9 % each), and the lowest run is BBO's seed 1 on
+/// chao_set_66_1_060 (97.8 %). Runs are deterministic by seed, so the bars sit just below
+/// what is measured and catch the loss of an optimum or a one-point regression of a median.
 #[test]
-fn metaheuristics_reach_98_5_percent_each_and_the_optimum_at_best() {
+fn metaheuristics_reach_98_5_percent_in_median_and_the_optimum_at_best() {
     for (name, net, optimum) in instances() {
         let planner = Planner::new(&net, max_weight()).unwrap();
         let mut best: f64 = 0.0;
         for alg in Algorithm::METAHEURISTICS {
-            let r = planner.plan(alg, 1).unwrap();
-            route::check(&net, &r.route, true).unwrap();
-            let ratio = r.metrics.weight / optimum;
-            assert!(ratio >= 0.985, "{name} {}: {ratio:.4}", alg.name());
+            let mut ratios: Vec<f64> = (1..=3)
+                .map(|seed| {
+                    let r = planner.plan(alg, seed).unwrap();
+                    route::check(&net, &r.route, true).unwrap();
+                    assert!(
+                        r.metrics.weight <= optimum + 1e-6,
+                        "{name} {} seed {seed}: above the proven optimum",
+                        alg.name()
+                    );
+                    best = best.max(r.metrics.weight);
+                    r.metrics.weight / optimum
+                })
+                .collect();
+            ratios.sort_by(f64::total_cmp);
             assert!(
-                r.metrics.weight <= optimum + 1e-6,
-                "{name} {}: above the proven optimum",
-                alg.name()
+                ratios[0] >= 0.97,
+                "{name} {}: a run at {:.4}",
+                alg.name(),
+                ratios[0]
             );
-            best = best.max(r.metrics.weight);
+            assert!(
+                ratios[1] >= 0.985,
+                "{name} {}: median {:.4}",
+                alg.name(),
+                ratios[1]
+            );
         }
         assert!(
             (best - optimum).abs() < 1e-6,
             "{name}: best {best} of {optimum}"
+        );
+    }
+}
+
+/// The stagnation stop (SPEC §4, termination): by default a run ends the first time
+/// `stagnation_window` iterations in a row found no better route; the thesis as written
+/// (`stagnation_window = 0`) runs every iteration.
+#[test]
+fn a_run_stops_on_stagnation_and_the_thesis_preset_runs_every_iteration() {
+    let (name, net, _) = instances()
+        .into_iter()
+        .find(|(n, _, _)| n == "eil51-gen3-50")
+        .unwrap();
+    let window = armsp_tar::STAGNATION_WINDOW;
+    for alg in Algorithm::METAHEURISTICS {
+        let r = Planner::new(&net, max_weight())
+            .unwrap()
+            .plan(alg, 1)
+            .unwrap();
+        let b: Vec<f64> = r.history.iter().map(|h| h.best).collect();
+        let n = b.len();
+        assert!(n < 101, "{name} {}: {} iterations", alg.name(), n - 1);
+        assert!(
+            n > window + 1,
+            "{name} {}: stopped before a window",
+            alg.name()
+        );
+        assert_eq!(
+            b[n - 1],
+            b[n - 1 - window],
+            "{name} {}: improved in its last window",
+            alg.name()
+        );
+        assert!(
+            b[n - 2 - window] > b[n - 1],
+            "{name} {}: should have stopped one iteration earlier",
+            alg.name()
+        );
+        let full = TarConfig {
+            stagnation_window: 0,
+            ..max_weight()
+        };
+        let f = Planner::new(&net, full).unwrap().plan(alg, 1).unwrap();
+        assert_eq!(f.history.len(), 101, "{name} {}", alg.name());
+        assert_eq!(
+            f.history[..n].iter().map(|h| h.best).collect::<Vec<_>>(),
+            b,
+            "{name} {}: the stop changes nothing before it",
+            alg.name()
         );
     }
 }

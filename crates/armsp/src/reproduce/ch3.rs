@@ -37,12 +37,17 @@ pub const BUDGET_S: f64 = 34_200.0;
 /// The two presets every network is planned under.
 pub const PRESETS: [&str; 2] = ["ours", "thesis"];
 
-/// The TAR configuration of a preset of [`PRESETS`].
+/// The TAR configuration of a preset of [`PRESETS`]. Both run every one of the thesis's 100
+/// iterations (no stagnation stop: SPEC §4 keeps the fixed budget for any comparison with the
+/// thesis, and Figure 3.4 plots the cost over all of them).
 pub fn preset(name: &str) -> TarConfig {
     if name == "thesis" {
         TarConfig::thesis_as_written()
     } else {
-        TarConfig::default()
+        TarConfig {
+            stagnation_window: 0,
+            ..TarConfig::default()
+        }
     }
 }
 

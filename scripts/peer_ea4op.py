@@ -1,0 +1,122 @@
+#!/usr/bin/env python3
+"""EA4OP (op-solver) and `armsp tar` side by side on OPLib instances: score and CPU.
+
+    python3 scripts/peer_ea4op.py --solver PATH/op-solver --published FILE.json \
+        [--seeds 3] [--algorithms aco,ga,bbo,pso] [--armsp target/release/armsp] INSTANCE...
+
+Every instance (an `.oplib` file) is solved by EA4OP (`op-solver opt --op-exact 0 --seed S`)
+and by each `armsp tar` algorithm (`--objective max-weight --threads 1 --seed S`), seeds
+1..SEEDS. EA4OP's score is read from the `stats.json` it writes (the last record, its final
+population's best); its CPU is the process's user + system time. Ours is the run's own thread
+CPU (`cpu_s` of `--json`, the search without reading the file) and its score the route's
+weight. `--published` (optional) is a JSON object `{instance: {"ea4op_score": …}}`, such as
+`../shared/data/benchmarks/oplib/ea4op_published.json`, for the published column.
+
+Prints a Markdown table: per instance the published score, EA4OP's best and median score and
+median CPU, and per algorithm of ours the best and median score and median CPU; then a summary
+line (instances where our best of all runs reaches the published score; where our fastest
+algorithm's median CPU is at most EA4OP's). scripts/peer_ea4op.sh builds op-solver first.
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def ea4op_run(solver, instance, seed, workdir):
+    """One EA4OP run in `workdir` (op-solver writes stats.json and prob.sol there)."""
+    stats = os.path.join(workdir, "stats.json")
+    if os.path.exists(stats):
+        os.remove(stats)
+    proc = subprocess.Popen(
+        [solver, "opt", "--op-exact", "0", "--seed", str(seed), os.path.abspath(instance)],
+        cwd=workdir,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    _, status, usage = os.wait4(proc.pid, 0)
+    if status != 0:
+        raise RuntimeError(f"op-solver failed on {instance} (status {status})")
+    cpu = usage.ru_utime + usage.ru_stime
+    text = open(stats).read()
+    dec, i, records = json.JSONDecoder(), 0, []
+    while True:
+        while i < len(text) and text[i].isspace():
+            i += 1
+        if i >= len(text):
+            break
+        obj, i = dec.raw_decode(text, i)
+        records.append(obj)
+    if not records:
+        raise RuntimeError(f"op-solver wrote no statistics for {instance}")
+    return records[-1]["sol"]["val"], cpu
+
+
+def armsp_run(armsp, instance, algorithm, seed):
+    out = subprocess.run(
+        [armsp, "tar", "--network", instance, "--objective", "max-weight", "--threads", "1",
+         "--algorithm", algorithm, "--seed", str(seed), "--json"],
+        check=True, capture_output=True, text=True,
+    ).stdout
+    r = json.loads(out)[0]
+    return r["weight"], r["cpu_s"]
+
+
+def fmt_score(v):
+    return f"{v:.0f}" if float(v).is_integer() else f"{v:.1f}"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--solver", required=True, help="op-solver binary")
+    ap.add_argument("--armsp", default=os.path.join(ROOT, "target", "release", "armsp"))
+    ap.add_argument("--published", help="JSON of published EA4OP scores")
+    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--algorithms", default="aco,ga,bbo,pso")
+    ap.add_argument("instances", nargs="+")
+    a = ap.parse_args()
+    published = json.load(open(a.published)) if a.published else {}
+    algs = a.algorithms.split(",")
+    seeds = range(1, a.seeds + 1)
+    head = ["instance", "n", "published", "EA4OP best / median", "EA4OP CPU ms"]
+    for alg in algs:
+        head += [f"{alg} best / median", f"{alg} CPU ms"]
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    reach = faster = total = 0
+    with tempfile.TemporaryDirectory() as work:
+        for inst in a.instances:
+            name = os.path.basename(inst).removesuffix(".oplib")
+            n = next((int(l.split(":")[1]) for l in open(inst) if l.startswith("DIMENSION")), 0)
+            ea = [ea4op_run(a.solver, inst, s, work) for s in seeds]
+            ea_scores = [s for s, _ in ea]
+            ea_cpu = statistics.median(c for _, c in ea)
+            pub = published.get(name, {}).get("ea4op_score")
+            row = [name, str(n), fmt_score(pub) if pub is not None else "—",
+                   f"{fmt_score(max(ea_scores))} / {fmt_score(statistics.median(ea_scores))}",
+                   f"{1000 * ea_cpu:.0f}"]
+            best_all, cpu_medians = float("-inf"), []
+            for alg in algs:
+                runs = [armsp_run(a.armsp, inst, alg, s) for s in seeds]
+                scores = [s for s, _ in runs]
+                cpu = statistics.median(c for _, c in runs)
+                cpu_medians.append(cpu)
+                best_all = max(best_all, max(scores))
+                row += [f"{fmt_score(max(scores))} / {fmt_score(statistics.median(scores))}",
+                        f"{1000 * cpu:.0f}"]
+            target = pub if pub is not None else max(ea_scores)
+            total += 1
+            reach += best_all >= target
+            faster += min(cpu_medians) <= ea_cpu
+            print("| " + " | ".join(row) + " |", flush=True)
+    print(f"\n{total} instances: our best of all runs ≥ {'published' if published else 'EA4OP best'} "
+          f"on {reach}; our fastest algorithm's median CPU ≤ EA4OP's on {faster}.")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
