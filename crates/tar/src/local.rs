@@ -13,6 +13,10 @@ use crate::context::TarContext;
 
 /// `(neighbour, edge)`.
 type Hop = (usize, usize);
+/// A route's `(time, weight, cost)`.
+type State = (f64, f64, f64);
+/// A 2-opt move reversing `r[i..=j]`: `(i, j, state after it)`.
+type TwoOpt = (usize, usize, State);
 
 impl TarContext<'_> {
     fn valid_len(&self, route_len: usize) -> bool {
@@ -37,23 +41,24 @@ impl TarContext<'_> {
         let mut improvements = 0;
         let mut inserted_last = false;
         // Dense networks: the neighbour lists until they offer no move, then one pass over
-        // every move (`full`) before the route counts as improved.
-        let mut full = !self.dense;
+        // every move (`full`: begun at the improvement count `full_at`, so any improvement
+        // ends it) before the route counts as improved.
+        let mut full_at = None;
         'outer: while improvements < limit {
+            let full = !self.dense || full_at == Some(improvements);
             let m = r.len();
             // 2-opt: reverse r[i..=j].
             let found = if full {
-                self.two_opt_full(&r, t, w, cost, budget)
+                self.two_opt_full(&r, (t, w, cost), budget)
             } else if inserted_last {
                 None
             } else {
-                self.two_opt_near(&r, &mut pos, t, w, cost, budget)
+                self.two_opt_near(&r, &mut pos, (t, w, cost), budget)
             };
-            if let Some((i, j, nt, nw, nc)) = found {
+            if let Some((i, j, (nt, nw, nc))) = found {
                 r[i..=j].reverse();
                 (t, w, cost) = (nt, nw, nc);
                 improvements += 1;
-                full = !self.dense;
                 continue 'outer;
             }
             // Insert the off-route waypoint that lowers the cost most per second it costs
@@ -92,7 +97,6 @@ impl TarContext<'_> {
                 (t, w, cost) = (nt, nw, nc);
                 improvements += 1;
                 inserted_last = self.dense;
-                full = !self.dense;
                 continue 'outer;
             }
             if inserted_last {
@@ -127,7 +131,6 @@ impl TarContext<'_> {
                             on_route[v] = true;
                             (t, w, cost) = (nt, nw, nc);
                             improvements += 1;
-                            full = !self.dense;
                             continue 'outer;
                         }
                     }
@@ -150,7 +153,6 @@ impl TarContext<'_> {
                             on_route[x] = false;
                             (t, w, cost) = (nt, nw, nc);
                             improvements += 1;
-                            full = !self.dense;
                             continue 'outer;
                         }
                     }
@@ -170,13 +172,12 @@ impl TarContext<'_> {
                         on_route[v] = true;
                         (t, w, cost) = (nt, nw, nc);
                         improvements += 1;
-                        full = !self.dense;
                         continue 'outer;
                     }
                 }
             }
             if !full {
-                full = true;
+                full_at = Some(improvements);
                 continue 'outer;
             }
             break;
@@ -219,9 +220,9 @@ impl TarContext<'_> {
         r: &[usize],
         i: usize,
         j: usize,
-        (t, w, cost): (f64, f64, f64),
+        (t, w, cost): State,
         budget: f64,
-    ) -> Option<(f64, f64, f64)> {
+    ) -> Option<State> {
         let (a, b, c, d) = (r[i - 1], r[i], r[j], r[j + 1]);
         let (e1, e2) = (self.edge(a, c)?, self.edge(b, d)?);
         let (o1, o2) = (self.edge(a, b)?, self.edge(c, d)?);
@@ -235,19 +236,12 @@ impl TarContext<'_> {
     }
 
     /// The first improving 2-opt move in lexicographic `(i, j)` order (sparse networks).
-    fn two_opt_full(
-        &self,
-        r: &[usize],
-        t: f64,
-        w: f64,
-        cost: f64,
-        budget: f64,
-    ) -> Option<(usize, usize, f64, f64, f64)> {
+    fn two_opt_full(&self, r: &[usize], state: State, budget: f64) -> Option<TwoOpt> {
         let m = r.len();
         for i in 1..m.saturating_sub(1) {
             for j in i + 1..m - 1 {
-                if let Some((nt, nw, nc)) = self.two_opt_gain(r, i, j, (t, w, cost), budget) {
-                    return Some((i, j, nt, nw, nc));
+                if let Some(new) = self.two_opt_gain(r, i, j, state, budget) {
+                    return Some((i, j, new));
                 }
             }
         }
@@ -263,11 +257,9 @@ impl TarContext<'_> {
         &self,
         r: &[usize],
         pos: &mut Vec<usize>,
-        t: f64,
-        w: f64,
-        cost: f64,
+        state: State,
         budget: f64,
-    ) -> Option<(usize, usize, f64, f64, f64)> {
+    ) -> Option<TwoOpt> {
         let m = r.len();
         if m < 4 {
             return None;
@@ -278,7 +270,6 @@ impl TarContext<'_> {
             pos[v] = k;
         }
         let prune = !self.edge_weighted;
-        let state = (t, w, cost);
         for p in 0..m - 1 {
             let (x, succ) = (r[p], r[p + 1]);
             let limit = self
@@ -293,8 +284,8 @@ impl TarContext<'_> {
                 if q == usize::MAX || q < p + 2 || q > m - 2 {
                     continue;
                 }
-                if let Some((nt, nw, nc)) = self.two_opt_gain(r, p + 1, q, state, budget) {
-                    return Some((p + 1, q, nt, nw, nc));
+                if let Some(new) = self.two_opt_gain(r, p + 1, q, state, budget) {
+                    return Some((p + 1, q, new));
                 }
             }
             // Backwards: new edge (succ = r[p+1] as r[q+1], y = r[p'+1]) with p' + 1 ≤ p - 1.
@@ -307,8 +298,8 @@ impl TarContext<'_> {
                 if q1 == usize::MAX || q1 == 0 || q1 + 2 > s {
                     continue;
                 }
-                if let Some((nt, nw, nc)) = self.two_opt_gain(r, q1, s - 1, state, budget) {
-                    return Some((q1, s - 1, nt, nw, nc));
+                if let Some(new) = self.two_opt_gain(r, q1, s - 1, state, budget) {
+                    return Some((q1, s - 1, new));
                 }
             }
         }
