@@ -57,13 +57,19 @@ def ea4op_run(solver, instance, seed, workdir):
     return records[-1]["sol"]["val"], cpu
 
 
+class Refused(Exception):
+    """`armsp tar` refused the file (its message)."""
+
+
 def armsp_run(armsp, instance, algorithm, seed):
-    out = subprocess.run(
+    p = subprocess.run(
         [armsp, "tar", "--network", instance, "--objective", "max-weight", "--threads", "1",
          "--algorithm", algorithm, "--seed", str(seed), "--json"],
-        check=True, capture_output=True, text=True,
-    ).stdout
-    r = json.loads(out)[0]
+        capture_output=True, text=True,
+    )
+    if p.returncode != 0:
+        raise Refused(p.stderr.strip().splitlines()[-1] if p.stderr.strip() else f"exit {p.returncode}")
+    r = json.loads(p.stdout)[0]
     return r["weight"], r["cpu_s"]
 
 
@@ -88,7 +94,7 @@ def main():
         head += [f"{alg} best / median", f"{alg} CPU ms"]
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
-    reach = faster = total = 0
+    reach = faster = total = refused = 0
     with tempfile.TemporaryDirectory() as work:
         for inst in a.instances:
             name = os.path.basename(inst).removesuffix(".oplib")
@@ -101,8 +107,13 @@ def main():
                    f"{fmt_score(max(ea_scores))} / {fmt_score(statistics.median(ea_scores))}",
                    f"{1000 * ea_cpu:.0f}"]
             best_all, cpu_medians = float("-inf"), []
-            for alg in algs:
-                runs = [armsp_run(a.armsp, inst, alg, s) for s in seeds]
+            try:
+                runs_by_alg = [[armsp_run(a.armsp, inst, alg, s) for s in seeds] for alg in algs]
+            except Refused as e:
+                refused += 1
+                print("| " + " | ".join(row + [f"refused: {e}"]) + " |", flush=True)
+                continue
+            for runs in runs_by_alg:
                 scores = [s for s, _ in runs]
                 cpu = statistics.median(c for _, c in runs)
                 cpu_medians.append(cpu)
@@ -115,7 +126,8 @@ def main():
             faster += min(cpu_medians) <= ea_cpu
             print("| " + " | ".join(row) + " |", flush=True)
     print(f"\n{total} instances: our best of all runs ≥ {'published' if published else 'EA4OP best'} "
-          f"on {reach}; our fastest algorithm's median CPU ≤ EA4OP's on {faster}.")
+          f"on {reach}; our fastest algorithm's median CPU ≤ EA4OP's on {faster}"
+          + (f"; {refused} more refused by armsp." if refused else "."))
 
 
 if __name__ == "__main__":

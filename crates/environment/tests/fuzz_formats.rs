@@ -1,5 +1,6 @@
 //! Fuzzing of the network file formats (issue #9's fuzzing item, for the readers of
-//! `network::formats`): arbitrary text and mutations of valid OPLib and Tsiligirides files
+//! `network::formats`): arbitrary text and mutations of valid OPLib (coordinates and an EXPLICIT
+//! matrix) and Tsiligirides files
 //! never panic; every rejection is an error message, and every accepted file validates into a
 //! network with finite distances or is refused by the validation with a message.
 //!
@@ -19,6 +20,7 @@ fn cases() -> u32 {
 }
 
 const OPLIB: &str = include_str!("../../tar/tests/data/oplib/eil51-gen2-50.oplib");
+const OPLIB_EXPLICIT: &str = include_str!("../../tar/tests/data/oplib/explicit/gr48-gen2-50.oplib");
 const TSILIGIRIDES: &str =
     include_str!("../../tar/tests/data/orienteering/original/tsiligirides_problem_2_budget_30.txt");
 
@@ -127,6 +129,11 @@ proptest! {
     }
 
     #[test]
+    fn mutated_explicit_oplib_files_never_panic(text in mutated(OPLIB_EXPLICIT)) {
+        read_all_ways(&text);
+    }
+
+    #[test]
     fn mutated_tsiligirides_files_never_panic(text in mutated(TSILIGIRIDES)) {
         read_all_ways(&text);
     }
@@ -137,5 +144,6 @@ fn the_unmutated_files_read() {
     assert_eq!(formats::detect(OPLIB, None), Format::Oplib);
     assert_eq!(formats::detect(TSILIGIRIDES, None), Format::Tsiligirides);
     validate(&formats::parse_oplib(OPLIB).unwrap().file);
+    validate(&formats::parse_oplib(OPLIB_EXPLICIT).unwrap().file);
     validate(&formats::parse_tsiligirides(TSILIGIRIDES).unwrap().file);
 }

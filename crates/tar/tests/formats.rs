@@ -128,3 +128,40 @@ fn oplib_routes_keep_the_integer_cost_limit() {
     assert_eq!(r.metrics.weight, visited.len() as f64);
     assert!(r.metrics.weight >= 20.0, "score {}", r.metrics.weight);
 }
+
+/// An EXPLICIT instance (gr48, a `LOWER_DIAG_ROW` matrix, no coordinates) reads as its matrix
+/// says: the route EA4OP published for it (OPLib's `solutions/ea4op`, read by its own reader)
+/// costs exactly the `ROUTE_COST` and scores the `ROUTE_SCORE` the solution file states, in the
+/// network's distances and values.
+#[test]
+fn an_explicit_matrix_instance_costs_its_published_route_as_published() {
+    let (net, format) =
+        Network::read_with_format(&data("oplib/explicit/gr48-gen2-50.oplib")).unwrap();
+    assert_eq!(format, Format::Oplib);
+    assert_eq!(net.node_count(), 48);
+    let sol = std::fs::read_to_string(data("oplib/explicit/gr48-gen2-50.sol")).unwrap();
+    let field = |key: &str| -> f64 {
+        sol.lines()
+            .find_map(|l| l.strip_prefix(key))
+            .and_then(|v| v.trim_start_matches([' ', ':']).trim().parse().ok())
+            .unwrap_or_else(|| panic!("{key} in the solution file"))
+    };
+    let ids: Vec<i64> = sol
+        .split_once("NODE_SEQUENCE_SECTION")
+        .unwrap()
+        .1
+        .split_whitespace()
+        .map_while(|t| t.parse::<i64>().ok().filter(|&v| v != -1))
+        .collect();
+    assert_eq!(ids.len() as f64, field("ROUTE_NODES"));
+    let mut route: Vec<usize> = ids.iter().map(|&i| net.index_of(i).unwrap()).collect();
+    route.push(route[0]);
+    let cost: f64 = route
+        .windows(2)
+        .map(|w| net.edge(net.edge_between(w[0], w[1]).unwrap()).distance_m)
+        .sum();
+    assert_eq!(cost, field("ROUTE_COST"));
+    let m = route::check(&net, &route, true).unwrap();
+    assert_eq!(m.weight, field("ROUTE_SCORE"));
+    assert!(cost <= net.budget_s);
+}

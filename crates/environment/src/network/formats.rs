@@ -7,7 +7,11 @@
 //!   from the depot. Distances are TSPLIB's integer functions of the coordinates: `EUC_2D`
 //!   (`nint` of the Euclidean distance), `CEIL_2D` (its ceiling), `ATT` (pseudo-Euclidean),
 //!   `GEO` (great-circle kilometres on TSPLIB's sphere, coordinates as `DDD.MM`), `MAN_2D`,
-//!   `MAX_2D`; `EUC_2D` is what OPLib uses.
+//!   `MAX_2D`; `EUC_2D` is what OPLib uses. `EDGE_WEIGHT_TYPE : EXPLICIT` gives the distances
+//!   as a matrix in `EDGE_WEIGHT_SECTION`, in any of TSPLIB's symmetric `EDGE_WEIGHT_FORMAT`s
+//!   (`FULL_MATRIX`, `UPPER_ROW`, `LOWER_ROW`, `UPPER_DIAG_ROW`, `LOWER_DIAG_ROW` and the `_COL`
+//!   ones), nodes `1..=DIMENSION` in matrix order, placed by `DISPLAY_DATA_SECTION` when given.
+//!   `TSPSOL` (the TSP tour length the cost limit was drawn from) is read and ignored.
 //! - **Tsiligirides / Chao** text: a first line `T_max P` (the budget and the number of paths;
 //!   only `P = 1` is an orienteering instance), then one `x y score` line per point; the first
 //!   point is the start, the second the end. Distances are Euclidean, not rounded.
@@ -16,7 +20,10 @@
 //! `untasked_edge_weight = 0` and node tasks valued at their scores (a score of 0 is no task).
 //! OPLib distances are written on every edge (`distance_m`), so the network's times are the
 //! instance's own integers; GEO coordinates are placed at `x` = longitude, `y` = latitude (in
-//! radians × 1000, for drawing only).
+//! radians × 1000, for drawing only). An EXPLICIT instance without display data has no
+//! positions: its nodes are drawn on a circle (positions for drawing only, every edge's
+//! distance is the matrix's); an asymmetric `FULL_MATRIX` is refused, the network being
+//! undirected.
 
 use super::{EdgeRecord, NetworkFile, NodeRecord, TaskRecord};
 
@@ -143,6 +150,89 @@ impl EdgeWeightType {
     }
 }
 
+/// How an `EXPLICIT` distance matrix is written (`EDGE_WEIGHT_FORMAT`); the column formats of
+/// a symmetric matrix are the transposed row formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum MatrixFormat {
+    Full,
+    /// Strictly above the diagonal, row by row (`UPPER_ROW`, `LOWER_COL`).
+    UpperRow,
+    /// Strictly below the diagonal, row by row (`LOWER_ROW`, `UPPER_COL`).
+    LowerRow,
+    /// Above and on the diagonal (`UPPER_DIAG_ROW`, `LOWER_DIAG_COL`).
+    UpperDiagRow,
+    /// Below and on the diagonal (`LOWER_DIAG_ROW`, `UPPER_DIAG_COL`).
+    LowerDiagRow,
+}
+
+impl MatrixFormat {
+    fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "FULL_MATRIX" => Self::Full,
+            "UPPER_ROW" | "LOWER_COL" => Self::UpperRow,
+            "LOWER_ROW" | "UPPER_COL" => Self::LowerRow,
+            "UPPER_DIAG_ROW" | "LOWER_DIAG_COL" => Self::UpperDiagRow,
+            "LOWER_DIAG_ROW" | "UPPER_DIAG_COL" => Self::LowerDiagRow,
+            _ => return None,
+        })
+    }
+
+    /// The `(row, column)` of each value in file order, for `n` nodes.
+    fn cells(self, n: usize) -> Vec<(usize, usize)> {
+        let mut out = Vec::new();
+        for i in 0..n {
+            let cols = match self {
+                Self::Full => 0..n,
+                Self::UpperRow => i + 1..n,
+                Self::LowerRow => 0..i,
+                Self::UpperDiagRow => i..n,
+                Self::LowerDiagRow => 0..i + 1,
+            };
+            out.extend(cols.map(|j| (i, j)));
+        }
+        out
+    }
+
+    /// The full symmetric `n × n` matrix of `values`; errors when their number is wrong, a
+    /// value is negative, or a full matrix is not symmetric.
+    fn matrix(self, n: usize, values: &[f64]) -> Result<Vec<f64>, String> {
+        let needed = match self {
+            Self::Full => n * n,
+            Self::UpperRow | Self::LowerRow => n * (n - 1) / 2,
+            Self::UpperDiagRow | Self::LowerDiagRow => n * (n + 1) / 2,
+        };
+        if values.len() != needed {
+            return Err(format!(
+                "EDGE_WEIGHT_SECTION has {} values; its EDGE_WEIGHT_FORMAT for DIMENSION {n} needs {needed}",
+                values.len()
+            ));
+        }
+        let cells = self.cells(n);
+        let mut d = vec![f64::NAN; n * n];
+        for (&(i, j), &v) in cells.iter().zip(values) {
+            if v < 0.0 {
+                return Err(format!(
+                    "EDGE_WEIGHT_SECTION: distance {v} between nodes {} and {} (allowed: ≥ 0)",
+                    i + 1,
+                    j + 1
+                ));
+            }
+            if self == Self::Full && j < i && d[j * n + i] != v {
+                return Err(format!(
+                    "EDGE_WEIGHT_SECTION: nodes {} and {} are {} apart one way and {v} the other \
+                     (the network is undirected: the matrix must be symmetric)",
+                    j + 1,
+                    i + 1,
+                    d[j * n + i]
+                ));
+            }
+            d[i * n + j] = v;
+            d[j * n + i] = v;
+        }
+        Ok(d)
+    }
+}
+
 /// TSPLIB's GEO coordinates `(DDD.MM, DDD.MM)` in radians (with its π = 3.141592).
 fn geo_radians(p: (f64, f64)) -> (f64, f64) {
     // TSPLIB's own truncated π (not `std::f64::consts::PI`): its published distances use it.
@@ -174,8 +264,13 @@ pub fn parse_oplib(text: &str) -> Result<Instance, String> {
         Coords,
         Scores,
         Depot,
+        Weights,
+        Display,
     }
     let mut section = Section::Header;
+    let (mut explicit, mut matrix_format) = (false, None::<MatrixFormat>);
+    let mut weights: Vec<f64> = Vec::new();
+    let mut display: Vec<(i64, f64, f64)> = Vec::new();
     let (mut name, mut kind, mut dimension, mut cost_limit, mut weight_type) =
         (None, None, None::<usize>, None::<f64>, None);
     let mut coords: Vec<(i64, f64, f64)> = Vec::new();
@@ -208,13 +303,12 @@ pub fn parse_oplib(text: &str) -> Result<Instance, String> {
                 "NODE_COORD_SECTION" => section = Section::Coords,
                 "NODE_SCORE_SECTION" => section = Section::Scores,
                 "DEPOT_SECTION" => section = Section::Depot,
-                "EDGE_WEIGHT_SECTION"
-                | "DISPLAY_DATA_SECTION"
-                | "EDGE_DATA_SECTION"
-                | "FIXED_EDGES_SECTION" => {
+                "EDGE_WEIGHT_SECTION" => section = Section::Weights,
+                "DISPLAY_DATA_SECTION" => section = Section::Display,
+                "EDGE_DATA_SECTION" | "FIXED_EDGES_SECTION" => {
                     return Err(at(format!(
                         "{upper_key} is not supported (give NODE_COORD_SECTION with a \
-                         coordinate EDGE_WEIGHT_TYPE)"
+                         coordinate EDGE_WEIGHT_TYPE, or an EXPLICIT EDGE_WEIGHT_SECTION)"
                     )));
                 }
                 _ => {
@@ -241,16 +335,28 @@ pub fn parse_oplib(text: &str) -> Result<Instance, String> {
                             }
                             cost_limit = Some(c);
                         }
+                        "EDGE_WEIGHT_TYPE" if value == "EXPLICIT" => explicit = true,
                         "EDGE_WEIGHT_TYPE" => {
                             weight_type = Some(EdgeWeightType::parse(value).ok_or_else(|| {
                                 at(format!(
                                     "EDGE_WEIGHT_TYPE = {value} (supported: EUC_2D, CEIL_2D, \
-                                     ATT, GEO, MAN_2D, MAX_2D)"
+                                     ATT, GEO, MAN_2D, MAX_2D, EXPLICIT)"
                                 ))
                             })?)
                         }
+                        "EDGE_WEIGHT_FORMAT" if value == "FUNCTION" => {}
+                        "EDGE_WEIGHT_FORMAT" => {
+                            matrix_format = Some(MatrixFormat::parse(value).ok_or_else(|| {
+                                at(format!(
+                                    "EDGE_WEIGHT_FORMAT = {value} (supported: FULL_MATRIX, \
+                                     UPPER_ROW, LOWER_ROW, UPPER_DIAG_ROW, LOWER_DIAG_ROW, \
+                                     UPPER_COL, LOWER_COL, UPPER_DIAG_COL, LOWER_DIAG_COL)"
+                                ))
+                            })?)
+                        }
+                        "TSPSOL" => {}
                         "NODE_COORD_TYPE" if value == "TWOD_COORDS" => {}
-                        "DISPLAY_DATA_TYPE" | "EDGE_WEIGHT_FORMAT" | "EDGE_DATA_FORMAT" => {}
+                        "DISPLAY_DATA_TYPE" | "EDGE_DATA_FORMAT" => {}
                         other => {
                             return Err(at(format!("unknown keyword `{other}`")));
                         }
@@ -276,14 +382,24 @@ pub fn parse_oplib(text: &str) -> Result<Instance, String> {
         };
         match section {
             Section::Header => return Err(at(format!("`{line}`: expected `KEY : VALUE`"))),
-            Section::Coords => {
+            Section::Coords | Section::Display => {
                 if fields.len() != 3 {
                     return Err(at(format!(
                         "`{line}`: a coordinate line is `id x y` (3 fields, found {})",
                         fields.len()
                     )));
                 }
-                coords.push((id(fields[0])?, num(fields[1])?, num(fields[2])?));
+                let point = (id(fields[0])?, num(fields[1])?, num(fields[2])?);
+                if section == Section::Coords {
+                    coords.push(point);
+                } else {
+                    display.push(point);
+                }
+            }
+            Section::Weights => {
+                for f in fields {
+                    weights.push(num(f)?);
+                }
             }
             Section::Scores => {
                 if fields.len() != 2 {
@@ -322,16 +438,52 @@ pub fn parse_oplib(text: &str) -> Result<Instance, String> {
         None => return Err("no TYPE (expected TYPE : OP)".into()),
     }
     let cost_limit = cost_limit.ok_or("no COST_LIMIT")?;
-    let weight_type = weight_type.ok_or("no EDGE_WEIGHT_TYPE")?;
     let dimension = dimension.ok_or("no DIMENSION")?;
     if !(2..=MAX_NODES).contains(&dimension) {
         return Err(format!(
             "DIMENSION = {dimension} (allowed: 2 to {MAX_NODES}; the network is a complete graph)"
         ));
     }
+    // The distances: the coordinate function, or the explicit matrix (nodes in matrix order,
+    // placed by the display data, else on a circle).
+    enum Distances {
+        Function(EdgeWeightType),
+        Matrix(Vec<f64>),
+    }
+    let distances = if explicit {
+        let format =
+            matrix_format.ok_or("EDGE_WEIGHT_TYPE : EXPLICIT without EDGE_WEIGHT_FORMAT")?;
+        if weights.is_empty() {
+            return Err("EDGE_WEIGHT_TYPE : EXPLICIT without EDGE_WEIGHT_SECTION".into());
+        }
+        let matrix = format.matrix(dimension, &weights)?;
+        if coords.is_empty() {
+            coords = if display.is_empty() {
+                (0..dimension)
+                    .map(|k| {
+                        let a = std::f64::consts::TAU * k as f64 / dimension as f64;
+                        (k as i64 + 1, 1000.0 * a.cos(), 1000.0 * a.sin())
+                    })
+                    .collect()
+            } else {
+                display
+            };
+        }
+        Distances::Matrix(matrix)
+    } else {
+        if !weights.is_empty() {
+            return Err("EDGE_WEIGHT_SECTION given, but EDGE_WEIGHT_TYPE is not EXPLICIT".into());
+        }
+        Distances::Function(weight_type.ok_or("no EDGE_WEIGHT_TYPE")?)
+    };
     if coords.len() != dimension {
         return Err(format!(
-            "NODE_COORD_SECTION has {} nodes, DIMENSION says {dimension}",
+            "{} has {} nodes, DIMENSION says {dimension}",
+            if matches!(distances, Distances::Matrix(_)) {
+                "DISPLAY_DATA_SECTION"
+            } else {
+                "NODE_COORD_SECTION"
+            },
             coords.len()
         ));
     }
@@ -363,8 +515,8 @@ pub fn parse_oplib(text: &str) -> Result<Instance, String> {
     if !coords.iter().any(|c| c.0 == depot) {
         return Err(format!("DEPOT_SECTION: unknown node {depot}"));
     }
-    let place = |x: f64, y: f64| match weight_type {
-        EdgeWeightType::Geo => {
+    let place = |x: f64, y: f64| match distances {
+        Distances::Function(EdgeWeightType::Geo) => {
             let (lat, lon) = geo_radians((x, y));
             (lon * 1000.0, lat * 1000.0)
         }
@@ -391,10 +543,14 @@ pub fn parse_oplib(text: &str) -> Result<Instance, String> {
     for a in 0..coords.len() {
         for b in a + 1..coords.len() {
             let (ca, cb) = (coords[a], coords[b]);
+            let distance = match &distances {
+                Distances::Matrix(d) => d[a * dimension + b],
+                Distances::Function(t) => t.distance((ca.1, ca.2), (cb.1, cb.2)),
+            };
             edges.push(EdgeRecord {
                 from: ca.0,
                 to: cb.0,
-                distance_m: Some(weight_type.distance((ca.1, ca.2), (cb.1, cb.2))),
+                distance_m: Some(distance),
                 task: None,
             });
         }
@@ -580,10 +736,105 @@ mod tests {
             (SMALL.replace("NAME", "COLOUR"), "unknown keyword `COLOUR`"),
             (
                 SMALL.replace("NODE_COORD_SECTION", "EDGE_WEIGHT_SECTION"),
-                "EDGE_WEIGHT_SECTION is not supported",
+                "EDGE_WEIGHT_SECTION given, but EDGE_WEIGHT_TYPE is not EXPLICIT",
+            ),
+            (
+                SMALL.replace("NODE_COORD_SECTION", "FIXED_EDGES_SECTION"),
+                "FIXED_EDGES_SECTION is not supported",
             ),
         ];
         for (text, want) in cases {
+            let e = parse_oplib(&text).unwrap_err();
+            assert!(e.contains(want), "{want:?} not in {e:?}");
+        }
+    }
+
+    /// SMALL's three nodes (distances 1–2: 5, 1–3: 10, 2–3: 5) as an EXPLICIT matrix in
+    /// `format`, written as `values`, with optional extra header lines.
+    fn explicit(format: &str, values: &str, extra: &str) -> String {
+        format!(
+            "NAME : tiny\nTYPE : OP\nDIMENSION : 3\nTSPSOL : 20\nCOST_LIMIT : 10\n\
+             EDGE_WEIGHT_TYPE : EXPLICIT\nEDGE_WEIGHT_FORMAT : {format}\n{extra}\
+             EDGE_WEIGHT_SECTION\n{values}\nNODE_SCORE_SECTION\n1 0\n2 5\n3 7\n\
+             DEPOT_SECTION\n1\n-1\nEOF\n"
+        )
+    }
+
+    #[test]
+    fn explicit_matrices_read_in_every_format() {
+        let small = parse_oplib(SMALL).unwrap().file;
+        let dist = |f: &NetworkFile| -> Vec<f64> {
+            f.edges.iter().map(|e| e.distance_m.unwrap()).collect()
+        };
+        for (format, values) in [
+            ("FULL_MATRIX", "0 5 10\n5 0 5\n10 5 0"),
+            ("UPPER_ROW", "5 10\n5"),
+            ("LOWER_COL", "5 10 5"),
+            ("LOWER_ROW", "5\n10 5"),
+            ("UPPER_COL", "5 10\n5"),
+            ("UPPER_DIAG_ROW", "0 5 10\n0 5\n0"),
+            ("LOWER_DIAG_ROW", "0\n5 0\n10 5 0"),
+            ("UPPER_DIAG_COL", "0 5 0 10 5 0"),
+            ("LOWER_DIAG_COL", "0 5 10 0 5 0"),
+        ] {
+            let f = parse_oplib(&explicit(format, values, "")).unwrap().file;
+            assert_eq!(dist(&f), dist(&small), "{format}");
+            let ids: Vec<i64> = f.nodes.iter().map(|n| n.id).collect();
+            assert_eq!(ids, vec![1, 2, 3], "{format}");
+            assert_eq!(f.nodes[2].task.as_ref().unwrap().value, Some(7.0));
+        }
+        // Display data places the nodes; without it they lie on a circle, all apart.
+        let shown = explicit(
+            "UPPER_ROW",
+            "5 10 5",
+            "DISPLAY_DATA_TYPE : TWOD_DISPLAY\nDISPLAY_DATA_SECTION\n1 0 0\n2 3 4\n3 6 8\n",
+        );
+        let f = parse_oplib(&shown).unwrap().file;
+        assert_eq!((f.nodes[1].x, f.nodes[1].y), (3.0, 4.0));
+        let f = parse_oplib(&explicit("UPPER_ROW", "5 10 5", ""))
+            .unwrap()
+            .file;
+        for a in 0..3 {
+            for b in a + 1..3 {
+                let (p, q) = (&f.nodes[a], &f.nodes[b]);
+                assert!((p.x - q.x).hypot(p.y - q.y) > 1.0, "nodes {a} and {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn explicit_matrix_errors_name_what_is_wrong() {
+        for (text, want) in [
+            (
+                explicit("FULL_MATRIX", "0 5 10\n5 0 5\n10 6 0", ""),
+                "nodes 2 and 3 are 5 apart one way and 6 the other",
+            ),
+            (
+                explicit("UPPER_ROW", "5 10", ""),
+                "EDGE_WEIGHT_SECTION has 2 values; its EDGE_WEIGHT_FORMAT for DIMENSION 3 needs 3",
+            ),
+            (
+                explicit("UPPER_ROW", "5 -10 5", ""),
+                "distance -10 between nodes 1 and 3",
+            ),
+            (explicit("UPPER_ROW", "5 x 5", ""), "`x` is not a number"),
+            (
+                explicit("TRIANGLE", "5 10 5", ""),
+                "EDGE_WEIGHT_FORMAT = TRIANGLE",
+            ),
+            (
+                explicit("UPPER_ROW", "5 10 5", "").replace("EDGE_WEIGHT_FORMAT : UPPER_ROW\n", ""),
+                "EXPLICIT without EDGE_WEIGHT_FORMAT",
+            ),
+            (
+                explicit(
+                    "UPPER_ROW",
+                    "5 10 5",
+                    "DISPLAY_DATA_SECTION\n1 0 0\n2 3 4\n",
+                ),
+                "DISPLAY_DATA_SECTION has 2 nodes, DIMENSION says 3",
+            ),
+        ] {
             let e = parse_oplib(&text).unwrap_err();
             assert!(e.contains(want), "{want:?} not in {e:?}");
         }
