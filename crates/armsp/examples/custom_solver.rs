@@ -4,7 +4,8 @@
 //! The solver is a (1 + λ) evolution strategy with the 1/5 success rule — not one of the
 //! project's algorithms, about forty lines against the [`Solver`] trait. Everything a run
 //! needs (bounds, seeded random streams, warm starts, counted and budgeted evaluations,
-//! termination, the convergence history) comes from the [`Context`] the `Executor` hands it.
+//! termination, the convergence history) comes from the [`Context`] the `Executor` hands it;
+//! the solver may also stop itself (`Solver::converged`) when its step has collapsed.
 //!
 //! `cargo run --release -p armsp --example custom_solver`
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stdout)]
@@ -17,6 +18,9 @@ use armsp_metaheur::{Context, Executor, MetaheurError, Solver, Termination};
 use armsp_orpp::scenario::{ScenarioFile, ScenarioWorld};
 use armsp_orpp::{LegRequest, OrppAlgorithm, execute_leg};
 use armsp_tar::{Algorithm, Planner};
+
+/// The smallest step, as a fraction of a bound's width: reaching it ends the run.
+const SIGMA_MIN: f64 = 1e-6;
 
 /// (1 + λ) evolution strategy: λ Gaussian offspring around one parent per iteration, the best
 /// replacing the parent when no worse; the step grows ×1.5 after a success and shrinks ×0.9
@@ -94,12 +98,18 @@ impl Solver for OnePlusLambda {
             self.cost = self.costs[best];
             self.sigma = (self.sigma * 1.5).min(0.5);
         } else {
-            self.sigma = (self.sigma * 0.9).max(1e-6);
+            self.sigma = (self.sigma * 0.9).max(SIGMA_MIN);
         }
     }
 
     fn population_costs(&self) -> &[f64] {
         std::slice::from_ref(&self.cost)
+    }
+
+    /// The solver's own stop: once the step has shrunk to its floor, nothing is left to
+    /// search, and the `Executor` ends the run (`StopReason::Converged`).
+    fn converged(&self) -> bool {
+        self.sigma <= SIGMA_MIN
     }
 }
 
@@ -112,8 +122,9 @@ fn main() {
         .run()
         .unwrap();
     println!(
-        "metaheur: (1+20)-ES on 10-D Rastrigin: best {:.3} after {} evaluations",
-        run.best_cost, run.evals
+        "metaheur: (1+20)-ES on 10-D Rastrigin: best {:.3} after {} of 20 000 evaluations \
+         (stopped: {:?})",
+        run.best_cost, run.evals, run.stop
     );
 
     // 2. The TAR: the built-in default mission's network, the ES on priority vectors.

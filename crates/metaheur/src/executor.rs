@@ -216,6 +216,8 @@ pub enum StopReason {
     Time,
     /// The best cost stagnated ([`Termination::stagnation`]).
     Stagnation,
+    /// The solver stopped itself ([`Solver::converged`]).
+    Converged,
 }
 
 /// One entry of the convergence history.
@@ -478,6 +480,13 @@ pub trait Solver {
     fn step(&mut self, ctx: &mut Context<'_>);
     /// Costs of the current population (for the mean in the history).
     fn population_costs(&self) -> &[f64];
+    /// Whether the solver has nothing left to search (its step size collapsed, its population
+    /// became one point, …): the `Executor` asks after the initial population and after every
+    /// iteration, once the termination has not stopped the run, and stops with
+    /// [`StopReason::Converged`]. The default: never.
+    fn converged(&self) -> bool {
+        false
+    }
 }
 
 impl<S: Solver + ?Sized> Solver for Box<S> {
@@ -495,6 +504,9 @@ impl<S: Solver + ?Sized> Solver for Box<S> {
     }
     fn population_costs(&self) -> &[f64] {
         (**self).population_costs()
+    }
+    fn converged(&self) -> bool {
+        (**self).converged()
     }
 }
 
@@ -642,6 +654,9 @@ impl<'a, S: Solver> Executor<'a, S> {
                 &bests,
             ) {
                 break stop;
+            }
+            if self.solver.converged() {
+                break StopReason::Converged;
             }
             ctx.iteration += 1;
             self.solver.step(&mut ctx);

@@ -684,3 +684,69 @@ fn lshade_parameters_out_of_range_are_errors() {
         assert!(e.contains(key), "{key}: {e}");
     }
 }
+
+/// A solver that stops itself (`Solver::converged`): a random search that declares itself done
+/// after `after` iterations — a stand-in for a collapsed step size or population.
+struct StopsAfter {
+    after: usize,
+    steps: usize,
+    costs: Vec<f64>,
+}
+
+impl Solver for StopsAfter {
+    fn name(&self) -> &str {
+        "stops-after"
+    }
+    fn validate(&self, _dim: usize) -> Result<(), MetaheurError> {
+        Ok(())
+    }
+    fn init(&mut self, ctx: &mut Context<'_>) {
+        let mut pts = population::initial_points(ctx, 4);
+        self.costs = vec![0.0; pts.len()];
+        ctx.evaluate(&mut pts, &mut self.costs);
+    }
+    fn step(&mut self, ctx: &mut Context<'_>) {
+        let mut pts = population::initial_points(ctx, 4);
+        ctx.evaluate(&mut pts, &mut self.costs);
+        self.steps += 1;
+    }
+    fn population_costs(&self) -> &[f64] {
+        &self.costs
+    }
+    fn converged(&self) -> bool {
+        self.steps >= self.after
+    }
+}
+
+#[test]
+fn a_solver_stops_itself_after_the_termination_is_asked() {
+    let sphere = TestProblem::new(TestFn::Sphere, 3).unwrap();
+    let run = |after: usize, t: Termination| {
+        let s = StopsAfter {
+            after,
+            steps: 0,
+            costs: Vec::new(),
+        };
+        Executor::new(&sphere, s)
+            .termination(t)
+            .seed(1)
+            .run()
+            .unwrap()
+    };
+    let r = run(3, Termination::iterations(50));
+    assert_eq!(r.stop, StopReason::Converged);
+    assert_eq!((r.iterations, r.history.len(), r.evals), (3, 4, 16));
+    // The termination is asked first: at its limit the run stops for it.
+    let r = run(3, Termination::iterations(3));
+    assert_eq!(r.stop, StopReason::Iterations);
+    // Converged before any iteration: the initial population alone.
+    let r = run(0, Termination::iterations(50));
+    assert_eq!(
+        (r.stop, r.iterations, r.evals),
+        (StopReason::Converged, 0, 4)
+    );
+    // The built-in solvers never stop themselves.
+    for (name, s) in solvers() {
+        assert!(!s.converged(), "{name}");
+    }
+}
