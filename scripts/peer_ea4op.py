@@ -94,18 +94,28 @@ def main():
         head += [f"{alg} best / median", f"{alg} CPU ms"]
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
-    reach = faster = total = refused = 0
+    reach = faster = total = refused = ea4op_failed = 0
     with tempfile.TemporaryDirectory() as work:
         for inst in a.instances:
             name = os.path.basename(inst).removesuffix(".oplib")
             n = next((int(l.split(":")[1]) for l in open(inst) if l.startswith("DIMENSION")), 0)
-            ea = [ea4op_run(a.solver, inst, s, work) for s in seeds]
-            ea_scores = [s for s, _ in ea]
-            ea_cpu = statistics.median(c for _, c in ea)
             pub = published.get(name, {}).get("ea4op_score")
-            row = [name, str(n), fmt_score(pub) if pub is not None else "—",
-                   f"{fmt_score(max(ea_scores))} / {fmt_score(statistics.median(ea_scores))}",
-                   f"{1000 * ea_cpu:.0f}"]
+            row = [name, str(n), fmt_score(pub) if pub is not None else "—"]
+            try:
+                ea = [ea4op_run(a.solver, inst, s, work) for s in seeds]
+            except RuntimeError as e:
+                # op-solver crashes on some files (e.g. brazil58's UPPER_ROW matrix): ours
+                # still run, against the published score alone.
+                ea, ea_failed = [], str(e)
+            if ea:
+                ea_scores = [s for s, _ in ea]
+                ea_cpu = statistics.median(c for _, c in ea)
+                row += [f"{fmt_score(max(ea_scores))} / {fmt_score(statistics.median(ea_scores))}",
+                        f"{1000 * ea_cpu:.0f}"]
+            else:
+                ea_scores, ea_cpu = [], None
+                ea4op_failed += 1
+                row += [f"failed ({ea_failed.split('(')[-1].rstrip(')')})", "—"]
             best_all, cpu_medians = float("-inf"), []
             try:
                 runs_by_alg = [[armsp_run(a.armsp, inst, alg, s) for s in seeds] for alg in algs]
@@ -120,14 +130,15 @@ def main():
                 best_all = max(best_all, max(scores))
                 row += [f"{fmt_score(max(scores))} / {fmt_score(statistics.median(scores))}",
                         f"{1000 * cpu:.0f}"]
-            target = pub if pub is not None else max(ea_scores)
+            target = pub if pub is not None else max(ea_scores, default=float("-inf"))
             total += 1
             reach += best_all >= target
-            faster += min(cpu_medians) <= ea_cpu
+            faster += ea_cpu is not None and min(cpu_medians) <= ea_cpu
             print("| " + " | ".join(row) + " |", flush=True)
     print(f"\n{total} instances: our best of all runs ≥ {'published' if published else 'EA4OP best'} "
           f"on {reach}; our fastest algorithm's median CPU ≤ EA4OP's on {faster}"
-          + (f"; {refused} more refused by armsp." if refused else "."))
+          + (f"; {refused} more refused by armsp" if refused else "")
+          + (f"; EA4OP failed on {ea4op_failed}" if ea4op_failed else "") + ".")
 
 
 if __name__ == "__main__":
