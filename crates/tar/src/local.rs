@@ -49,7 +49,7 @@ impl TarContext<'_> {
             let m = r.len();
             // 2-opt: reverse r[i..=j].
             let found = if full {
-                self.two_opt_full(&r, (t, w, cost), budget)
+                self.two_opt_full(&r, &mut pos, (t, w, cost), budget)
             } else if inserted_last {
                 None
             } else {
@@ -235,14 +235,46 @@ impl TarContext<'_> {
         (nt <= budget && nc < cost - 1e-12).then_some((nt, nw, nc))
     }
 
-    /// The first improving 2-opt move in lexicographic `(i, j)` order (sparse networks).
-    fn two_opt_full(&self, r: &[usize], state: State, budget: f64) -> Option<TwoOpt> {
+    /// The first improving 2-opt move in lexicographic `(i, j)` order. A move needs the edge
+    /// `(r[i-1], r[j])`, so on a sparse network only the neighbours of `r[i-1]` on the route
+    /// are tried as `r[j]`, the smallest improving `j` kept: the same move as the scan of every
+    /// pair, in O(m·degree). On a dense network every pair is scanned (the neighbours would
+    /// be all waypoints).
+    fn two_opt_full(
+        &self,
+        r: &[usize],
+        pos: &mut Vec<usize>,
+        state: State,
+        budget: f64,
+    ) -> Option<TwoOpt> {
         let m = r.len();
-        for i in 1..m.saturating_sub(1) {
-            for j in i + 1..m - 1 {
-                if let Some(new) = self.two_opt_gain(r, i, j, state, budget) {
-                    return Some((i, j, new));
+        if self.dense {
+            for i in 1..m.saturating_sub(1) {
+                for j in i + 1..m - 1 {
+                    if let Some(new) = self.two_opt_gain(r, i, j, state, budget) {
+                        return Some((i, j, new));
+                    }
                 }
+            }
+            return None;
+        }
+        if m < 4 {
+            return None;
+        }
+        index_route(pos, self.n, r);
+        for i in 1..m - 1 {
+            let mut first: Option<TwoOpt> = None;
+            for &(c, _) in &self.adjacency[r[i - 1]] {
+                let j = pos[c];
+                if j == usize::MAX || j <= i || j > m - 2 || first.is_some_and(|f| f.1 < j) {
+                    continue;
+                }
+                if let Some(new) = self.two_opt_gain(r, i, j, state, budget) {
+                    first = Some((i, j, new));
+                }
+            }
+            if first.is_some() {
+                return first;
             }
         }
         None
@@ -264,11 +296,7 @@ impl TarContext<'_> {
         if m < 4 {
             return None;
         }
-        pos.clear();
-        pos.resize(self.n, usize::MAX);
-        for (k, &v) in r.iter().enumerate().take(m - 1) {
-            pos[v] = k;
-        }
+        index_route(pos, self.n, r);
         let prune = !self.edge_weighted;
         for p in 0..m - 1 {
             let (x, succ) = (r[p], r[p + 1]);
@@ -304,5 +332,15 @@ impl TarContext<'_> {
             }
         }
         None
+    }
+}
+
+/// `pos[v]` = the index of waypoint `v` on route `r` (`usize::MAX` when off it; a closed
+/// tour's start at 0), the route's last waypoint left out (no move starts after it).
+fn index_route(pos: &mut Vec<usize>, n: usize, r: &[usize]) {
+    pos.clear();
+    pos.resize(n, usize::MAX);
+    for (k, &v) in r.iter().enumerate().take(r.len().saturating_sub(1)) {
+        pos[v] = k;
     }
 }
