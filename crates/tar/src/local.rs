@@ -344,3 +344,103 @@ fn index_route(pos: &mut Vec<usize>, n: usize, r: &[usize]) {
         pos[v] = k;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use super::*;
+    use crate::decode::Decoder;
+    use crate::objective::Objective;
+    use armsp_environment::network::{Network, NetworkFile};
+
+    /// 14 waypoints on a ring, each joined to its two neighbours either side (degree 4), with
+    /// a task on every third edge: a sparse network.
+    fn ring() -> Network {
+        let n = 14;
+        let nodes: Vec<String> = (0..n)
+            .map(|i| {
+                let a = std::f64::consts::TAU * i as f64 / n as f64;
+                format!(
+                    r#"{{"id": {i}, "x": {:.3}, "y": {:.3}}}"#,
+                    500.0 * a.cos(),
+                    400.0 * a.sin()
+                )
+            })
+            .collect();
+        let mut edges = Vec::new();
+        for i in 0..n {
+            for k in [1, 2] {
+                let task = if (i + k) % 3 == 0 {
+                    r#", "task": {"value": 3}"#
+                } else {
+                    ""
+                };
+                edges.push(format!(r#"{{"from": {i}, "to": {}{task}}}"#, (i + k) % n));
+            }
+        }
+        let json = format!(
+            r#"{{"speed_mps": 1, "budget_s": 100000, "start": 0, "destination": 7, "nodes": [{}], "edges": [{}]}}"#,
+            nodes.join(","),
+            edges.join(",")
+        );
+        let file: NetworkFile = serde_json::from_str(&json).unwrap();
+        Network::from_file(&file).unwrap()
+    }
+
+    /// The sparse 2-opt finds the same first move as the scan of every `(i, j)` pair, on 500
+    /// random walks of the ring (improving moves included: they must be found, not only
+    /// agreed on as absent).
+    #[test]
+    fn sparse_two_opt_is_the_lexicographic_scan() {
+        let net = ring();
+        let ctx = TarContext::new(&net, Objective::default(), Decoder::BudgetAware, true);
+        assert!(!ctx.dense);
+        let mut seed: u64 = 7;
+        let mut next = |k: usize| {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            ((seed >> 33) as usize) % k
+        };
+        let (mut found, mut pos) = (0, Vec::new());
+        for _ in 0..500 {
+            let mut r = vec![0];
+            let mut seen = vec![false; ctx.n];
+            seen[0] = true;
+            let len = 3 + next(10);
+            while r.len() < len {
+                let cur = *r.last().unwrap();
+                let free: Vec<usize> = ctx.adjacency[cur]
+                    .iter()
+                    .map(|&(v, _)| v)
+                    .filter(|&v| !seen[v])
+                    .collect();
+                if free.is_empty() {
+                    break;
+                }
+                let v = free[next(free.len())];
+                seen[v] = true;
+                r.push(v);
+            }
+            let (t, w) = ctx.time_weight(&r);
+            let state = (t, w, ctx.cost_of(t, w));
+            let mut scan = None;
+            'scan: for i in 1..r.len().saturating_sub(1) {
+                for j in i + 1..r.len() - 1 {
+                    if let Some(new) = ctx.two_opt_gain(&r, i, j, state, ctx.budget) {
+                        scan = Some((i, j, new));
+                        break 'scan;
+                    }
+                }
+            }
+            found += usize::from(scan.is_some());
+            assert_eq!(
+                ctx.two_opt_full(&r, &mut pos, state, ctx.budget),
+                scan,
+                "{r:?}"
+            );
+        }
+        assert!(found >= 50, "only {found} walks with an improving move");
+    }
+}
