@@ -92,9 +92,13 @@ pub struct TarConfig {
     pub seed_shortest: bool,
     /// Iterations `t_max`.
     pub iterations: usize,
-    /// Stop a run once this many iterations in a row found no better route (SPEC §4,
-    /// termination); 0: never, always `iterations` (the thesis as written).
+    /// Stop a run of GA, BBO, PSO, DE or a user's solver once this many iterations in a row
+    /// found no better route (SPEC §4, termination); 0: never, always `iterations` (the
+    /// thesis as written).
     pub stagnation_window: usize,
+    /// The same for the ant colony, 0 (never) by default: ants improve after long idle spells
+    /// (docs/MODEL.md, "Stopping on stagnation").
+    pub aco_stagnation_window: usize,
     /// Evaluate populations in parallel.
     pub parallel: bool,
     /// PSO parameters.
@@ -120,6 +124,7 @@ impl Default for TarConfig {
             seed_shortest: true,
             iterations: 100,
             stagnation_window: STAGNATION_WINDOW,
+            aco_stagnation_window: 0,
             parallel: false,
             pso: PsoConfig::tar_thesis(),
             ga: GaConfig::default(),
@@ -149,6 +154,7 @@ impl TarConfig {
             improve: false,
             seed_shortest: false,
             stagnation_window: 0,
+            aco_stagnation_window: 0,
             ga: GaConfig {
                 operators: vec![
                     MutationOp::Insertion,
@@ -174,11 +180,15 @@ impl TarConfig {
     /// Checks the planner's own settings (solver parameters are checked when a run starts).
     pub fn validate(&self) -> Result<(), TarError> {
         self.objective.validate().map_err(TarError::Config)?;
-        if self.stagnation_window > 1_000_000 {
-            return Err(TarError::Config(format!(
-                "tar.stagnation_window = {} (allowed: 0 (never) to 1000000)",
-                self.stagnation_window
-            )));
+        for (key, w) in [
+            ("stagnation_window", self.stagnation_window),
+            ("aco_stagnation_window", self.aco_stagnation_window),
+        ] {
+            if w > 1_000_000 {
+                return Err(TarError::Config(format!(
+                    "tar.{key} = {w} (allowed: 0 (never) to 1000000)"
+                )));
+            }
         }
         if self.iterations == 0 || self.iterations > 1_000_000 {
             return Err(TarError::Config(format!(
@@ -252,10 +262,11 @@ impl<'a> Planner<'a> {
         &self.config
     }
 
-    /// The termination of every run: `iterations`, and the stagnation stop when on.
-    fn termination(&self) -> Termination {
+    /// The termination of a run: `iterations`, and the stagnation stop after `window` idle
+    /// iterations when it is not 0.
+    fn termination(&self, window: usize) -> Termination {
         let t = Termination::iterations(self.config.iterations);
-        match self.config.stagnation_window {
+        match window {
             0 => t,
             w => t.with_stagnation(Stagnation::new(w, 0.0)),
         }
@@ -332,7 +343,7 @@ impl<'a> Planner<'a> {
             Vec::new()
         };
         let run = Executor::new(&problem, solver)
-            .termination(self.termination())
+            .termination(self.termination(self.config.stagnation_window))
             .seed(seed)
             .parallel(self.config.parallel)
             .warm_start(warm)
@@ -359,7 +370,11 @@ impl<'a> Planner<'a> {
             config: self.config.aco.clone(),
             parallel: self.config.parallel,
         };
-        let r = aco.run(&problem, &self.termination(), seed)?;
+        let r = aco.run(
+            &problem,
+            &self.termination(self.config.aco_stagnation_window),
+            seed,
+        )?;
         self.finish(
             "aco",
             r.best,

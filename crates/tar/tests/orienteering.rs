@@ -100,9 +100,10 @@ fn metaheuristics_reach_98_5_percent_in_median_and_the_optimum_at_best() {
     }
 }
 
-/// The stagnation stop (SPEC §4, termination): by default a run ends the first time
-/// `stagnation_window` iterations in a row found no better route; the thesis as written
-/// (`stagnation_window = 0`) runs every iteration.
+/// The stagnation stop (SPEC §4, termination): by default a run of GA, BBO or PSO ends the
+/// first time `stagnation_window` iterations in a row found no better route, and the ant
+/// colony runs every iteration unless `aco_stagnation_window` is set; the thesis as written
+/// (both 0) runs every iteration.
 #[test]
 fn a_run_stops_on_stagnation_and_the_thesis_preset_runs_every_iteration() {
     let (name, net, _) = instances()
@@ -110,8 +111,21 @@ fn a_run_stops_on_stagnation_and_the_thesis_preset_runs_every_iteration() {
         .find(|(n, _, _)| n == "eil51-gen3-50")
         .unwrap();
     let window = armsp_tar::STAGNATION_WINDOW;
+    let with_aco_stop = TarConfig {
+        aco_stagnation_window: window,
+        ..max_weight()
+    };
+    let aco = Planner::new(&net, max_weight())
+        .unwrap()
+        .plan(Algorithm::Aco, 1)
+        .unwrap();
+    assert_eq!(
+        aco.history.len(),
+        101,
+        "the ant colony runs every iteration by default"
+    );
     for alg in Algorithm::METAHEURISTICS {
-        let r = Planner::new(&net, max_weight())
+        let r = Planner::new(&net, with_aco_stop.clone())
             .unwrap()
             .plan(alg, 1)
             .unwrap();
