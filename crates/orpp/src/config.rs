@@ -274,6 +274,18 @@ pub struct OrppConfig {
     /// refines, with this standard deviation as a fraction of each control-point bound's width
     /// (0: uniformly over the bounds, as a first plan).
     pub replan_spread: f64,
+    /// `preset = "mission"`: a first plan whose straight line passes the reference check is a
+    /// local search around it (`replan_population`, drawn with `local_spread`, stopped after
+    /// `local_window` idle iterations, at most `iterations`); the population-wide search runs
+    /// only when the straight line fails, or the local search finds nothing feasible
+    /// (docs/MODEL.md, "First plans").
+    pub local_first: bool,
+    /// `preset = "mission"`, `local_first`: the local first plan's spread around the straight
+    /// line, a fraction of each control-point bound's width.
+    pub local_spread: f64,
+    /// `preset = "mission"`, `local_first`: iterations without a relative improvement of
+    /// `stagnation_tol` after which the local first plan stops.
+    pub local_window: usize,
     /// PSO parameters.
     pub pso: PsoConfig,
     /// BBO parameters.
@@ -315,6 +327,9 @@ impl Default for OrppConfig {
             plan_population: 40,
             replan_population: 20,
             replan_spread: 0.05,
+            local_first: true,
+            local_spread: 0.1,
+            local_window: 20,
             pso: PsoConfig::default(),
             bbo: BboConfig::default(),
             de: DeConfig::default(),
@@ -418,6 +433,13 @@ impl OrppConfig {
         count("plan_population", self.plan_population, 4, 100_000)?;
         count("replan_population", self.replan_population, 4, 100_000)?;
         range("replan_spread", self.replan_spread, 0.0, 1.0)?;
+        if !(self.local_spread > 0.0 && self.local_spread <= 1.0) {
+            return Err(OrppError::Config(format!(
+                "orpp.local_spread = {} (allowed: above 0 and at most 1)",
+                self.local_spread
+            )));
+        }
+        count("local_window", self.local_window, 1, 100_000)?;
         // Every solver's table, with the full key in the message.
         let dim = 3 * (self.control_points - 2);
         for alg in OrppAlgorithm::ALL {
@@ -455,6 +477,23 @@ impl OrppConfig {
     /// (`repair_first`, under the mission preset only: the thesis re-plans in full).
     pub fn repairs_first(&self) -> bool {
         self.repair_first && self.preset == Preset::Mission
+    }
+
+    /// Whether a first plan whose straight line passes the reference check is a local search
+    /// around it (`local_first`, under the mission preset only).
+    pub fn plans_locally_first(&self) -> bool {
+        self.local_first && self.preset == Preset::Mission
+    }
+
+    /// The budget of a local first plan ([`Self::plans_locally_first`]): at most `iterations`,
+    /// stopped after `local_window` idle iterations, drawn with `local_spread` around the
+    /// straight line (its population is `replan_population`).
+    pub fn local_plan_budget(&self) -> SearchBudget {
+        SearchBudget {
+            iterations: self.iterations,
+            stagnation: Some((self.local_window, self.stagnation_tol)),
+            spread: Some(self.local_spread),
+        }
     }
 
     /// The budget of a warm re-plan of a path that is still feasible.

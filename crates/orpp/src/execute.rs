@@ -27,7 +27,7 @@ use crate::kinematics::{
     REF_LEN_M, SegmentMotion, depth_excess, pitch_excess, seg_point_distance, turn,
 };
 use crate::leg::{LegProblem, LegView};
-use crate::planner::{LegPlan, SolverFactory, plan_leg, plan_leg_with_fallback};
+use crate::planner::{self, LegPlan, SolverFactory, plan_leg};
 use crate::violations::Violations;
 
 /// The true world a leg is executed in.
@@ -439,14 +439,7 @@ pub fn plan_at(
     let (grid, _) = sensed_grid(world, t, leg_region(cfg, world.map, start, target));
     let estimates = world.obstacles.sense(&start, t);
     let leg = LegProblem::new(world.view(&grid, &estimates, t, None), cfg, start, target)?;
-    plan_leg_with_fallback(
-        &leg,
-        make_solver(cfg.plan_population()),
-        Some(make_solver(None)),
-        &cfg.plan_budget(),
-        request.seed,
-        Vec::new(),
-    )
+    planner::first_plan(&leg, make_solver, request.seed, Vec::new())
 }
 
 impl World<'_> {
@@ -534,11 +527,9 @@ fn execute(
         (None, Some((x, e))) if e.feasible => (reused_plan(&leg, x), None),
         // An infeasible initial plan seeds the new one.
         (None, stale) => {
-            let p = plan_leg_with_fallback(
+            let p = planner::first_plan(
                 &leg,
-                make_solver(cfg.plan_population()),
-                Some(make_solver(None)),
-                &cfg.plan_budget(),
+                make_solver,
                 seed,
                 stale.map(|(x, _)| x).into_iter().collect(),
             )?;
@@ -645,6 +636,7 @@ fn reused_plan<C: armsp_environment::current::CurrentSampler>(
             reference_cost: eval.cost,
             rank: 0,
         },
+        search: crate::planner::FirstSearch::Population,
     }
 }
 
@@ -1135,14 +1127,7 @@ impl Flight<'_, '_> {
             match repair {
                 Some(r) if r.eval.feasible => (r, PlanKind::Repair),
                 repair => {
-                    let mut p = plan_leg_with_fallback(
-                        &leg,
-                        (self.make_solver)(cfg.plan_population()),
-                        Some((self.make_solver)(None)),
-                        &cfg.plan_budget(),
-                        seed,
-                        warm,
-                    )?;
+                    let mut p = planner::first_plan(&leg, self.make_solver, seed, warm)?;
                     // The record accounts for both searches.
                     if let Some(r) = repair {
                         p.evals += r.evals;
@@ -1272,14 +1257,7 @@ impl Flight<'_, '_> {
             return Ok(());
         };
         let seed = self.seed ^ 0xB4C4_0000_u64.wrapping_add(self.updates);
-        let p = plan_leg_with_fallback(
-            &leg,
-            (self.make_solver)(cfg.plan_population()),
-            Some((self.make_solver)(None)),
-            &cfg.plan_budget(),
-            seed,
-            Vec::new(),
-        )?;
+        let p = planner::first_plan(&leg, self.make_solver, seed, Vec::new())?;
         self.cpu += p.cpu_s;
         self.attempts += 1;
         let path = leg.points(&p.x);

@@ -34,5 +34,5 @@ pub use execute::{
 };
 pub use faults::{Fault, Faults};
 pub use leg::{LegProblem, LegView};
-pub use planner::{FidelityCheck, LegPlan, SolverFactory, plan_builtin, plan_leg};
+pub use planner::{FidelityCheck, FirstSearch, LegPlan, SolverFactory, plan_builtin, plan_leg};
 pub use violations::Violations;

@@ -73,6 +73,21 @@ pub struct LegPlan {
     pub from_reference: bool,
     /// The adopted path at the two fidelities.
     pub fidelity: FidelityCheck,
+    /// Which search made the plan ([`first_plan`]).
+    pub search: FirstSearch,
+}
+
+/// Which search a plan came from ([`first_plan`]; docs/MODEL.md, "First plans").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FirstSearch {
+    /// The population-wide search (or the search a caller of [`plan_leg`] asked for): the
+    /// straight line failed the reference check, or no local first plan was asked for.
+    Population,
+    /// The local search around a feasible straight line.
+    Local,
+    /// The local search found nothing feasible; the population-wide search followed.
+    LocalThenPopulation,
 }
 
 /// The built-in solver for `alg` with the configuration's parameters.
@@ -283,7 +298,70 @@ pub fn plan_leg_with_fallback<C: CurrentSampler, S: Solver>(
         history: run.history,
         from_reference,
         fidelity,
+        search: FirstSearch::Population,
     })
+}
+
+/// A first plan of `leg` (and a full re-plan: of a path new information made infeasible, or
+/// of the way back), with solvers from `make` (docs/MODEL.md, "First plans"). Under
+/// [`OrppConfig::plans_locally_first`], when the straight line passes the reference check,
+/// a local search around it and the `warm` paths ([`OrppConfig::local_plan_budget`], the
+/// re-plan population) is the plan; otherwise — or when that search adopts nothing feasible,
+/// or without `local_first` — the population-wide search of [`plan_leg_with_fallback`]
+/// (`plan_population` within [`OrppConfig::plan_budget`], the solver's own population for the
+/// fallback), seeded with `warm` and the local search's best. The record counts both searches.
+pub fn first_plan<C: CurrentSampler>(
+    leg: &LegProblem<'_, C>,
+    make: &SolverFactory<'_>,
+    seed: u64,
+    mut warm: Vec<Vec<f64>>,
+) -> Result<LegPlan, OrppError> {
+    let cfg = leg.config();
+    let cpu0 = cpu_time::ThreadTime::try_now().ok();
+    let mut local = None;
+    if cfg.plans_locally_first() {
+        let line = leg.straight_line();
+        if leg.evaluate(&line).feasible {
+            let mut seeds = vec![line];
+            seeds.extend(warm.iter().cloned());
+            let p = plan_leg(
+                leg,
+                make(cfg.replan_population()),
+                &cfg.local_plan_budget(),
+                seed,
+                seeds,
+            )?;
+            if !p.eval.feasible {
+                warm.push(p.x.clone());
+            }
+            local = Some(p);
+        }
+    }
+    let mut plan = match local {
+        Some(mut p) if p.eval.feasible => {
+            p.search = FirstSearch::Local;
+            p
+        }
+        local => {
+            let mut p = plan_leg_with_fallback(
+                leg,
+                make(cfg.plan_population()),
+                Some(make(None)),
+                &cfg.plan_budget(),
+                seed,
+                warm,
+            )?;
+            if let Some(l) = local {
+                p.evals += l.evals;
+                p.search = FirstSearch::LocalThenPopulation;
+            }
+            p
+        }
+    };
+    if let (Some(a), Some(b)) = (cpu0, cpu_time::ThreadTime::try_now().ok()) {
+        plan.cpu_s = b.duration_since(a).as_secs_f64();
+    }
+    Ok(plan)
 }
 
 /// What a plan of `x` carries of its path: the control points, the reference evaluation and

@@ -76,7 +76,9 @@ fn round_trips_json_and_toml() {
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("n.toml");
     std::fs::write(&p, toml_text).unwrap();
-    assert_eq!(Network::read(&p).unwrap(), net);
+    let read = Network::read(&p);
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert_eq!(read.unwrap(), net);
 }
 
 #[test]
