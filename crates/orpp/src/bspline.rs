@@ -89,6 +89,7 @@ impl SampledBasis {
     #[inline]
     pub fn eval_into(&self, cps: &[Vec3], out: &mut Vec<Vec3>) {
         out.clear();
+        out.reserve(self.span.len());
         for (j, &s) in self.span.iter().enumerate() {
             let w = &self.weights[j * self.k..(j + 1) * self.k];
             let mut p = Vec3::zeros();
