@@ -270,6 +270,9 @@ pub struct OrppConfig {
     pub plan_population: usize,
     /// `preset = "mission"`: population of a warm re-plan of a path that is still feasible.
     pub replan_population: usize,
+    /// `preset = "mission"`: iterations without a relative improvement of `stagnation_tol`
+    /// after which a warm re-plan (or a repair) stops.
+    pub replan_window: usize,
     /// `preset = "mission"`: a warm re-plan draws its initial population around the path it
     /// refines, with this standard deviation as a fraction of each control-point bound's width
     /// (0: uniformly over the bounds, as a first plan).
@@ -326,6 +329,7 @@ impl Default for OrppConfig {
             stagnation_tol: 1e-5,
             plan_population: 40,
             replan_population: 20,
+            replan_window: 15,
             replan_spread: 0.05,
             local_first: true,
             local_spread: 0.1,
@@ -432,6 +436,7 @@ impl OrppConfig {
         range("stagnation_tol", self.stagnation_tol, 0.0, 1.0)?;
         count("plan_population", self.plan_population, 4, 100_000)?;
         count("replan_population", self.replan_population, 4, 100_000)?;
+        count("replan_window", self.replan_window, 1, 100_000)?;
         range("replan_spread", self.replan_spread, 0.0, 1.0)?;
         if !(self.local_spread > 0.0 && self.local_spread <= 1.0) {
             return Err(OrppError::Config(format!(
@@ -496,11 +501,12 @@ impl OrppConfig {
         }
     }
 
-    /// The budget of a warm re-plan of a path that is still feasible.
+    /// The budget of a warm re-plan of a path that is still feasible (and of a repair): at
+    /// most `replan_iterations`, stopped after `replan_window` idle iterations.
     pub fn replan_budget(&self) -> SearchBudget {
         SearchBudget {
             iterations: self.replan_iterations,
-            stagnation: self.stagnation(),
+            stagnation: self.stagnation().map(|(_, tol)| (self.replan_window, tol)),
             spread: (self.preset == Preset::Mission && self.replan_spread > 0.0)
                 .then_some(self.replan_spread),
         }

@@ -1,6 +1,6 @@
 //! First plans (`orpp.local_first`, docs/MODEL.md "First plans"): a leg whose straight line
 //! passes the reference check is planned by a local search around it; any other by the
-//! population-wide search.
+//! population-wide search. And the warm re-plan's own stagnation window (`orpp.replan_window`).
 #![allow(clippy::unwrap_used)]
 
 use armsp_environment::Vec3;
@@ -113,4 +113,50 @@ fn the_thesis_preset_never_plans_locally() {
     };
     let e = bad.validate().unwrap_err().to_string();
     assert!(e.contains("orpp.local_spread"), "{e}");
+}
+
+#[test]
+fn warm_re_plans_stop_after_their_own_window() {
+    let cfg = OrppConfig::default();
+    let b = cfg.replan_budget();
+    assert_eq!(b.iterations, cfg.replan_iterations);
+    assert_eq!(b.stagnation, Some((cfg.replan_window, cfg.stagnation_tol)));
+    assert_eq!(cfg.clone().thesis().replan_budget().stagnation, None);
+    // From the straight line in a uniform current (already the fastest track) a warm re-plan
+    // finds nothing and stops after its window: the population and 15 iterations of it.
+    let map = map(false);
+    let mask = map.coast_mask(cfg.clearance_m);
+    let current = UniformCurrent(Vec3::new(0.2, 0.4, 0.0));
+    let view = LegView {
+        map: &map,
+        mask: &mask,
+        current: &current,
+        obstacles: &[],
+        t0: 0.0,
+        incoming: None,
+    };
+    let (a, b) = (
+        Vec3::new(500.0, 1000.0, 10.0),
+        Vec3::new(2500.0, 1200.0, 20.0),
+    );
+    let leg = LegProblem::new(view, &cfg, a, b).unwrap();
+    for alg in OrppAlgorithm::ALL {
+        let p = armsp_orpp::plan_leg(
+            &leg,
+            armsp_orpp::planner::solver_with_population(alg, &cfg, cfg.replan_population()),
+            &cfg.replan_budget(),
+            7,
+            vec![leg.straight_line()],
+        )
+        .unwrap();
+        assert!(p.eval.feasible, "{alg:?}");
+        assert_eq!(p.stop, armsp_metaheur::StopReason::Stagnation, "{alg:?}");
+        assert_eq!(p.evals, 20 + 15 * 20, "{alg:?}");
+    }
+    let bad = OrppConfig {
+        replan_window: 0,
+        ..OrppConfig::default()
+    };
+    let e = bad.validate().unwrap_err().to_string();
+    assert!(e.contains("orpp.replan_window"), "{e}");
 }
