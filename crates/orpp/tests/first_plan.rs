@@ -24,14 +24,13 @@ fn map(wall: bool) -> TerrainMap {
     TerrainMap::from_values(n, n, 10.0, v).unwrap()
 }
 
-/// The first plan of the leg (500, 1000) → (2500, 1200) in a uniform cross current, and the
-/// straight line's cost at the reference.
-fn plan(wall: bool, local_first: bool, alg: OrppAlgorithm, seed: u64) -> (LegPlan, f64, bool) {
+/// `f` on the leg (500, 1000) → (2500, 1200) of [`map`] in a uniform cross current.
+fn on_leg<R>(
+    wall: bool,
+    cfg: &OrppConfig,
+    f: impl FnOnce(&LegProblem<'_, UniformCurrent>) -> R,
+) -> R {
     let map = map(wall);
-    let cfg = OrppConfig {
-        local_first,
-        ..OrppConfig::default()
-    };
     let mask = map.coast_mask(cfg.clearance_m);
     let current = UniformCurrent(Vec3::new(0.2, 0.4, 0.0));
     let view = LegView {
@@ -46,11 +45,21 @@ fn plan(wall: bool, local_first: bool, alg: OrppAlgorithm, seed: u64) -> (LegPla
         Vec3::new(500.0, 1000.0, 10.0),
         Vec3::new(2500.0, 1200.0, 20.0),
     );
-    let leg = LegProblem::new(view, &cfg, a, b).unwrap();
-    let line = leg.evaluate(&leg.straight_line());
-    let make = factory(alg, &cfg);
-    let p = first_plan(&leg, &make, seed, Vec::new()).unwrap();
-    (p, line.cost, line.feasible)
+    f(&LegProblem::new(view, cfg, a, b).unwrap())
+}
+
+/// The first plan of the leg, and the straight line's cost and feasibility at the reference.
+fn plan(wall: bool, local_first: bool, alg: OrppAlgorithm, seed: u64) -> (LegPlan, f64, bool) {
+    let cfg = OrppConfig {
+        local_first,
+        ..OrppConfig::default()
+    };
+    on_leg(wall, &cfg, |leg| {
+        let line = leg.evaluate(&leg.straight_line());
+        let make = factory(alg, &cfg);
+        let p = first_plan(leg, &make, seed, Vec::new()).unwrap();
+        (p, line.cost, line.feasible)
+    })
 }
 
 #[test]
@@ -124,35 +133,21 @@ fn warm_re_plans_stop_after_their_own_window() {
     assert_eq!(cfg.clone().thesis().replan_budget().stagnation, None);
     // From the straight line in a uniform current (already the fastest track) a warm re-plan
     // finds nothing and stops after its window: the population and 15 iterations of it.
-    let map = map(false);
-    let mask = map.coast_mask(cfg.clearance_m);
-    let current = UniformCurrent(Vec3::new(0.2, 0.4, 0.0));
-    let view = LegView {
-        map: &map,
-        mask: &mask,
-        current: &current,
-        obstacles: &[],
-        t0: 0.0,
-        incoming: None,
-    };
-    let (a, b) = (
-        Vec3::new(500.0, 1000.0, 10.0),
-        Vec3::new(2500.0, 1200.0, 20.0),
-    );
-    let leg = LegProblem::new(view, &cfg, a, b).unwrap();
-    for alg in OrppAlgorithm::ALL {
-        let p = armsp_orpp::plan_leg(
-            &leg,
-            armsp_orpp::planner::solver_with_population(alg, &cfg, cfg.replan_population()),
-            &cfg.replan_budget(),
-            7,
-            vec![leg.straight_line()],
-        )
-        .unwrap();
-        assert!(p.eval.feasible, "{alg:?}");
-        assert_eq!(p.stop, armsp_metaheur::StopReason::Stagnation, "{alg:?}");
-        assert_eq!(p.evals, 20 + 15 * 20, "{alg:?}");
-    }
+    on_leg(false, &cfg, |leg| {
+        for alg in OrppAlgorithm::ALL {
+            let p = armsp_orpp::plan_leg(
+                leg,
+                armsp_orpp::planner::solver_with_population(alg, &cfg, cfg.replan_population()),
+                &cfg.replan_budget(),
+                7,
+                vec![leg.straight_line()],
+            )
+            .unwrap();
+            assert!(p.eval.feasible, "{alg:?}");
+            assert_eq!(p.stop, armsp_metaheur::StopReason::Stagnation, "{alg:?}");
+            assert_eq!(p.evals, 20 + 15 * 20, "{alg:?}");
+        }
+    });
     let bad = OrppConfig {
         replan_window: 0,
         ..OrppConfig::default()
