@@ -318,50 +318,46 @@ pub fn first_plan<C: CurrentSampler>(
 ) -> Result<LegPlan, OrppError> {
     let cfg = leg.config();
     let cpu0 = cpu_time::ThreadTime::try_now().ok();
-    let mut local = None;
+    let with_cpu = |mut plan: LegPlan| {
+        if let (Some(a), Some(b)) = (cpu0, cpu_time::ThreadTime::try_now().ok()) {
+            plan.cpu_s = b.duration_since(a).as_secs_f64();
+        }
+        plan
+    };
+    // Evaluations of a local search that adopted nothing feasible.
+    let mut local_evals = None;
     if cfg.plans_locally_first() {
         let line = leg.straight_line();
         if leg.evaluate(&line).feasible {
-            let mut seeds = vec![line];
-            seeds.extend(warm.iter().cloned());
-            let p = plan_leg(
+            let seeds = std::iter::once(line).chain(warm.iter().cloned()).collect();
+            let mut p = plan_leg(
                 leg,
                 make(cfg.replan_population()),
                 &cfg.local_plan_budget(),
                 seed,
                 seeds,
             )?;
-            if !p.eval.feasible {
-                warm.push(p.x.clone());
+            if p.eval.feasible {
+                p.search = FirstSearch::Local;
+                return Ok(with_cpu(p));
             }
-            local = Some(p);
+            local_evals = Some(p.evals);
+            warm.push(p.x);
         }
     }
-    let mut plan = match local {
-        Some(mut p) if p.eval.feasible => {
-            p.search = FirstSearch::Local;
-            p
-        }
-        local => {
-            let mut p = plan_leg_with_fallback(
-                leg,
-                make(cfg.plan_population()),
-                Some(make(None)),
-                &cfg.plan_budget(),
-                seed,
-                warm,
-            )?;
-            if let Some(l) = local {
-                p.evals += l.evals;
-                p.search = FirstSearch::LocalThenPopulation;
-            }
-            p
-        }
-    };
-    if let (Some(a), Some(b)) = (cpu0, cpu_time::ThreadTime::try_now().ok()) {
-        plan.cpu_s = b.duration_since(a).as_secs_f64();
+    let mut p = plan_leg_with_fallback(
+        leg,
+        make(cfg.plan_population()),
+        Some(make(None)),
+        &cfg.plan_budget(),
+        seed,
+        warm,
+    )?;
+    if let Some(e) = local_evals {
+        p.evals += e;
+        p.search = FirstSearch::LocalThenPopulation;
     }
-    Ok(plan)
+    Ok(with_cpu(p))
 }
 
 /// What a plan of `x` carries of its path: the control points, the reference evaluation and
