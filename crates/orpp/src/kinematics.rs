@@ -148,13 +148,17 @@ impl SegmentMotion {
 ///
 /// In the horizontal plane, with `r` the water-relative speed along the track, `ce` and `k`
 /// the along-track current and the squared cross-track current, the ground speed is `ce + r`
-/// and the surge (ground velocity along the heading) is `r (r + ce) / √(r² + k)`, increasing
-/// in `r` when `ce ≥ 0` (a following current, the only case in which surge can exceed a
-/// limit above the water speed). The root of `r²(r + ce)² = u²(r² + k)` below the full-speed
-/// `r` is found by Newton's method from the right, which converges monotonically there (the
-/// polynomial is increasing and convex beyond the root); bisection covers the other cases.
-/// The target is `surge_max · (1 − 10⁻⁹)` so that rounding never leaves the result above the
-/// limit.
+/// and the surge (ground velocity along the heading) is `r (r + ce) / √(r² + k)`. The result
+/// is the largest root `r*` of `f(r) = r²(r + ce)² − u²(r² + k)` below the full-speed `r`
+/// (the fastest the vehicle may go). Every root has `r + ce ≥ u`, so `r* ≥ r₁ = u − ce`, and
+/// `f` is convex and increasing on `[max(r₁, 0), ∞)` beyond `r*` (its second derivative is
+/// at least `2(5u − ce)(u − ce)` there when `ce ≤ u`, and `2(ce² − u²)` when `ce > u`): so
+/// Newton's method from any point right of `r*` converges to it monotonically. It starts
+/// next to the root, at `r₁ + u k / (2 r₁²)` (the first-order root for a weak cross current),
+/// after one Newton step when that is still left of it (convexity puts the step on the
+/// right), and from the full-speed `r` when neither applies; bisection covers numerical
+/// failure. The target is `surge_max · (1 − 10⁻⁹)` so that rounding never leaves the result
+/// above the limit.
 pub fn throttled_speed(e: &Vec3, c: &Vec3, s: f64, surge_max: f64) -> f64 {
     let eh2 = e.x * e.x + e.y * e.y;
     if eh2 < 1e-12 || s.is_nan() || s <= 0.0 {
@@ -170,34 +174,50 @@ pub fn throttled_speed(e: &Vec3, c: &Vec3, s: f64, surge_max: f64) -> f64 {
     let u = surge_max * (1.0 - 1e-9);
     let u2 = u * u;
     let poly = |r: f64| r * r * (r + ce) * (r + ce) - u2 * (r * r + k);
+    let slope = |r: f64| 2.0 * r * ((r + ce) * (r + ce) + r * (r + ce) - u2);
     if poly(r_full) <= 0.0 {
         return s;
     }
+    // A start in (r*, r_full]: next to the root where the first-order guess allows.
     let mut r = r_full;
-    let mut solved = false;
-    if ce >= 0.0 {
-        for _ in 0..30 {
-            let p = poly(r);
-            if p <= 0.0 {
-                solved = true;
-                break;
+    let r1 = u - ce;
+    if r1 > 1e-9 * r_full {
+        let guess = r1 + u * k / (2.0 * r1 * r1);
+        if guess < r_full {
+            let p = poly(guess);
+            if p > 0.0 {
+                r = guess;
+            } else {
+                let dp = slope(guess);
+                let step = guess - p / dp;
+                if dp > 0.0 && step.is_finite() && step < r_full && poly(step) > 0.0 {
+                    r = step;
+                }
             }
-            let dp = 2.0 * r * ((r + ce) * (r + ce) + r * (r + ce) - u2);
-            if dp.is_nan() || dp <= 0.0 {
-                break;
-            }
-            let next = r - p / dp;
-            if next.is_nan() || next >= r || next <= 0.0 {
-                break;
-            }
-            if r - next < 1e-12 * r_full {
-                // Converged from the right: step once more past the root's rounding.
-                r = next - 1e-12 * r_full;
-                solved = poly(r) <= 0.0;
-                break;
-            }
-            r = next;
         }
+    }
+    let mut solved = false;
+    for _ in 0..30 {
+        let p = poly(r);
+        if p <= 0.0 {
+            solved = true;
+            break;
+        }
+        let dp = slope(r);
+        if dp.is_nan() || dp <= 0.0 {
+            break;
+        }
+        let next = r - p / dp;
+        if next.is_nan() || next >= r || next <= 0.0 {
+            break;
+        }
+        if r - next < 1e-12 * r_full {
+            // Converged from the right: step once more past the root's rounding.
+            r = next - 1e-12 * r_full;
+            solved = poly(r) <= 0.0;
+            break;
+        }
+        r = next;
     }
     if !solved {
         // Bisection on [0, r_full]: poly(0) = −u² k ≤ 0 < poly(r_full).

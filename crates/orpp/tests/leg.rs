@@ -145,6 +145,8 @@ proptest! {
             prop_assert_eq!(s, s_full);
         } else {
             prop_assert!(surge <= umax * (1.0 + 1e-12), "surge {} > {}", surge, umax);
+            // The fastest speed within the limit: surge at the limit, not below it.
+            prop_assert!(surge >= umax * (1.0 - 1e-6), "surge {} well below {}", surge, umax);
             prop_assert!(vr.norm() <= speed * (1.0 + 1e-9), "water speed {}", vr.norm());
         }
     }
