@@ -7,15 +7,17 @@ use super::{CurrentSampler, CurrentSnapshot, Tile, bracket};
 use crate::Vec3;
 
 /// Cells per tile side.
-const TILE: usize = 32;
+const TILE: usize = 16;
 
 /// A snapshot's field precomputed on a regular grid over a rectangular region and a range of
 /// layers.
 ///
-/// The grid is split into tiles of 32 × 32 cells, one per built layer. [`build`](Self::build)
-/// computes every tile up front; [`lazy`](Self::lazy) computes a tile the first time a query
-/// needs it — a path planner queries a corridor and a few depths, not the whole region. Either way a tile is a
-/// pure function of the snapshot, so answers never depend on the order of queries or threads.
+/// The grid is split into tiles of 16 × 16 cells (320 m at the default spacing, so that a
+/// path's corridor computes little of the field it never queries), one per built layer.
+/// [`build`](Self::build) computes every tile up front; [`lazy`](Self::lazy) computes a tile
+/// the first time a query needs it — a path planner queries a corridor and a few depths, not
+/// the whole region. Either way a tile is a pure function of the snapshot, so answers never
+/// depend on the order of queries or threads.
 ///
 /// With the default spacing (20 m, a seventh of the smallest vortex radius) the interpolated
 /// field is within 0.3 % of `max_speed_mps` of the analytic sum (see `docs/benchmarks.md`).
