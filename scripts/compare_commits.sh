@@ -2,7 +2,7 @@
 # Compares the cost and outcome of this checkout with another commit, both built and run now on
 # this machine (timings differ 3x between machines, so only a same-run comparison means much).
 #
-#   scripts/compare_commits.sh BASE [SEEDS] [MC_RUNS] [RUN_REPEATS]
+#   scripts/compare_commits.sh BASE [SEEDS] [MC_RUNS] [RUN_REPEATS] [MC_ALL_RUNS]
 #
 # BASE is any commit (e.g. 3c3be9d). It is built in a temporary git worktree (release profile)
 # and this checkout is built in place; then both binaries run the same commands:
@@ -12,7 +12,10 @@
 #      (`cpu_s`) and the CPU per re-plan, (cpu_s − first plan's cpu_s) / replan_attempts;
 #   3. the default mission, `armsp run --out DIR`, RUN_REPEATS times (default 5): median wall;
 #   4. `armsp montecarlo --runs MC_RUNS` (default 20) on configs/chapter5-montecarlo.toml with
-#      TAR pso / ORPP de: process CPU per mission, and successes.
+#      TAR pso / ORPP de: process CPU per mission, and successes;
+#   5. the chapter-5 Monte Carlo as experiment 2 runs it, every TAR x ORPP pair (16) on
+#      MC_ALL_RUNS worlds (default 5, 80 missions): process CPU per mission, successes, and the
+#      planning CPU per mission (runs.csv's cpu_tar_s + cpu_orpp_s) of each ORPP algorithm.
 # It prints each measure for both and the ratio BASE / this checkout.
 #
 # Commits before the pure-Rust default build (SPEC §6) need CMake, a C++ compiler and libclang
@@ -20,10 +23,11 @@
 # armsp binary already built from BASE instead of building it again.
 set -euo pipefail
 
-BASE=${1:?usage: scripts/compare_commits.sh BASE [SEEDS] [MC_RUNS] [RUN_REPEATS]}
+BASE=${1:?usage: scripts/compare_commits.sh BASE [SEEDS] [MC_RUNS] [RUN_REPEATS] [MC_ALL_RUNS]}
 SEEDS=${2:-5}
 MC_RUNS=${3:-20}
 REPEATS=${4:-5}
+MC_ALL=${5:-5}
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/armsp-compare.XXXXXX")
 trap 'git -C "$ROOT" worktree remove --force "$WORK/base" >/dev/null 2>&1 || true; rm -rf "$WORK"' EXIT
@@ -116,3 +120,31 @@ done
 cb=$(cat "$WORK/mc-cpu-base"); cn=$(cat "$WORK/mc-cpu-new")
 printf '%-44s %12.3f %12.3f %8s\n' "montecarlo: CPU s per mission ($MC_RUNS runs)" "$cb" "$cn" "$(ratio "$cb" "$cn")"
 printf '%-44s %12s %12s\n' "montecarlo: successes" "$(cat "$WORK/mc-ok-base" | tr ' ' /)" "$(cat "$WORK/mc-ok-new" | tr ' ' /)"
+
+for which in base new; do
+  bin=$BIN_BASE; [ "$which" = new ] && bin=$BIN_NEW
+  rm -rf "$WORK/mcall-$which"
+  TIMEFORMAT='%U %S'
+  { time "$bin" montecarlo --runs "$MC_ALL" --config "$MC" --out "$WORK/mcall-$which" > /dev/null 2>&1; } 2> "$WORK/mcall-time-$which"
+done
+python3 - "$WORK" "$MC_ALL" <<'EOF'
+import csv, collections, sys
+work, runs = sys.argv[1], int(sys.argv[2])
+res = {}
+for which in ("base", "new"):
+    u, s = open(f"{work}/mcall-time-{which}").read().split()[-2:]
+    rows = list(csv.DictReader(open(f"{work}/mcall-{which}/runs.csv")))
+    per = collections.defaultdict(list)
+    for r in rows:
+        per[r["orpp"]].append(float(r["cpu_tar_s"]) + float(r["cpu_orpp_s"]))
+    ok = sum(1 for r in rows if r.get("success", "").lower() == "true")
+    res[which] = ((float(u) + float(s)) / len(rows), ok, len(rows), {k: sum(v) / len(v) for k, v in per.items()})
+(cb, okb, nb, pb), (cn, okn, nn, pn) = res["base"], res["new"]
+label = f"montecarlo, 16 pairs: CPU s per mission ({runs} worlds)"
+print(f"{label:44s} {cb:12.3f} {cn:12.3f} {cb / cn:8.2f}")
+print(f"{'montecarlo, 16 pairs: successes':44s} {str(okb) + '/' + str(nb):>12s} {str(okn) + '/' + str(nn):>12s}")
+for k in ("pso", "bbo", "de", "fa"):
+    if k in pb and k in pn:
+        label = f"  planning CPU s per mission, ORPP {k}"
+        print(f"{label:44s} {pb[k]:12.3f} {pn[k]:12.3f} {pb[k] / pn[k]:8.2f}")
+EOF
