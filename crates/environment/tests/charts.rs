@@ -105,6 +105,21 @@ fn missing_and_mismatched_sidecars() {
     assert!(e.to_string().contains("sidecar"), "{e}");
     let e = Chart::from_bytes("x.png", bytes, Some("{\"width_m\": 1}")).unwrap_err();
     assert!(e.to_string().contains("missing field"), "{e}");
+    // Longitudes a full turn and more apart (seen while writing the sidecar fuzzing: nothing
+    // bounded them, the georeference's span was infinite and every local point mapped to NaN).
+    let right = include_str!("../charts/hook-passage-10km.json");
+    let wide = right
+        .replace(
+            "\"south_west_lon\": 148.9297243312091",
+            "\"south_west_lon\": -1e308",
+        )
+        .replace(
+            "\"north_east_lon\": 149.02543082776089",
+            "\"north_east_lon\": 1e308",
+        );
+    assert_ne!(wide, right);
+    let e = Chart::from_bytes("x.png", bytes, Some(&wide)).unwrap_err();
+    assert!(e.to_string().contains("longitudes"), "{e}");
 }
 
 #[test]

@@ -85,6 +85,10 @@ pub struct Chart {
     pub sidecar: Option<ChartSidecar>,
 }
 
+/// The longest side of a chart, pixels (the largest shipped chart is 2000 × 2000; at this size an
+/// RGBA image still decodes within the image decoder's default 512 MiB allocation limit).
+pub const MAX_CHART_SIDE: usize = 10_000;
+
 impl Chart {
     /// Opens a PNG or JPEG chart; a sidecar `<same stem>.json` next to it is read if present.
     pub fn open(path: &Path) -> Result<Chart> {
@@ -110,12 +114,34 @@ impl Chart {
         Chart::from_bytes(&name, &bytes, sidecar.as_deref())
     }
 
-    /// Decodes a chart from encoded image bytes and optional sidecar JSON text.
+    /// Decodes a chart from encoded image bytes and optional sidecar JSON text. A chart may be
+    /// at most [`MAX_CHART_SIDE`] pixels on a side: the size is read from the header first, so
+    /// that a file claiming a huge image is refused before anything is allocated for it.
     pub fn from_bytes(name: &str, bytes: &[u8], sidecar_json: Option<&str>) -> Result<Chart> {
-        let img = image::load_from_memory(bytes).map_err(|e| EnvError::Image {
+        let image_err = |message: String| EnvError::Image {
             path: name.to_string(),
-            message: e.to_string(),
-        })?;
+            message,
+        };
+        let reader = || {
+            image::ImageReader::new(std::io::Cursor::new(bytes))
+                .with_guessed_format()
+                .map_err(|e| image_err(e.to_string()))
+        };
+        let (w, h) = reader()?
+            .into_dimensions()
+            .map_err(|e| image_err(e.to_string()))?;
+        if w as usize > MAX_CHART_SIDE || h as usize > MAX_CHART_SIDE {
+            return Err(image_err(format!(
+                "the image is {w} × {h} pixels; a chart may be at most {MAX_CHART_SIDE} × \
+                 {MAX_CHART_SIDE}"
+            )));
+        }
+        let mut limits = image::Limits::default();
+        limits.max_image_width = Some(w);
+        limits.max_image_height = Some(h);
+        let mut decoder = reader()?;
+        decoder.limits(limits);
+        let img = decoder.decode().map_err(|e| image_err(e.to_string()))?;
         let rgb = img.to_rgb8();
         let (width, height) = (rgb.width() as usize, rgb.height() as usize);
         if width == 0 || height == 0 {
@@ -181,6 +207,16 @@ fn validate_sidecar(name: &str, s: &ChartSidecar, width: usize, height: usize) -
     }
     if !(-90.0..=90.0).contains(&s.south_west_lat) || !(-90.0..=90.0).contains(&s.north_east_lat) {
         return Err(bad("latitude outside [-90, 90]".into()));
+    }
+    // Longitudes east or west of Greenwich (−180…180) or from it eastwards (0…360).
+    if !(-180.0..=360.0).contains(&s.south_west_lon)
+        || !(-180.0..=360.0).contains(&s.north_east_lon)
+        || s.north_east_lon - s.south_west_lon > 360.0
+    {
+        return Err(bad(format!(
+            "longitudes {} and {} outside [-180, 360] or more than 360° apart",
+            s.south_west_lon, s.north_east_lon
+        )));
     }
     if s.north_east_lat <= s.south_west_lat || s.north_east_lon <= s.south_west_lon {
         return Err(bad(
