@@ -54,6 +54,11 @@ pub struct MissionConfig {
     /// actual / expected times, if that is tighter than `reserve_fraction` (issue #9's
     /// measured reserve; on by default, docs/MODEL.md).
     pub reserve_from_overrun: bool,
+    /// The least reserve, seconds: when a route is planned with less of the budget left than
+    /// this over the reserve fraction, the reserve is this many seconds (issue #9's late
+    /// arrivals: a fraction of what is left is smallest at the end, where a single detour
+    /// costs a few hundred seconds; docs/MODEL.md "Reserve").
+    pub reserve_min_s: f64,
     /// Look before the leap: before it flies a leg, the Synchron reads the leg's first plan
     /// (made at the waypoint, the plan the leg then flies) and, when its planned time would
     /// make the rest of the route overrun what is left of the budget, learns that time for
@@ -79,6 +84,7 @@ impl Default for MissionConfig {
             blocked_edges: Vec::new(),
             reserve_fraction: 0.1,
             reserve_from_overrun: true,
+            reserve_min_s: 300.0,
             look_ahead: true,
             oracle: false,
             faults: Vec::new(),
@@ -102,6 +108,12 @@ impl MissionConfig {
             return Err(ArmspError::Config(format!(
                 "mission.reserve_fraction = {} (allowed: [0, 0.9))",
                 self.reserve_fraction
+            )));
+        }
+        if !(self.reserve_min_s.is_finite() && (0.0..=86_400.0).contains(&self.reserve_min_s)) {
+            return Err(ArmspError::Config(format!(
+                "mission.reserve_min_s = {} (allowed: [0, 86400] s)",
+                self.reserve_min_s
             )));
         }
         for (i, f) in self.faults.iter().enumerate() {
@@ -648,7 +660,7 @@ impl<'a> Synchron<'a> {
     /// The TAR's route on `net` (run `k` of the mission), within the budget less the reserve;
     /// when even the shortest route does not fit that, it may use the reserve.
     fn plan_route(&self, net: &Network, k: u64) -> Result<armsp_tar::TarResult, ArmspError> {
-        let reserve = self.reserve();
+        let reserve = self.reserve_of(net.budget_s);
         let shortest = net.shortest_route_time();
         let b = (net.budget_s * (1.0 - reserve)).max(shortest.min(net.budget_s));
         let planning = net.with_start_budget_removed(net.start, b, &[]);
@@ -717,6 +729,13 @@ impl<'a> Synchron<'a> {
         let rank = ((0.9 * ratios.len() as f64).ceil() as usize).clamp(1, ratios.len());
         let rho = ratios[rank - 1];
         fixed.max(1.0 - 1.0 / rho.max(1.0)).min(0.9)
+    }
+
+    /// The reserve's fraction of `left` seconds of budget: [`reserve`](Self::reserve), or
+    /// `mission.reserve_min_s` of `left` when that is more (at most 0.9).
+    fn reserve_of(&self, left: f64) -> f64 {
+        let floor = self.setup.mission.reserve_min_s / left.max(1e-9);
+        self.reserve().max(floor).min(0.9)
     }
 
     /// After a speed drop the vehicle knows its speed: the expectations `t_ij` of the legs to
@@ -938,7 +957,7 @@ impl<'a> Synchron<'a> {
             let task_j = todo.node_time(j);
             let rest = armsp_tar::route::metrics(&todo, &self.route[self.pos_in_route + 1..])
                 .map_or(f64::INFINITY, |m| m.time_s - task_j);
-            let stretch = 1.0 / (1.0 - self.reserve());
+            let stretch = 1.0 / (1.0 - self.reserve_of(remaining));
             if learned + task_j + rest * stretch <= remaining {
                 return None;
             }

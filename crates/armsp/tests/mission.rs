@@ -199,6 +199,33 @@ fn a_measured_reserve_follows_the_overrun_of_the_legs_flown() {
 }
 
 #[test]
+fn the_least_reserve_holds_however_little_budget_is_left() {
+    // Every route planned must leave `reserve_min_s` of the budget left unused (unless even
+    // the shortest route does not fit that), where the 10 % fraction would leave less.
+    let mut c = small();
+    c.network.budget_s = 4000.0;
+    c.mission.reserve_min_s = 0.0;
+    let fraction = runner::fly(&runner::prepare(c.clone(), None).unwrap()).unwrap();
+    c.mission.reserve_min_s = 1200.0;
+    let floored = runner::fly(&runner::prepare(c.clone(), None).unwrap()).unwrap();
+    for r in &floored.routes {
+        assert!(
+            r.planned_time_s <= r.budget_s - 1200.0 + 1e-6 || r.budget_s < 1200.0,
+            "planned {} s with {} s left",
+            r.planned_time_s,
+            r.budget_s
+        );
+    }
+    assert!(
+        fraction.routes[0].planned_time_s > fraction.routes[0].budget_s - 1200.0,
+        "the 10 % reserve would have planned within the floor too: the test shows nothing"
+    );
+    c.mission.reserve_min_s = f64::NAN;
+    let e = runner::prepare(c, None).map(|_| ()).unwrap_err();
+    assert!(e.to_string().contains("mission.reserve_min_s"), "{e}");
+}
+
+#[test]
 fn a_blocked_edge_is_routed_around() {
     let c = small();
     let p = runner::prepare(c.clone(), None).unwrap();

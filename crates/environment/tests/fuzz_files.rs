@@ -15,7 +15,7 @@
 //! `FUZZ_CASES=10000 cargo test --release -p armsp-environment --test fuzz_files`.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::OnceLock;
 
 use armsp_environment::Vec3;
@@ -24,6 +24,9 @@ use armsp_environment::geo::LatLon;
 use armsp_environment::map::chart::{Chart, ClassifyConfig, classify};
 use armsp_environment::map::{CellClass, TerrainMap};
 use proptest::prelude::*;
+
+mod common;
+use common::{data, hook};
 
 fn cases() -> u32 {
     std::env::var("FUZZ_CASES")
@@ -248,24 +251,8 @@ fn odd_json_value() -> impl Strategy<Value = String> {
     ]
 }
 
-/// The Hook Passage chart, classified once (its sidecar georeferences the NetCDF fixtures).
-fn hook() -> &'static TerrainMap {
-    static MAP: OnceLock<TerrainMap> = OnceLock::new();
-    MAP.get_or_init(|| {
-        let chart = builtin::chart("hook-passage-10km").unwrap();
-        classify(&chart, &ClassifyConfig::default(), None)
-            .unwrap()
-            .map
-    })
-}
-
 fn fixture(name: &str) -> Vec<u8> {
-    std::fs::read(
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("tests/data")
-            .join(name),
-    )
-    .unwrap()
+    std::fs::read(data(name)).unwrap()
 }
 
 /// A scratch file for one case (NetCDF files are read from a path).

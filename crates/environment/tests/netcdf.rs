@@ -3,34 +3,18 @@
 #![cfg(feature = "netcdf")]
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::path::{Path, PathBuf};
-use std::sync::{Arc, OnceLock};
+use std::path::Path;
+use std::sync::Arc;
 
 use armsp_environment::Vec3;
-use armsp_environment::builtin;
 use armsp_environment::current::netcdf::{NetcdfRequest, load};
 use armsp_environment::current::{
     CurrentConfig, CurrentGrid, CurrentModel, CurrentSampler, CurrentSource, NetcdfConfig, NoData,
 };
 use armsp_environment::map::TerrainMap;
-use armsp_environment::map::chart::{ClassifyConfig, classify};
 
-fn data(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(name)
-}
-
-/// The Hook Passage chart, classified once for all tests.
-fn hook() -> &'static TerrainMap {
-    static MAP: OnceLock<TerrainMap> = OnceLock::new();
-    MAP.get_or_init(|| {
-        let chart = builtin::chart("hook-passage-10km").unwrap();
-        classify(&chart, &ClassifyConfig::default(), None)
-            .unwrap()
-            .map
-    })
-}
+mod common;
+use common::{data, hook};
 
 fn request(depth_max_m: f64) -> NetcdfRequest<'static> {
     NetcdfRequest::new("2026-03-01T00:00:00Z", depth_max_m)
