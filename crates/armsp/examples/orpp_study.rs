@@ -8,8 +8,10 @@
 //! the thesis and the commits before SPEC §4's fidelity decision ran them), `--set KEY=VALUE`
 //! (any key of the scenario files' `[orpp]` table, repeatable, e.g. `--set
 //! plan_population=40`), `--seeds N` (1..=N, default 20), `--no-speedup` (skip the re-planning
-//! speed-up table), `--no-oracle` (skip the oracle's columns), `--out FILE` (default
-//! `docs/orpp_study.md`).
+//! speed-up table), `--no-oracle` (skip the oracle's columns), `--frozen-current` (the
+//! current's random walk off, `update_rate = 0`: the field never changes, so the oracle's
+//! foresight of it is worth nothing and executed / oracle is the planner's own gap), `--out
+//! FILE` (default `docs/orpp_study.md`).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stdout)]
 
 use std::fmt::Write as _;
@@ -79,6 +81,8 @@ struct Options {
     seeds: u64,
     speedup: bool,
     oracle: bool,
+    /// The current frozen at its first field (`[current] update_rate = 0`).
+    frozen: bool,
     out: std::path::PathBuf,
 }
 
@@ -89,6 +93,7 @@ fn options(root: &std::path::Path) -> Options {
         seeds: 20,
         speedup: true,
         oracle: true,
+        frozen: false,
         out: root.join("docs/orpp_study.md"),
     };
     let mut args = std::env::args().skip(1);
@@ -103,6 +108,7 @@ fn options(root: &std::path::Path) -> Options {
             "--seeds" => o.seeds = args.next().and_then(|v| v.parse().ok()).expect("--seeds N"),
             "--no-speedup" => o.speedup = false,
             "--no-oracle" => o.oracle = false,
+            "--frozen-current" => o.frozen = true,
             "--out" => o.out = args.next().expect("--out FILE").into(),
             other => panic!("unknown option {other}"),
         }
@@ -125,6 +131,9 @@ fn scenario_file(text: &str, o: &Options) -> ScenarioFile {
     let mut file: ScenarioFile = toml::Value::Table(table).try_into().unwrap();
     if o.thesis {
         file.orpp = file.orpp.thesis();
+    }
+    if o.frozen {
+        file.current.update_rate = 0.0;
     }
     file
 }
