@@ -1071,6 +1071,9 @@ fn strong_current(seed: u64, look_ahead: bool) -> ArmspConfig {
     c.network.budget_s = 2200.0;
     c.mission.concurrent = false;
     c.mission.look_ahead = look_ahead;
+    // Throttled legs as slow as under the full 4 % margin, so that these worlds have legs the
+    // look-ahead foresees as too slow (with the 2 % surge margin none of seeds 1–6 has one).
+    c.orpp.throttle_surge_margin = 0.04;
     c
 }
 

@@ -228,6 +228,10 @@ pub struct OrppConfig {
     pub clearance_m: f64,
     /// Fraction by which the planner tightens the surge, sway, pitch and yaw-rate limits.
     pub limit_margin: f64,
+    /// With `vehicle.throttle`, the fraction by which the surge limit is tightened instead of
+    /// `limit_margin` (the planner and the vehicle's controller both hold it;
+    /// [`OrppConfig::planned_surge_max`]).
+    pub throttle_surge_margin: f64,
     /// Iterations `t_max`.
     pub iterations: usize,
     /// Evaluate populations in parallel.
@@ -312,6 +316,7 @@ impl Default for OrppConfig {
             margin_min_m: 300.0,
             clearance_m: 20.0,
             limit_margin: 0.04,
+            throttle_surge_margin: 0.02,
             iterations: 100,
             parallel: false,
             replan: ReplanPolicy::OnChange,
@@ -421,6 +426,12 @@ impl OrppConfig {
         range("margin_min_m", self.margin_min_m, 0.0, 1e5)?;
         range("clearance_m", self.clearance_m, 0.0, 1e4)?;
         range("limit_margin", self.limit_margin, 0.0, 0.5)?;
+        range(
+            "throttle_surge_margin",
+            self.throttle_surge_margin,
+            0.0,
+            0.5,
+        )?;
         range("replan_threshold", self.replan_threshold, 0.0, 10.0)?;
         range("hold_max_s", self.hold_max_s, 0.0, 86_400.0)?;
         range("reference_cell_m", self.reference_cell_m, 1.0, 1e3)?;
@@ -482,6 +493,21 @@ impl OrppConfig {
     /// (`repair_first`, under the mission preset only: the thesis re-plans in full).
     pub fn repairs_first(&self) -> bool {
         self.repair_first && self.preset == Preset::Mission
+    }
+
+    /// The surge the planner plans to and the vehicle's controller holds, m/s: with throttle,
+    /// the limit tightened by `throttle_surge_margin` (2 %) — the controller slows through the
+    /// water in the field it meets, so its surge cannot pass the limit whatever the field; the
+    /// smaller margin keeps some of the heading's headroom for sway (docs/MODEL.md
+    /// "Throttle"); without throttle the limit tightened by `limit_margin`, like sway, pitch
+    /// and yaw rate.
+    pub fn planned_surge_max(&self) -> f64 {
+        let v = &self.vehicle;
+        if v.throttle {
+            v.surge_max_mps * (1.0 - self.throttle_surge_margin)
+        } else {
+            v.surge_max_mps * (1.0 - self.limit_margin)
+        }
     }
 
     /// Whether a first plan whose straight line passes the reference check is a local search

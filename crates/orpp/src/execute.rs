@@ -737,10 +737,10 @@ impl Flight<'_, '_> {
         let len = d.norm();
         let e = d / len;
         let c = armsp_environment::current::CurrentSampler::velocity(snap, &((a + b) * 0.5));
-        // The controller holds the surge the plan was made for: the tightened limit; a speed
+        // The controller holds the surge the plan was made for (`planned_surge_max`); a speed
         // drop lowers both the speed and the surge the vehicle can give.
         let sag = self.world.faults.speed_factor(self.t);
-        let surge_hold = sag * veh.surge_max_mps * (1.0 - cfg.limit_margin);
+        let surge_hold = sag * cfg.planned_surge_max();
         let m = SegmentMotion::new(
             &e,
             &c,

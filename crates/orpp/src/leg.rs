@@ -168,7 +168,7 @@ impl<'a, C: CurrentSampler> LegProblem<'a, C> {
             .collect();
         let horizon_end = view.t0 + horizon;
 
-        let surge_max = cfg.vehicle.surge_max_mps * (1.0 - cfg.limit_margin);
+        let surge_max = cfg.planned_surge_max();
         let sway_max = cfg.vehicle.sway_max_mps * (1.0 - cfg.limit_margin);
         Ok(LegProblem {
             view,

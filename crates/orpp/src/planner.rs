@@ -253,9 +253,14 @@ pub fn plan_leg_with_fallback<C: CurrentSampler, S: Solver>(
             for x_ref in &fits {
                 let e_ref = leg.evaluate(x_ref);
                 if e_ref.cost < best.1.cost {
+                    // The reference path is one more candidate verified at the reference
+                    // fidelity, ranked after the search's.
                     let check = FidelityCheck {
                         search_cost: leg.search_cost(x_ref, f64::INFINITY),
                         reference_cost: e_ref.cost,
+                        verified: best.2.verified + 1,
+                        verified_feasible: best.2.verified_feasible + usize::from(e_ref.feasible),
+                        rank: best.2.verified,
                         ..best.2
                     };
                     best = (x_ref.clone(), e_ref, check);

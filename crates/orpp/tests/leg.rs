@@ -37,6 +37,7 @@ fn straight_leg_in_uniform_current_has_the_closed_form_time() {
     let mask = map.coast_mask(20.0);
     let cfg = OrppConfig {
         limit_margin: 0.0,
+        throttle_surge_margin: 0.0,
         ..Default::default()
     };
     let (a, b) = (
@@ -97,6 +98,7 @@ fn a_strong_following_current_is_throttled_to_the_surge_limit() {
     for throttle in [true, false] {
         let mut cfg = OrppConfig {
             limit_margin: 0.0,
+            throttle_surge_margin: 0.0,
             ..Default::default()
         };
         cfg.vehicle.throttle = throttle;
