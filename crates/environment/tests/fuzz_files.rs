@@ -177,14 +177,17 @@ fn mutate(bytes: &[u8], ms: &[Mutation]) -> Vec<u8> {
 fn read_chart(bytes: &[u8], sidecar: Option<&str>) {
     match Chart::from_bytes("fuzz.png", bytes, sidecar) {
         Err(e) => assert!(!e.to_string().is_empty()),
-        Ok(chart) => {
-            assert!(chart.width > 0 && chart.height > 0);
-            assert_eq!(chart.pixels.len(), chart.width * chart.height);
-            match classify(&chart, &ClassifyConfig::default(), Some(10.0)) {
-                Err(e) => assert!(!e.to_string().is_empty()),
-                Ok(c) => assert!(water_fraction(&c.map) > 0.0),
-            }
-        }
+        Ok(chart) => classify_accepted(&chart),
+    }
+}
+
+/// Classifies an accepted chart: a map with water, or an error with a message.
+fn classify_accepted(chart: &Chart) {
+    assert!(chart.width > 0 && chart.height > 0);
+    assert_eq!(chart.pixels.len(), chart.width * chart.height);
+    match classify(chart, &ClassifyConfig::default(), Some(10.0)) {
+        Err(e) => assert!(!e.to_string().is_empty()),
+        Ok(c) => assert!(water_fraction(&c.map) > 0.0),
     }
 }
 
@@ -356,7 +359,7 @@ proptest! {
                 prop_assert!(x.is_finite() && y.is_finite(), "{x} {y} from {s:?}");
                 let back = g.to_latlon(0.5 * g.width_m, 0.5 * g.height_m);
                 prop_assert!(back.lat.is_finite() && back.lon.is_finite(), "{back:?} from {s:?}");
-                read_chart(small_chart_png(), Some(&text));
+                classify_accepted(&chart);
             }
         }
     }

@@ -502,12 +502,12 @@ impl OrppConfig {
     /// "Throttle"); without throttle the limit tightened by `limit_margin`, like sway, pitch
     /// and yaw rate.
     pub fn planned_surge_max(&self) -> f64 {
-        let v = &self.vehicle;
-        if v.throttle {
-            v.surge_max_mps * (1.0 - self.throttle_surge_margin)
+        let margin = if self.vehicle.throttle {
+            self.throttle_surge_margin
         } else {
-            v.surge_max_mps * (1.0 - self.limit_margin)
-        }
+            self.limit_margin
+        };
+        self.vehicle.surge_max_mps * (1.0 - margin)
     }
 
     /// Whether a first plan whose straight line passes the reference check is a local search

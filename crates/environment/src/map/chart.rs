@@ -122,26 +122,21 @@ impl Chart {
             path: name.to_string(),
             message,
         };
-        let reader = || {
-            image::ImageReader::new(std::io::Cursor::new(bytes))
-                .with_guessed_format()
-                .map_err(|e| image_err(e.to_string()))
-        };
-        let (w, h) = reader()?
-            .into_dimensions()
+        // One parse of the header: its size is checked before the decoder allocates anything.
+        let decoder = image::ImageReader::new(std::io::Cursor::new(bytes))
+            .with_guessed_format()
+            .map_err(|e| image_err(e.to_string()))?
+            .into_decoder()
             .map_err(|e| image_err(e.to_string()))?;
+        let (w, h) = image::ImageDecoder::dimensions(&decoder);
         if w as usize > MAX_CHART_SIDE || h as usize > MAX_CHART_SIDE {
             return Err(image_err(format!(
                 "the image is {w} × {h} pixels; a chart may be at most {MAX_CHART_SIDE} × \
                  {MAX_CHART_SIDE}"
             )));
         }
-        let mut limits = image::Limits::default();
-        limits.max_image_width = Some(w);
-        limits.max_image_height = Some(h);
-        let mut decoder = reader()?;
-        decoder.limits(limits);
-        let img = decoder.decode().map_err(|e| image_err(e.to_string()))?;
+        let img =
+            image::DynamicImage::from_decoder(decoder).map_err(|e| image_err(e.to_string()))?;
         let rgb = img.to_rgb8();
         let (width, height) = (rgb.width() as usize, rgb.height() as usize);
         if width == 0 || height == 0 {
