@@ -20,8 +20,12 @@ pub const COAST: Color = Color::rgb(196, 176, 134);
 pub const UNCERTAIN: Color = Color::rgb(200, 200, 190);
 /// Open water.
 pub const WATER: Color = Color::rgb(178, 210, 236);
-/// Ink for labels.
+/// Ink for labels (and the first route of a mission).
 pub const INK: Color = Color::rgb(30, 30, 30);
+/// Obstacles: grey, a colour neither the current's colour map nor a route uses.
+pub const OBSTACLE: Color = Color::rgb(85, 85, 85);
+/// Every route a mission re-plans to (one colour: the legend has one entry for them).
+pub const REPLANNED: Color = Color::rgb(31, 119, 180);
 
 /// Where a map sits in a figure and how metres map to pixels (north up).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -270,13 +274,17 @@ pub fn draw_obstacle_estimates(
     }
 }
 
-/// Draws the network: edges (tasked ones thick orange, width by weight), waypoints, start and
-/// destination.
+/// Draws the network: edges (tasked ones thick orange, width by weight), waypoints with their
+/// ids (the ids routes are written in), start and destination.
 pub fn draw_network(fig: &mut Figure, view: &MapView, net: &Network) {
     let wmax = net
         .active_edges()
         .filter_map(|(_, e)| e.task.as_ref().map(|t| t.weight))
         .fold(1.0, f64::max);
+    // A dense network (an orienteering instance is a complete graph) is drawn faintly, so that
+    // routes stay readable over its thousands of edges.
+    let edges = net.active_edges().count().max(1) as f64;
+    let plain_alpha = (150.0 * (300.0 / edges).min(1.0)).max(14.0) as u8;
     for (_, e) in net.active_edges() {
         let (a, b) = (net.node(e.a).position, net.node(e.b).position);
         let (pa, pb) = (view.px(a.x, a.y), view.px(b.x, b.y));
@@ -286,7 +294,11 @@ pub fn draw_network(fig: &mut Figure, view: &MapView, net: &Network) {
                 fig.line(pa, pb, Stroke::solid(Color::rgba(235, 120, 20, 230), w));
             }
             None => {
-                fig.line(pa, pb, Stroke::solid(Color::rgba(90, 90, 110, 150), 1.0));
+                fig.line(
+                    pa,
+                    pb,
+                    Stroke::solid(Color::rgba(90, 90, 110, plain_alpha), 1.0),
+                );
             }
         }
     }
@@ -303,6 +315,14 @@ pub fn draw_network(fig: &mut Figure, view: &MapView, net: &Network) {
             2.6,
             Some(fill),
             Some(Stroke::solid(Color::WHITE, 0.8)),
+        );
+        fig.text(
+            px + 3.5,
+            py - 3.5,
+            n.id.to_string(),
+            6.0,
+            Color::rgba(30, 30, 60, 200),
+            Anchor::Start,
         );
     }
     mark_start_destination(
@@ -405,7 +425,7 @@ pub fn mission_figure(
         &mut fig,
         &view,
         &env.obstacles.true_states(0.0),
-        Color::rgb(150, 20, 150),
+        OBSTACLE,
     );
     let net = &env.network;
     for (k, r) in log.routes.iter().enumerate() {
@@ -415,11 +435,7 @@ pub fn mission_figure(
             .filter_map(|id| net.index_of(*id))
             .map(|i| net.node(i).position)
             .collect();
-        let c = if k == 0 {
-            Color::rgb(20, 20, 20)
-        } else {
-            armsp_viz::plot::PALETTE[(k + 2) % armsp_viz::plot::PALETTE.len()]
-        };
+        let c = if k == 0 { INK } else { REPLANNED };
         draw_path(&mut fig, &view, &pts, Stroke::dashed(c, 1.6, 6.0));
     }
     for l in &log.legs {
@@ -475,11 +491,11 @@ pub fn mission_figure(
         &view,
         view.top + 270.0,
         &[
-            ("first route", Color::rgb(20, 20, 20), true),
-            ("re-planned route", armsp_viz::plot::PALETTE[3], true),
+            ("first route", INK, true),
+            ("re-planned route", REPLANNED, true),
             ("executed path", Color::rgb(200, 20, 40), false),
             ("tasked edge", Color::rgb(235, 120, 20), false),
-            ("obstacle (t = 0)", Color::rgb(150, 20, 150), false),
+            ("obstacle (t = 0)", OBSTACLE, false),
         ],
     );
     fig

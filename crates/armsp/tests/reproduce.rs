@@ -130,6 +130,16 @@ fn chapter_4_flies_every_scenario_and_draws_the_thesis_figures() {
         assert!(r.best_cost.windows(2).all(|w| w[1] <= w[0]), "{r:?}");
         assert!(r.best_collision.iter().all(|v| v.is_finite() && *v >= 0.0));
         assert!(r.path_time_s > 0.0 || !r.feasible);
+        // Figure 4.17's states are watched on scenario 4 only, after every iteration, and
+        // each band holds its mean.
+        if r.scenario == 4 {
+            assert_eq!(r.best_states.len(), 101);
+            for b in r.best_states.iter().flatten() {
+                assert!(b.lo <= b.mean && b.mean <= b.hi && b.lo >= 0.0, "{b:?}");
+            }
+        } else {
+            assert!(r.best_states.is_empty());
+        }
     }
     // A best path without collision costs less than any with one (the infeasibility offset).
     for r in &c.runs {
@@ -142,7 +152,7 @@ fn chapter_4_flies_every_scenario_and_draws_the_thesis_figures() {
     let names: Vec<String> = c.figures().unwrap().into_iter().map(|f| f.0).collect();
     for n in [
         "fig-4.7", "fig-4.8", "fig-4.9", "fig-4.10", "fig-4.11", "fig-4.12", "fig-4.13",
-        "fig-4.14", "fig-4.15", "fig-4.16",
+        "fig-4.14", "fig-4.15", "fig-4.16", "fig-4.17",
     ] {
         assert!(names.iter().any(|x| x == n), "{n} missing from {names:?}");
     }
@@ -178,9 +188,15 @@ fn chapter_5_flies_both_experiments_as_the_monte_carlo_does() {
     assert_eq!(
         names,
         [
-            "fig-5.6", "fig-5.7", "fig-5.8", "fig-5.9", "fig-5.14", "fig-5.15", "fig-5.16",
-            "fig-5.17"
+            "fig-5.6", "fig-5.7", "fig-5.8", "fig-5.9", "fig-5.10", "fig-5.11", "fig-5.12",
+            "fig-5.13", "fig-5.14", "fig-5.15", "fig-5.16", "fig-5.17"
         ]
+    );
+    // Figure 5.10's mission is experiment 1's first, flown again: the same mission.
+    let (m, row) = (&c.first_mission.1, &c.exp1.rows[0]);
+    assert_eq!(
+        (m.weight, m.residual_time_s, m.mission_replans),
+        (row.weight, row.residual_time_s, row.mission_replans)
     );
     let md = c.markdown();
     assert!(md.contains("almost between 4.5 to 7") && md.contains("no failure has occurred"));

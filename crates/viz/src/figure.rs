@@ -292,8 +292,9 @@ impl Figure {
         )
     }
 
-    /// Text with its baseline-left (or middle/end) at `(x, y)`; `size` is the glyph height in
-    /// pixels.
+    /// Text with its baseline-left (or middle/end) at `(x, y)`; `size` is about the height of
+    /// a capital letter in pixels (the font's em is [`font::EM_PER_SIZE`] × `size`; descenders
+    /// reach below `y`).
     pub fn text(
         &mut self,
         x: f64,
@@ -345,7 +346,7 @@ impl Figure {
 
     /// Width in pixels of `text` drawn at `size`.
     pub fn text_width(text: &str, size: f64) -> f64 {
-        font::width(text) as f64 * size / font::HEIGHT as f64
+        font::width(text, size)
     }
 
     /// Writes the figure as `.png` or `.svg` (by extension).
@@ -384,7 +385,7 @@ impl Figure {
         }
     }
 
-    /// The figure as SVG text (text uses a generic monospace font-family).
+    /// The figure as SVG text (text names DejaVu Sans at the PNG's em, [`font::SVG_FAMILY`]).
     pub fn to_svg(&self) -> String {
         let mut s = String::new();
         let _ = write!(
@@ -518,8 +519,9 @@ fn svg_cmd(s: &mut String, c: &Cmd) {
             };
             let _ = write!(
                 s,
-                r#"<text x="{x:.2}" y="{y:.2}" font-family="monospace" font-size="{:.1}" fill="{}" fill-opacity="{:.3}" text-anchor="{a}"{rot}>{}</text>"#,
-                size * 10.0 / 7.0,
+                r#"<text x="{x:.2}" y="{y:.2}" font-family="{}" font-size="{:.1}" fill="{}" fill-opacity="{:.3}" text-anchor="{a}"{rot}>{}</text>"#,
+                font::SVG_FAMILY,
+                size * font::EM_PER_SIZE,
                 color.hex(),
                 color.opacity(),
                 escape(text)
@@ -744,6 +746,54 @@ impl Pixmap {
         });
     }
 
+    /// Text whose origin is `offset` pixels along the line from `(x, y)` (the anchor's shift),
+    /// horizontal or reading bottom to top.
+    #[allow(clippy::too_many_arguments)]
+    fn text(
+        &mut self,
+        x: f64,
+        y: f64,
+        offset: f64,
+        text: &str,
+        size: f64,
+        color: Color,
+        vertical: bool,
+    ) {
+        // Along the line the origin keeps its fractional position; across it the baseline
+        // snaps to a pixel row (or column), which keeps horizontal strokes sharp.
+        let (origin, across) = if vertical {
+            (y - offset, x.round())
+        } else {
+            (x + offset, y.round())
+        };
+        let whole = if vertical {
+            origin.ceil()
+        } else {
+            origin.floor()
+        };
+        let Some(cov) = font::rasterize(text, size, (origin - whole).abs()) else {
+            return;
+        };
+        for r in 0..cov.height {
+            for c in 0..cov.width {
+                let v = cov.values[r * cov.width + c];
+                if v <= 0.0 {
+                    continue;
+                }
+                let along = cov.left + c as i64;
+                let down = cov.top + r as i64;
+                let (px, py) = if vertical {
+                    (across as i64 + down, whole as i64 - along - 1)
+                } else {
+                    (whole as i64 + along, across as i64 + down)
+                };
+                if px >= 0 && py >= 0 && (px as usize) < self.w && (py as usize) < self.h {
+                    self.blend(px as usize, py as usize, color, f64::from(v));
+                }
+            }
+        }
+    }
+
     fn draw(&mut self, c: &Cmd) {
         match c {
             Cmd::Rect {
@@ -833,35 +883,13 @@ impl Pixmap {
                 anchor,
                 vertical,
             } => {
-                let scale = size / font::HEIGHT as f64;
-                let width = font::width(text) as f64 * scale;
+                let width = font::width(text, *size);
                 let offset = match anchor {
                     Anchor::Start => 0.0,
                     Anchor::Middle => -width / 2.0,
                     Anchor::End => -width,
                 };
-                for (i, ch) in text.chars().enumerate() {
-                    for row in 0..font::HEIGHT {
-                        for col in 0..5 {
-                            if !font::pixel(ch, col, row) {
-                                continue;
-                            }
-                            let u = offset + (i * font::ADVANCE + col) as f64 * scale;
-                            let v = -(font::HEIGHT as f64) * scale + row as f64 * scale;
-                            let (px, py) = if *vertical {
-                                (x + v, y - u - scale)
-                            } else {
-                                (x + u, y + v)
-                            };
-                            let (x0, y0, x1, y1) = (px, py, px + scale, py + scale);
-                            self.cover((x0, y0, x1, y1), *color, |qx, qy| {
-                                let cx = (qx + 0.5).min(x1) - (qx - 0.5).max(x0);
-                                let cy = (qy + 0.5).min(y1) - (qy - 0.5).max(y0);
-                                cx.max(0.0) * cy.max(0.0)
-                            });
-                        }
-                    }
-                }
+                self.text(*x, *y, offset, text, *size, *color, *vertical);
             }
             Cmd::Image { x, y, w, h, raster } => {
                 if raster.width == 0 || raster.height == 0 {

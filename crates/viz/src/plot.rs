@@ -14,14 +14,19 @@ pub const PALETTE: [Color; 8] = [
     Color::rgb(23, 190, 207),
 ];
 
-/// A sequential colour map for magnitudes in `[0, 1]` (dark blue → teal → yellow → red).
+/// A sequential colour map for magnitudes in `[0, 1]`: viridis (dark purple → blue → green →
+/// yellow), perceptually uniform and readable in grey, sampled at nine points.
 pub fn colormap(t: f64) -> Color {
-    const STOPS: [(f64, [f64; 3]); 5] = [
-        (0.0, [40.0, 30.0, 110.0]),
-        (0.3, [30.0, 120.0, 160.0]),
-        (0.55, [60.0, 180.0, 120.0]),
-        (0.8, [240.0, 210.0, 60.0]),
-        (1.0, [200.0, 30.0, 30.0]),
+    const STOPS: [(f64, [f64; 3]); 9] = [
+        (0.0, [68.0, 1.0, 84.0]),
+        (0.125, [71.0, 44.0, 122.0]),
+        (0.25, [59.0, 81.0, 139.0]),
+        (0.375, [44.0, 113.0, 142.0]),
+        (0.5, [33.0, 144.0, 141.0]),
+        (0.625, [39.0, 173.0, 129.0]),
+        (0.75, [92.0, 200.0, 99.0]),
+        (0.875, [170.0, 220.0, 50.0]),
+        (1.0, [253.0, 231.0, 37.0]),
     ];
     let t = if t.is_finite() {
         t.clamp(0.0, 1.0)
@@ -36,7 +41,7 @@ pub fn colormap(t: f64) -> Color {
             return Color::rgb(m(0), m(1), m(2));
         }
     }
-    Color::rgb(200, 30, 30)
+    Color::rgb(253, 231, 37)
 }
 
 /// About `n` round tick values covering `[lo, hi]`.
@@ -126,7 +131,8 @@ pub struct Axes {
 
 impl Axes {
     /// Horizontal reference lines at data heights `limits[i].0`, dashed red, each labelled at
-    /// its right end; a line outside the plot's range is left out.
+    /// its right end inside the plot (below a line near the top, above any other); a line
+    /// outside the plot's range is left out.
     pub fn draw_limits(&self, fig: &mut Figure, limits: &[(f64, String)]) {
         let red = Color::rgb(200, 0, 0);
         let area = self.area;
@@ -138,9 +144,10 @@ impl Axes {
                     (area.x + area.w, py),
                     Stroke::dashed(red, 1.2, 5.0),
                 );
+                let below = py - area.y < 14.0;
                 fig.text(
                     area.x + area.w - 3.0,
-                    py - 3.0,
+                    if below { py + 11.0 } else { py - 3.0 },
                     label.clone(),
                     8.0,
                     red,
@@ -224,6 +231,8 @@ pub struct Series {
     pub dashed: bool,
     /// Mark each point.
     pub markers: bool,
+    /// Error bars `(x, low, high)`, drawn as capped vertical lines in the line's colour.
+    pub bars: Vec<(f64, f64, f64)>,
 }
 
 impl Series {
@@ -235,6 +244,7 @@ impl Series {
             color,
             dashed: false,
             markers: false,
+            bars: Vec::new(),
         }
     }
 }
@@ -295,7 +305,12 @@ impl LineChart {
             data_range(
                 self.series
                     .iter()
-                    .flat_map(|s| s.points.iter().map(|p| p.1))
+                    .flat_map(|s| {
+                        s.points
+                            .iter()
+                            .map(|p| p.1)
+                            .chain(s.bars.iter().flat_map(|b| [b.1, b.2]))
+                    })
                     .chain(self.limits.iter().map(|l| l.0)),
             )
         });
@@ -314,6 +329,16 @@ impl LineChart {
             } else {
                 Stroke::solid(s.color, 1.6)
             };
+            for &(bx, lo, hi) in &s.bars {
+                if !(bx.is_finite() && lo.is_finite() && hi.is_finite()) {
+                    continue;
+                }
+                let (a, b) = (axes.map(bx, lo), axes.map(bx, hi));
+                let bar = Stroke::solid(s.color.with_alpha(170), 1.0);
+                fig.line(a, b, bar);
+                fig.line((a.0 - 2.5, a.1), (a.0 + 2.5, a.1), bar);
+                fig.line((b.0 - 2.5, b.1), (b.0 + 2.5, b.1), bar);
+            }
             fig.path(pts.clone(), st);
             if s.markers || pts.len() == 1 {
                 for p in pts {
@@ -428,6 +453,94 @@ impl BoxStats {
             q3,
             hi,
         })
+    }
+}
+
+/// A grouped bar chart: one group of bars per category, one bar per series.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct BarChart {
+    /// Title.
+    pub title: String,
+    /// Y-axis label.
+    pub ylabel: String,
+    /// The categories along the x axis.
+    pub categories: Vec<String>,
+    /// `(label, value per category, colour)`; the legend lists the labels once.
+    pub series: Vec<(String, Vec<f64>, Color)>,
+    /// Horizontal reference lines (limits), drawn dashed red with a label.
+    pub limits: Vec<(f64, String)>,
+}
+
+impl BarChart {
+    /// Draws the chart into `r` of `fig`; bars start at zero (a non-finite value draws none).
+    pub fn draw(&self, fig: &mut Figure, r: Region) {
+        let area = Region {
+            x: r.x + 60.0,
+            y: r.y + 24.0,
+            w: (r.w - 75.0).max(10.0),
+            h: (r.h - 70.0).max(10.0),
+        };
+        // From zero (or the least negative value) to the largest, with a quarter of headroom
+        // above for the legend and the limits' labels.
+        let (mut lo, mut hi) = (0.0f64, f64::NEG_INFINITY);
+        for v in self
+            .series
+            .iter()
+            .flat_map(|s| s.1.iter().copied())
+            .chain(self.limits.iter().map(|l| l.0))
+            .filter(|v| v.is_finite())
+        {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        if !(hi > lo) {
+            hi = lo + 1.0;
+        }
+        let y = (lo, hi + 0.25 * (hi - lo));
+        let n = self.categories.len().max(1) as f64;
+        let axes = Axes {
+            area,
+            x: (0.0, n),
+            y,
+        };
+        axes.draw(fig, &self.title, "", &self.ylabel, false);
+        let ink = Color::rgb(40, 40, 40);
+        let k = self.series.len().max(1) as f64;
+        let group_w = area.w / n * 0.8;
+        let bar_w = group_w / k;
+        for (i, label) in self.categories.iter().enumerate() {
+            let (px, _) = axes.map(i as f64 + 0.5, y.0);
+            fig.text(
+                px,
+                area.y + area.h + 14.0,
+                label.clone(),
+                8.0,
+                ink,
+                Anchor::Middle,
+            );
+            for (j, (_, values, c)) in self.series.iter().enumerate() {
+                let Some(v) = values.get(i).copied().filter(|v| v.is_finite()) else {
+                    continue;
+                };
+                let x0 = px - group_w / 2.0 + j as f64 * bar_w;
+                let (_, p0) = axes.map(0.0, 0.0);
+                let (_, pv) = axes.map(0.0, v);
+                fig.rect(
+                    x0,
+                    pv.min(p0),
+                    (bar_w - 1.0).max(1.0),
+                    (p0 - pv).abs().max(0.5),
+                    Some(c.with_alpha(200)),
+                    Some(Stroke::solid(*c, 0.8)),
+                );
+            }
+        }
+        axes.draw_limits(fig, &self.limits);
+        legend(
+            fig,
+            area,
+            self.series.iter().map(|s| (s.0.as_str(), s.2)),
+        );
     }
 }
 
@@ -611,7 +724,43 @@ mod tests {
             ..BoxPlot::default()
         };
         assert!(b.figure(300, 200).to_svg().contains("<rect"));
-        assert_eq!(colormap(0.0), Color::rgb(40, 30, 110));
-        assert_eq!(colormap(2.0), Color::rgb(200, 30, 30));
+        assert_eq!(colormap(0.0), Color::rgb(68, 1, 84));
+        assert_eq!(colormap(2.0), Color::rgb(253, 231, 37));
+        assert_eq!(colormap(f64::NAN), colormap(0.0));
+    }
+
+    #[test]
+    fn bars_start_at_zero_and_scale_with_their_values() {
+        let c = PALETTE[2];
+        let chart = BarChart {
+            title: "bars".into(),
+            ylabel: "v".into(),
+            categories: vec!["a".into(), "b".into()],
+            // No label: no legend, whose key would share the bars' colour.
+            series: vec![(String::new(), vec![1.0, 2.0], c)],
+            limits: Vec::new(),
+        };
+        let mut fig = Figure::new(400, 300);
+        let whole = Region::of(&fig);
+        chart.draw(&mut fig, whole);
+        let r = fig.rasterize();
+        // Green: the bars (fill and outline); nothing else in the chart is.
+        let is_c = |x: usize, y: usize| {
+            let i = 4 * (y * r.width + x);
+            let (red, g, b) = (r.rgba[i], r.rgba[i + 1], r.rgba[i + 2]);
+            g > red.saturating_add(40) && g > b.saturating_add(40)
+        };
+        // Vertical extent of the bars' colour in the left and right halves of the plot.
+        let extent = |x0: usize, x1: usize| {
+            let rows: Vec<usize> = (0..r.height)
+                .filter(|&y| (x0..x1).any(|x| is_c(x, y)))
+                .collect();
+            (rows[0], rows[rows.len() - 1])
+        };
+        let (a_top, a_bottom) = extent(60, 230);
+        let (b_top, b_bottom) = extent(230, 390);
+        assert!(a_bottom.abs_diff(b_bottom) <= 1, "both bars stand on zero");
+        let (ha, hb) = ((a_bottom - a_top) as f64, (b_bottom - b_top) as f64);
+        assert!((hb / ha - 2.0).abs() < 0.1, "heights {ha} and {hb}");
     }
 }

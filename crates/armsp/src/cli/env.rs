@@ -614,7 +614,7 @@ fn render_cmd(
         render::mark_start_destination(&mut fig, &view, a, b);
     }
     let states = world.obstacles.true_states(t);
-    render::draw_obstacle_states(&mut fig, &view, &states, Color::rgb(150, 20, 150));
+    render::draw_obstacle_states(&mut fig, &view, &states, render::OBSTACLE);
     render::scale_bar(&mut fig, &view);
     let what = match &net {
         Some(n) => format!("{} waypoints, {} tasks", n.node_count(), n.task_count()),
@@ -651,8 +651,8 @@ fn render_cmd(
     };
     let mut items = network_items.to_vec();
     items.extend([
-        ("obstacle", Color::rgb(150, 20, 150), false),
-        ("boundary r+2s", Color::rgb(150, 20, 150), true),
+        ("obstacle", render::OBSTACLE, false),
+        ("boundary r + 2σ", render::OBSTACLE, true),
     ]);
     render::legend(&mut fig, &view, view.top + 270.0, &items);
 

@@ -380,6 +380,9 @@ pub(crate) fn reference_time(world: &ScenarioWorld) -> Option<f64> {
     armsp_orpp::reference::plan(&leg).map(|r| r.eval.time_s)
 }
 
+/// Obstacles where they stand when the leg ends (those at its start are [`render::OBSTACLE`]).
+const OBSTACLE_END: Color = Color::rgb(140, 86, 75);
+
 /// The leg picture (thesis Figures 4.7, 4.9, 4.11 and 4.13).
 pub(crate) fn plot(
     world: &ScenarioWorld,
@@ -390,7 +393,7 @@ pub(crate) fn plot(
     let side = 640.0;
     let view = MapView::new(&world.map, side, 20.0, 40.0);
     let mut fig = Figure::new(
-        (view.w + 40.0 + 520.0) as usize,
+        (view.w + 100.0 + 520.0) as usize,
         (view.h + 70.0).max(640.0) as usize,
     );
     let chart = builtin::chart(&spec.chart)?;
@@ -401,6 +404,7 @@ pub(crate) fn plot(
     };
     render::draw_map(&mut fig, &view, raster, 0.35);
     let snap = world.current.snapshot(spec.t0_s);
+    let peak = world.current.nominal_peak_mps().max(1e-9);
     render::draw_current(
         &mut fig,
         &view,
@@ -408,20 +412,28 @@ pub(crate) fn plot(
         &snap,
         world.start.z,
         22,
-        world.current.nominal_peak_mps().max(1e-9),
+        peak,
+    );
+    render::colour_bar(
+        &mut fig,
+        view.left + view.w + 14.0,
+        view.top + 20.0,
+        200.0,
+        peak,
+        "current m/s",
     );
     if let Some((_, first)) = results.first() {
         render::draw_obstacle_states(
             &mut fig,
             &view,
             &first.obstacles_start,
-            Color::rgb(150, 20, 150),
+            render::OBSTACLE,
         );
         render::draw_obstacle_states(
             &mut fig,
             &view,
             &first.obstacles_end,
-            Color::rgb(220, 120, 20),
+            OBSTACLE_END,
         );
     }
     for (i, (_, leg)) in results.iter().enumerate() {
@@ -485,7 +497,10 @@ pub(crate) fn plot(
                     leg.replans
                 )
             } else {
-                format!("{}: not flown (no feasible plan)", alg.name())
+                format!(
+                    "{}: not flown (no feasible plan; panels: its plan)",
+                    alg.name()
+                )
             },
             9.0,
             render::INK,
@@ -512,7 +527,7 @@ pub(crate) fn plot(
     fig.text(
         lx,
         ly + 13.0,
-        "obstacles: purple at start, orange at end",
+        "obstacles: grey at start, brown at end",
         8.0,
         render::INK,
         Anchor::Start,
@@ -560,24 +575,22 @@ pub(crate) fn plot(
             ],
         ),
     ];
-    let px = view.left + view.w + 20.0;
+    let px = view.left + view.w + 80.0;
     let ph = (fig.height() as f64 - 40.0) / 4.0;
     for (k, (title, unit, f, limits)) in panels.into_iter().enumerate() {
         let series = results
             .iter()
             .enumerate()
-            .map(|(i, (alg, leg))| {
-                // A leg that never set off shows its infeasible first plan's states.
-                let (name, states) = if leg.samples.is_empty() && !leg.planned_samples.is_empty() {
-                    (
-                        format!("{} (plan, not flown)", alg.name()),
-                        &leg.planned_samples,
-                    )
+            .map(|(i, (_, leg))| {
+                // A leg that never set off shows its infeasible first plan's states (the map's
+                // legend says so; the panels share that legend).
+                let states = if leg.samples.is_empty() && !leg.planned_samples.is_empty() {
+                    &leg.planned_samples
                 } else {
-                    (alg.name().to_string(), &leg.samples)
+                    &leg.samples
                 };
                 Series::new(
-                    name,
+                    "",
                     states.iter().map(|s| (s.t, f(s))).collect(),
                     PALETTE[i % PALETTE.len()],
                 )

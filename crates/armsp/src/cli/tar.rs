@@ -290,6 +290,12 @@ fn run_in_pool(a: TarArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Route colours: the palette without its orange, which marks tasks.
+const ROUTE_COLOURS: [Color; 7] = {
+    let p = armsp_viz::plot::PALETTE;
+    [p[0], p[1], p[2], p[4], p[5], p[6], p[7]]
+};
+
 /// Draws the network and each result's route.
 pub fn plot(net: &Network, results: &[TarResult]) -> armsp_viz::Figure {
     let (mut x0, mut y0, mut x1, mut y1) = (
@@ -330,7 +336,7 @@ pub fn plot(net: &Network, results: &[TarResult]) -> armsp_viz::Figure {
     render::draw_network(&mut fig, &view, &shifted);
     let mut legend = Vec::new();
     for (i, r) in results.iter().enumerate() {
-        let c = armsp_viz::plot::PALETTE[i % armsp_viz::plot::PALETTE.len()];
+        let c = ROUTE_COLOURS[i % ROUTE_COLOURS.len()];
         let pts: Vec<_> = r.route.iter().map(|&v| shifted.node(v).position).collect();
         let offset = (i as f64 - results.len() as f64 / 2.0) * 1.5;
         let st = Stroke::solid(c.with_alpha(200), 2.5);

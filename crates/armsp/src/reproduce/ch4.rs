@@ -10,7 +10,9 @@
 //!   true, time-varying world by the four algorithms (seed 1), drawn over its map and current.
 //! - **Figure 4.14**: the flown path time of each algorithm on scenario 4 against `T_ε`, over
 //!   the seeds; **Figure 4.16**: surge, sway, pitch and yaw rate along the flown paths of
-//!   scenario 4 (seed 1) against their limits.
+//!   scenario 4 (seed 1) against their limits; **Figure 4.17**: the same four states of the
+//!   best path after each iteration of scenario 4's first plans (its mean along the path, and
+//!   error bars from its least to its largest value), the median over the seeds.
 //!
 //! The flights use the scenario files' own settings (the mission preset), as `armsp orpp
 //! --scenario N` flies them.
@@ -67,6 +69,9 @@ pub struct Run {
     pub best_cost: Vec<f64>,
     /// The collision violation of that best path after each iteration.
     pub best_collision: Vec<f64>,
+    /// On scenario 4 (Figure 4.17), the [`STATES`] of that best path after each iteration;
+    /// empty on the other scenarios.
+    pub best_states: Vec<[Band; 4]>,
     /// The flown leg: reached, no collision, no limit broken.
     pub feasible: bool,
     /// Flown path time, seconds.
@@ -75,6 +80,60 @@ pub struct Run {
     pub replans: usize,
     /// CPU of the flight's plans, seconds.
     pub cpu_s: f64,
+}
+
+/// The spread of one state along a path.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Band {
+    /// Mean over the path's reference samples.
+    pub mean: f64,
+    /// Least value.
+    pub lo: f64,
+    /// Largest value.
+    pub hi: f64,
+}
+
+impl Band {
+    /// The band of `f` over `samples`; NaN fields when there are none.
+    fn of(samples: &[armsp_orpp::PathSample], f: State) -> Band {
+        let (mut sum, mut lo, mut hi) = (0.0, f64::INFINITY, f64::NEG_INFINITY);
+        for s in samples {
+            let v = f(s);
+            sum += v;
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        if samples.is_empty() {
+            return Band {
+                mean: f64::NAN,
+                lo: f64::NAN,
+                hi: f64::NAN,
+            };
+        }
+        Band {
+            mean: sum / samples.len() as f64,
+            lo,
+            hi,
+        }
+    }
+}
+
+/// The vehicle states of Figures 4.16 and 4.17: name, unit, value along a path.
+const STATES: [(&str, &str, State); 4] = [
+    ("surge", "m/s", |s| s.u),
+    ("sway", "m/s", |s| s.v.abs()),
+    ("pitch", "deg", |s| s.theta.abs().to_degrees()),
+    ("yaw rate", "deg/s", |s| s.psi_rate.abs().to_degrees()),
+];
+
+/// The vehicle's limits on [`STATES`], in their units.
+fn state_limits(veh: &armsp_orpp::VehicleConfig) -> [f64; 4] {
+    [
+        veh.surge_max_mps,
+        veh.sway_max_mps,
+        veh.pitch_max_deg,
+        veh.yaw_rate_max_deg_s,
+    ]
 }
 
 /// The four algorithms' flights of one leg.
@@ -101,10 +160,19 @@ pub struct Ch4 {
     pub wall_s: f64,
 }
 
-/// The leg with its evaluations watched: the best cost seen and its collision violation.
+/// The best of a watched search: cost, collision violation and decision vector.
+struct Best {
+    cost: f64,
+    collision: f64,
+    x: Vec<f64>,
+}
+
+/// The leg with its evaluations watched: the best cost seen, its collision violation and
+/// (when the states are asked for) its decision vector.
 struct Watched<'l, 'a> {
     leg: &'l LegProblem<'a, armsp_environment::current::CurrentGrid>,
-    best: Mutex<(f64, f64)>,
+    keep_x: bool,
+    best: Mutex<Best>,
 }
 
 impl Problem for Watched<'_, '_> {
@@ -114,9 +182,14 @@ impl Problem for Watched<'_, '_> {
     fn cost(&self, x: &[f64]) -> f64 {
         let e = self.leg.evaluate_search(x);
         if let Ok(mut b) = self.best.lock()
-            && e.cost < b.0
+            && e.cost < b.cost
         {
-            *b = (e.cost, e.violations.land + e.violations.obstacle);
+            b.cost = e.cost;
+            b.collision = e.violations.land + e.violations.obstacle;
+            if self.keep_x {
+                b.x.clear();
+                b.x.extend_from_slice(x);
+            }
         }
         e.cost
     }
@@ -131,13 +204,23 @@ fn orpp_error(what: String) -> impl Fn(armsp_orpp::OrppError) -> ArmspError {
     move |e| ArmspError::Mission(format!("{what}: {e}"))
 }
 
-/// The thesis-budget first plan of one seed, watched iteration by iteration.
+/// What a watched first plan recorded after each iteration.
+struct History {
+    best_cost: Vec<f64>,
+    best_collision: Vec<f64>,
+    best_states: Vec<[Band; 4]>,
+}
+
+/// The thesis-budget first plan of one seed, watched iteration by iteration; with `states`,
+/// the [`STATES`] of the best path too (evaluated at the reference fidelity whenever the best
+/// changes).
 fn convergence(
     file: &ScenarioFile,
     world: &ScenarioWorld,
     alg: OrppAlgorithm,
     seed: u64,
-) -> Result<(Vec<f64>, Vec<f64>), ArmspError> {
+    states: bool,
+) -> Result<History, ArmspError> {
     let cfg = file.orpp.clone().thesis();
     let t0 = file.scenario.t0_s;
     let grid = world.sensed_grid(t0);
@@ -146,13 +229,38 @@ fn convergence(
         .map_err(orpp_error(format!("scenario {}", file.scenario.name)))?;
     let watched = Watched {
         leg: &leg,
-        best: Mutex::new((f64::INFINITY, f64::NAN)),
+        keep_x: states,
+        best: Mutex::new(Best {
+            cost: f64::INFINITY,
+            collision: f64::NAN,
+            x: Vec::new(),
+        }),
     };
-    let history: Mutex<Vec<(f64, f64)>> = Mutex::new(Vec::new());
+    let history = Mutex::new(History {
+        best_cost: Vec::new(),
+        best_collision: Vec::new(),
+        best_states: Vec::new(),
+    });
+    let mut samples = Vec::new();
+    let mut banded_cost = f64::NAN;
     let observer = |r: &IterRecord| {
-        let collision = watched.best.lock().map_or(f64::NAN, |b| b.1);
-        if let Ok(mut h) = history.lock() {
-            h.push((r.best, collision));
+        let Ok(best) = watched.best.lock() else {
+            return;
+        };
+        let Ok(mut h) = history.lock() else {
+            return;
+        };
+        h.best_cost.push(r.best);
+        h.best_collision.push(best.collision);
+        if states {
+            if best.cost != banded_cost || h.best_states.is_empty() {
+                samples.clear();
+                leg.evaluate_with(&best.x, Some(&mut samples));
+                banded_cost = best.cost;
+                h.best_states.push(STATES.map(|(_, _, f)| Band::of(&samples, f)));
+            } else if let Some(&last) = h.best_states.last() {
+                h.best_states.push(last);
+            }
         }
     };
     Executor::new(&watched, armsp_orpp::planner::solver(alg, &cfg))
@@ -163,8 +271,9 @@ fn convergence(
         .observe(observer)
         .run()
         .map_err(|e| ArmspError::Mission(format!("{}: {e}", alg.name())))?;
-    let h = history.into_inner().unwrap_or_default();
-    Ok(h.into_iter().unzip())
+    history
+        .into_inner()
+        .map_err(|_| ArmspError::Mission(format!("{}: a watcher panicked", alg.name())))
 }
 
 /// Runs chapter 4; `progress` counts (scenario, seed) pairs.
@@ -186,7 +295,7 @@ pub fn run(settings: &Settings, progress: &Progress) -> Result<Ch4, ArmspError> 
             let mut runs = Vec::new();
             let mut flights = Vec::new();
             for alg in OrppAlgorithm::ALL {
-                let (best_cost, best_collision) = convergence(file, &world, alg, seed)?;
+                let h = convergence(file, &world, alg, seed, k == 3)?;
                 let leg = world
                     .fly(&file.orpp, alg, seed)
                     .map_err(orpp_error(format!("{} on scenario {}", alg.name(), k + 1)))?;
@@ -194,8 +303,9 @@ pub fn run(settings: &Settings, progress: &Progress) -> Result<Ch4, ArmspError> 
                     scenario: k + 1,
                     algorithm: alg.name(),
                     seed,
-                    best_cost,
-                    best_collision,
+                    best_cost: h.best_cost,
+                    best_collision: h.best_collision,
+                    best_states: h.best_states,
                     feasible: leg.feasible && leg.true_violations.none() && leg.collisions == 0,
                     path_time_s: leg.time_s,
                     replans: leg.replans,
@@ -354,7 +464,7 @@ impl Ch4 {
         );
         let _ = writeln!(
             md,
-            "![Figure 4.14](fig-4.14.png)\n\n![Figure 4.15](fig-4.15.png)\n\n![Figure 4.16](fig-4.16.png)\n"
+            "![Figure 4.14](fig-4.14.png)\n\n![Figure 4.15](fig-4.15.png)\n\n![Figure 4.16](fig-4.16.png)\n\n![Figure 4.17](fig-4.17.png)\n"
         );
         md
     }
@@ -383,6 +493,10 @@ impl Ch4 {
             out.push((
                 "fig-4.16".into(),
                 states_figure(&world.file.orpp.vehicle, flights),
+            ));
+            out.push((
+                "fig-4.17".into(),
+                self.state_history_figure(&world.file.orpp.vehicle),
             ));
         }
         Ok(out)
@@ -466,23 +580,7 @@ impl Ch4 {
 fn states_figure(veh: &armsp_orpp::VehicleConfig, flights: &Flights) -> Figure {
     let (w, h) = (560usize, 330usize);
     let mut fig = Figure::new(2 * w, 2 * h);
-    let panels: [(&str, &str, State, f64); 4] = [
-        ("surge", "m/s", |s| s.u, veh.surge_max_mps),
-        ("sway", "m/s", |s| s.v.abs(), veh.sway_max_mps),
-        (
-            "pitch",
-            "deg",
-            |s| s.theta.abs().to_degrees(),
-            veh.pitch_max_deg,
-        ),
-        (
-            "yaw rate",
-            "deg/s",
-            |s| s.psi_rate.abs().to_degrees(),
-            veh.yaw_rate_max_deg_s,
-        ),
-    ];
-    for (k, (name, unit, f, limit)) in panels.into_iter().enumerate() {
+    for (k, ((name, unit, f), limit)) in STATES.into_iter().zip(state_limits(veh)).enumerate() {
         let series = flights
             .iter()
             .enumerate()
@@ -502,4 +600,80 @@ fn states_figure(veh: &armsp_orpp::VehicleConfig, flights: &Flights) -> Figure {
         .draw(&mut fig, Region::cell(k % 2, k / 2, w, h));
     }
     fig
+}
+
+impl Ch4 {
+    /// Figure 4.17: the states of the best path of scenario 4 after each iteration of the
+    /// first plan, one row per state and one column per algorithm: the mean along the path
+    /// (black) with error bars from its least to its largest value every tenth iteration, the
+    /// median of each over the seeds, against the limit.
+    fn state_history_figure(&self, veh: &armsp_orpp::VehicleConfig) -> Figure {
+        let (w, h) = (300usize, 230usize);
+        let mut fig = Figure::new(4 * w, 4 * h);
+        let limits = state_limits(veh);
+        for (row, (name, unit, _)) in STATES.iter().enumerate() {
+            let curves: Vec<Vec<Band>> = OrppAlgorithm::ALL
+                .iter()
+                .map(|a| self.median_bands(4, a.name(), row))
+                .collect();
+            // One y range per row, so that the algorithms compare at a glance.
+            let hi = curves
+                .iter()
+                .flatten()
+                .map(|b| b.hi)
+                .chain([limits[row]])
+                .filter(|v| v.is_finite())
+                .fold(0.0, f64::max);
+            for (col, (alg, bands)) in OrppAlgorithm::ALL.iter().zip(&curves).enumerate() {
+                let mean = bands
+                    .iter()
+                    .enumerate()
+                    .map(|(t, b)| (t as f64, b.mean))
+                    .collect();
+                let bars = bands
+                    .iter()
+                    .enumerate()
+                    .filter(|(t, _)| t % 10 == 0)
+                    .map(|(t, b)| (t as f64, b.lo, b.hi))
+                    .collect();
+                LineChart {
+                    title: format!("{}: {name}", alg.name().to_uppercase()),
+                    xlabel: if row == 3 { "iteration".into() } else { String::new() },
+                    ylabel: if col == 0 {
+                        format!("|{name}|, {unit}")
+                    } else {
+                        String::new()
+                    },
+                    series: vec![Series {
+                        bars,
+                        ..Series::new("", mean, armsp_viz::Color::rgb(20, 20, 20))
+                    }],
+                    limits: vec![(limits[row], "limit".into())],
+                    y_range: Some((0.0, hi * 1.08)),
+                }
+                .draw(&mut fig, Region::cell(col, row, w, h));
+            }
+        }
+        fig
+    }
+
+    /// The median over the seeds of scenario `scenario`'s state `k` bands, iteration by
+    /// iteration (as long as every seed's history).
+    fn median_bands(&self, scenario: usize, alg: &str, k: usize) -> Vec<Band> {
+        let runs: Vec<&Run> = self
+            .of(scenario, alg)
+            .filter(|r| !r.best_states.is_empty())
+            .collect();
+        let n = runs.iter().map(|r| r.best_states.len()).min().unwrap_or(0);
+        (0..n)
+            .map(|t| {
+                let field = |f: fn(&Band) -> f64| median(runs.iter().map(|r| f(&r.best_states[t][k])).collect());
+                Band {
+                    mean: field(|b| b.mean),
+                    lo: field(|b| b.lo),
+                    hi: field(|b| b.hi),
+                }
+            })
+            .collect()
+    }
 }

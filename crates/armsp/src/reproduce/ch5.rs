@@ -7,21 +7,27 @@
 //!   ORPP pair (`configs/chapter5-montecarlo.toml`) — CPU (5.14), weight and tasks (5.15),
 //!   `Cost_total` (5.16), residual time (5.17).
 //!
+//! - **Figure 5.10**: experiment 1's first mission (DE / FA) on the chart, its routes before
+//!   and after each re-plan and its flown path (the mission `armsp run` draws).
+//! - **Figures 5.11–5.13**: experiment 2's first world flown by every pair — CPU of the TAR,
+//!   the ORPP and both (5.11), residual and route time against `T_∇` (5.12), the TAR's cost,
+//!   `Cost_total` and the flown violation (5.13).
+//!
 //! Both are [`crate::montecarlo::run`] on the shipped configurations (compiled in), so a run
 //! here equals `armsp montecarlo` with the same configuration, runs and seed. Not drawn: the
-//! single-mission Figures 5.10–5.13 and the per-leg `T_℘` against `T_ε` of 5.8 (the Monte
-//! Carlo keeps one row per mission).
+//! per-leg `T_℘` against `T_ε` of 5.8 (the Monte Carlo keeps one row per mission).
 
 use std::fmt::Write as _;
 
-use armsp_viz::Figure;
-use armsp_viz::plot::{BoxPlot, PALETTE, Region, quantile};
+use armsp_viz::plot::{BarChart, BoxPlot, PALETTE, Region, quantile};
+use armsp_viz::{Color, Figure};
 use serde::Serialize;
 
 use crate::config::ArmspConfig;
 use crate::error::ArmspError;
 use crate::montecarlo::{self, McMeta, McResult, RunRow};
 use crate::progress::Progress;
+use crate::{render, runner};
 
 const EXPERIMENT_1: &str = include_str!("../../../../configs/chapter5-missions.toml");
 const EXPERIMENT_2: &str = include_str!("../../../../configs/chapter5-montecarlo.toml");
@@ -70,6 +76,8 @@ pub struct Ch5 {
     pub exp1: McResult,
     /// Experiment 2.
     pub exp2: McResult,
+    /// Experiment 1's first mission, flown again for Figure 5.10: its picture and summary.
+    pub first_mission: (Figure, crate::mission::MissionSummary),
     /// Wall time, seconds.
     pub wall_s: f64,
 }
@@ -98,12 +106,130 @@ pub fn run(s: &Settings, progress: &Progress) -> Result<Ch5, ArmspError> {
     };
     let exp1 = montecarlo::run(&base1, None, &meta1, progress)?;
     let exp2 = montecarlo::run(&base2, None, &meta2, progress)?;
+    let first_mission = first_mission(&base1, s.seed)?;
     Ok(Ch5 {
         settings: s.clone(),
         exp1,
         exp2,
+        first_mission,
         wall_s: started.elapsed().as_secs_f64(),
     })
+}
+
+/// Experiment 1's mission 0 (DE / FA), flown again as `armsp run` flies it, and drawn.
+fn first_mission(
+    base: &ArmspConfig,
+    seed: u64,
+) -> Result<(Figure, crate::mission::MissionSummary), ArmspError> {
+    let mut cfg = montecarlo::run_config(base, seed, 0);
+    cfg.mission.tar = "de".into();
+    cfg.mission.orpp = "fa".into();
+    let chart = match cfg.map.source {
+        armsp_environment::MapSource::Chart => Some(cfg.map.open_chart(None)?),
+        armsp_environment::MapSource::Synthetic => None,
+    };
+    let prepared = runner::prepare(cfg, None)?;
+    let log = runner::fly(&prepared)?;
+    let fig = render::mission_figure(&prepared.env, chart.as_ref(), &log);
+    Ok((fig, log.summary))
+}
+
+/// The rows of experiment 2's first world, pair by pair in [`ALGS`] × [`ORPPS`] order.
+fn first_world(res: &McResult) -> Vec<(String, &RunRow)> {
+    ALGS.iter()
+        .flat_map(|t| ORPPS.iter().map(move |o| (*t, *o)))
+        .filter_map(|(t, o)| {
+            pair(res, t, o)
+                .find(|r| r.run == 0)
+                .map(|r| (format!("{}/{}", t.to_uppercase(), o.to_uppercase()), r))
+        })
+        .collect()
+}
+
+/// A bar chart of experiment 2's first world: one group per pair, one bar per column.
+fn world_bars(
+    res: &McResult,
+    title: &str,
+    ylabel: &str,
+    bars: &[(&str, fn(&RunRow) -> f64, Color)],
+    limits: Vec<(f64, String)>,
+) -> BarChart {
+    let rows = first_world(res);
+    BarChart {
+        title: title.into(),
+        ylabel: ylabel.into(),
+        categories: rows.iter().map(|(l, _)| l.clone()).collect(),
+        series: bars
+            .iter()
+            .map(|(label, f, c)| {
+                (
+                    (*label).to_string(),
+                    rows.iter().map(|(_, r)| f(r)).collect(),
+                    *c,
+                )
+            })
+            .collect(),
+        limits,
+    }
+}
+
+/// Figures 5.11–5.13 of experiment 2's first world.
+fn single_run_figures(res: &McResult) -> Vec<(String, Figure)> {
+    let (w, h) = (1200usize, 380usize);
+    let seed = first_world(res).first().map_or(0, |(_, r)| r.seed);
+    let world = format!("Experiment 2, world 0 (seed {seed})");
+    let one = |chart: BarChart| {
+        let mut fig = Figure::new(w, h);
+        chart.draw(&mut fig, Region::cell(0, 0, w, h));
+        fig
+    };
+    let cpu = world_bars(
+        res,
+        &format!("{world}: CPU time of one mission"),
+        "CPU s",
+        &[
+            ("TAR", |r| r.cpu_tar_s, PALETTE[0]),
+            ("ORPP", |r| r.cpu_orpp_s, PALETTE[2]),
+            ("ARMSP (both)", |r| r.cpu_tar_s + r.cpu_orpp_s, PALETTE[5]),
+        ],
+        Vec::new(),
+    );
+    let budget = first_world(res).first().map_or(f64::NAN, |(_, r)| r.budget_s);
+    let timing = world_bars(
+        res,
+        &format!("{world}: mission timing"),
+        "time, s",
+        &[
+            ("residual time", |r| r.residual_time_s, Color::rgb(230, 180, 20)),
+            ("route time", |r| r.route_time_s, PALETTE[0]),
+        ],
+        vec![(budget, format!("T_∇ = {budget:.0} s"))],
+    );
+    let mut costs = Figure::new(w, 2 * h);
+    world_bars(
+        res,
+        &format!("{world}: cost"),
+        "cost",
+        &[
+            ("C_TAR (3-5)", |r| r.tar_cost, PALETTE[0]),
+            ("Cost_total (5-3)", |r| r.cost_total, PALETTE[5]),
+        ],
+        Vec::new(),
+    )
+    .draw(&mut costs, Region::cell(0, 0, w, h));
+    world_bars(
+        res,
+        &format!("{world}: violation of the flown path (integrated)"),
+        "violation",
+        &[("violation flown", |r| r.violation, PALETTE[1])],
+        Vec::new(),
+    )
+    .draw(&mut costs, Region::cell(0, 1, w, h));
+    vec![
+        ("fig-5.11".into(), one(cpu)),
+        ("fig-5.12".into(), one(timing)),
+        ("fig-5.13".into(), costs),
+    ]
 }
 
 /// A column of the Monte Carlo rows.
@@ -300,7 +426,7 @@ impl Ch5 {
             .collect();
         let _ = writeln!(
             md,
-            "\nFailures ({} of {}): {}.\n\n![Figure 5.14](fig-5.14.png)\n\n![Figure 5.15](fig-5.15.png)\n\n![Figure 5.16](fig-5.16.png)\n\n![Figure 5.17](fig-5.17.png)\n\nNot drawn: the single-mission Figures 5.10–5.13 (`armsp run --out DIR` draws one mission) and 5.8's per-leg `T_℘` against `T_ε`.\n",
+            "\nFailures ({} of {}): {}.\n\n![Figure 5.14](fig-5.14.png)\n\n![Figure 5.15](fig-5.15.png)\n\n![Figure 5.16](fig-5.16.png)\n\n![Figure 5.17](fig-5.17.png)\n\nNot drawn: 5.8's per-leg `T_℘` against `T_ε`.\n",
             failures.len(),
             e2.rows.len(),
             if failures.is_empty() {
@@ -308,6 +434,19 @@ impl Ch5 {
             } else {
                 failures.join("; ")
             }
+        );
+        let m = &self.first_mission.1;
+        let _ = writeln!(
+            md,
+            "### One mission and one world (Figures 5.10–5.13)\n\nFigure 5.10 is experiment 1's first mission (DE / FA, `armsp run --config configs/chapter5-missions.toml --seed {seed} --tar de --orpp fa`). The thesis's mission (its own world): 17 tasks on 17 paths, weight 47, 3 re-plans. Ours: {} tasks on {} legs, weight {:.1}, {} re-plans of the route, residual {:.0} s of {:.0} s ({}). Figures 5.11–5.13 are experiment 2's first world flown by every pair: the thesis finds CPU \"in range of seconds\" for every pair (5.11), every mission ending with a small positive residual time, ACO/DE, BBO/DE, BBO/BBO and BBO/FA the closest to the budget (5.12), and costs in one interval and violations near zero for every pair (5.13).\n\n![Figure 5.10](fig-5.10.png)\n\n![Figure 5.11](fig-5.11.png)\n\n![Figure 5.12](fig-5.12.png)\n\n![Figure 5.13](fig-5.13.png)\n",
+            m.tasks_completed,
+            m.legs,
+            m.weight,
+            m.mission_replans,
+            m.residual_time_s,
+            m.budget_s,
+            if m.success { "success" } else { "failed" },
+            seed = self.exp1.rows.first().map_or(0, |r| r.seed),
         );
         md
     }
@@ -318,7 +457,7 @@ impl Ch5 {
         let e2 = &self.exp2;
         let t1 = "Experiment 1";
         let t2 = "Experiment 2";
-        vec![
+        let mut figs = vec![
             (
                 "fig-5.6".into(),
                 panels(e1, t1, &[(&WEIGHT, None), (&TASKS, None)]),
@@ -339,6 +478,10 @@ impl Ch5 {
                     &[(&RESIDUAL, Some(0.0)), (&ROUTE_TIME, Some(7200.0))],
                 ),
             ),
+            ("fig-5.10".into(), self.first_mission.0.clone()),
+        ];
+        figs.extend(single_run_figures(e2));
+        figs.extend([
             (
                 "fig-5.14".into(),
                 panels(e2, t2, &[(&CPU_TAR, None), (&CPU_ORPP, None)]),
@@ -349,6 +492,7 @@ impl Ch5 {
             ),
             ("fig-5.16".into(), panels(e2, t2, &[(&COST_TOTAL, None)])),
             ("fig-5.17".into(), panels(e2, t2, &[(&RESIDUAL, Some(0.0))])),
-        ]
+        ]);
+        figs
     }
 }
