@@ -72,6 +72,57 @@ pub struct MissionConfig {
     /// Faults injected into the true world (`[[mission.faults]]` with `kind =
     /// "sensor-silent" | "current-surge" | "speed-drop"`; issue #9, docs/MODEL.md).
     pub faults: Vec<armsp_orpp::Fault>,
+    /// Thesis (5-2)'s coupling of the TAR to the ORPP (`[mission.coupling]`, off by default;
+    /// docs/MODEL.md "The (5-2) coupling").
+    pub coupling: Coupling,
+}
+
+/// Thesis (5-2): the TAR's edge time is the ORPP's path cost plus its computation,
+/// `t_ij = C_℘ + ℘_CPU`, and the computation is mission time.
+///
+/// When `enabled`, every leg plan the Synchron sees — the first plan made at a waypoint, the
+/// plan made ahead for the next leg while one is flown — teaches its edge the time that leg
+/// will cost the mission (planned path time, the edge's task, and the computation the vehicle
+/// waits for), kept for every route planned after; and the computation the vehicle waits for
+/// is charged to the mission clock: each TAR re-plan, and each leg plan made at a waypoint
+/// (a plan made ahead runs beside the flight and costs no mission time). The first route is
+/// planned before the mission starts.
+///
+/// Computation is *modelled* as evaluations × a time per evaluation, not measured, so that
+/// the same configuration and seed give the same mission on any machine and thread count.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Coupling {
+    /// Couple the TAR to the ORPP as above.
+    pub enabled: bool,
+    /// Modelled time of one TAR evaluation (a route decoded and improved), seconds; the
+    /// default is the criterion measure on the 2-core development machine (2.1–2.8 µs,
+    /// docs/benchmarks.md), rounded up.
+    pub tar_eval_s: f64,
+    /// Modelled time of one ORPP evaluation (a candidate path's cost at the search
+    /// fidelity), seconds; the default is the criterion measure (36 µs), rounded up.
+    pub orpp_eval_s: f64,
+}
+
+impl Default for Coupling {
+    fn default() -> Self {
+        Coupling {
+            enabled: false,
+            tar_eval_s: 3e-6,
+            orpp_eval_s: 4e-5,
+        }
+    }
+}
+
+impl Coupling {
+    /// The modelled computation time of `evals` evaluations at `per_eval` seconds, when on.
+    fn compute_s(&self, evals: usize, per_eval: f64) -> f64 {
+        if self.enabled {
+            evals as f64 * per_eval
+        } else {
+            0.0
+        }
+    }
 }
 
 impl Default for MissionConfig {
@@ -88,6 +139,7 @@ impl Default for MissionConfig {
             look_ahead: true,
             oracle: false,
             faults: Vec::new(),
+            coupling: Coupling::default(),
         }
     }
 }
@@ -115,6 +167,16 @@ impl MissionConfig {
                 "mission.reserve_min_s = {} (allowed: [0, 86400] s)",
                 self.reserve_min_s
             )));
+        }
+        for (name, v) in [
+            ("tar_eval_s", self.coupling.tar_eval_s),
+            ("orpp_eval_s", self.coupling.orpp_eval_s),
+        ] {
+            if !(v.is_finite() && (0.0..=10.0).contains(&v)) {
+                return Err(ArmspError::Config(format!(
+                    "mission.coupling.{name} = {v} (allowed: [0, 10] s)"
+                )));
+            }
         }
         for (i, f) in self.faults.iter().enumerate() {
             f.validate(&format!("mission.faults[{i}]"))
@@ -356,6 +418,9 @@ pub struct MissionSummary {
     /// CPU of the ORPP, seconds: the legs' plans and re-plans and the plans made ahead for
     /// the next leg while one is flown (used or not).
     pub cpu_orpp_s: f64,
+    /// Mission time spent computing (with `mission.coupling`): the modelled computation of
+    /// the TAR re-plans and of the leg plans made at a waypoint, seconds.
+    pub compute_time_s: f64,
     /// Wall time of the whole simulation, seconds.
     pub wall_s: f64,
 }
@@ -584,6 +649,8 @@ struct Synchron<'a> {
     /// CPU of the plans that are not in a flown leg's record: plans made ahead for the next
     /// leg, and look-ahead plans of legs the route then left.
     cpu_preplans: f64,
+    /// Mission time spent computing (`mission.coupling`).
+    compute_time: f64,
     failure: Option<MissionFailure>,
 }
 
@@ -638,6 +705,7 @@ impl<'a> Synchron<'a> {
             cpu_tar: 0.0,
             cpu_tar_replans: 0.0,
             cpu_preplans: 0.0,
+            compute_time: 0.0,
             failure: None,
         };
         let first = s
@@ -693,7 +761,21 @@ impl<'a> Synchron<'a> {
         let r = self.plan_route(&sub, self.mission_replans as u64)?;
         self.cpu_tar += r.cpu_s;
         self.cpu_tar_replans += r.cpu_s;
+        let c = &self.setup.mission.coupling;
+        self.wait(c.compute_s(r.evals, c.tar_eval_s));
         Ok(r)
+    }
+
+    /// The vehicle waits `s` seconds of computation at its waypoint (`mission.coupling`).
+    fn wait(&mut self, s: f64) {
+        self.elapsed += s;
+        self.compute_time += s;
+    }
+
+    /// Learns `t` seconds as edge `k`'s time for every route planned after.
+    fn learn(&mut self, k: usize, t: f64) {
+        self.learned.retain(|&(e, _)| e != k);
+        self.learned.push((k, t));
     }
 
     /// The network routes are planned on: the edge times `t_ij` with the learned ones in place.
@@ -810,32 +892,46 @@ impl<'a> Synchron<'a> {
                 net0.node(j).id
             ))
         };
-        let request = armsp_orpp::LegRequest {
+        let mut request = armsp_orpp::LegRequest {
             start: a,
             target: b,
             t_start: self.elapsed,
             seed: leg_seed,
             initial: preplan.as_ref().map(|p| p.2.clone()),
         };
+        let coupling = &setup.mission.coupling;
         // Look before the leap: the leg's planned path time (its first plan, made here, or the
-        // plan made ahead) against what the route assumed.
+        // plan made ahead) against what the route assumed. Under the (5-2) coupling the plan
+        // is made here too, its computation waited for, and its time taught to the edge.
         let mut first = None;
-        if setup.mission.look_ahead && !self.blocked.contains(&k) {
+        if (setup.mission.look_ahead || coupling.enabled) && !self.blocked.contains(&k) {
             let planned = match &preplan {
                 Some(p) => Some(p.3),
                 None => {
                     let p = armsp_orpp::plan_at(&self.world, setup.orpp, &request, make)
                         .map_err(leg_error)?;
+                    self.wait(coupling.compute_s(p.evals, coupling.orpp_eval_s));
+                    request.t_start = self.elapsed;
                     let t = p.eval.feasible.then_some(p.eval.time_s);
                     first = Some(p);
                     t
                 }
             };
+            let waited = first
+                .as_ref()
+                .map_or(0.0, |p| coupling.compute_s(p.evals, coupling.orpp_eval_s));
             if let Some(t) = planned
-                && let Some(flow) = self.look_ahead(i, j, k, t)
+                && setup.mission.look_ahead
+                && let Some(flow) = self.look_ahead(i, j, k, t + waited)
             {
                 self.cpu_preplans += first.map_or(0.0, |p| p.cpu_s);
                 return Ok(flow);
+            }
+            if let Some(t) = planned
+                && coupling.enabled
+            {
+                let task = net0.edge(k).task.as_ref().map_or(0.0, |t| t.duration_s);
+                self.learn(k, t + waited + task);
             }
         }
         let preplanned = preplan.is_some();
@@ -881,6 +977,15 @@ impl<'a> Synchron<'a> {
         let (exec, pre) = rayon::join(exec_now, plan_next);
         self.cpu_preplans += pre.as_ref().map_or(0.0, |p| p.3);
         let pre = pre.and_then(|(ni, nj, x, _)| x.map(|(x, t)| (ni, nj, x, t)));
+        // (5-2): the plan made ahead teaches the next edge its time (made beside the flight,
+        // its computation costs no mission time).
+        if coupling.enabled
+            && let Some((ni, nj, _, t)) = &pre
+            && let Some(nk) = net0.edge_between(*ni, *nj)
+        {
+            let task = net0.edge(nk).task.as_ref().map_or(0.0, |t| t.duration_s);
+            self.learn(nk, t + task);
+        }
         let exec = exec?;
         // A waypoint made unreachable mid-leg (`Fault::TargetBlocked`) stays closed: every other
         // edge into it goes with the one this leg flew.
@@ -963,8 +1068,7 @@ impl<'a> Synchron<'a> {
             }
         }
         self.look_aheads.1 += 1;
-        self.learned.retain(|&(e, _)| e != k);
-        self.learned.push((k, learned));
+        self.learn(k, learned);
         let why = RouteReason::ForeseenSlowLeg {
             from: net.node(i).id,
             to: net.node(j).id,
@@ -1236,6 +1340,7 @@ impl<'a> Synchron<'a> {
             violation,
             cpu_tar_s: self.cpu_tar,
             cpu_orpp_s: cpu_orpp,
+            compute_time_s: self.compute_time,
             wall_s: started.elapsed().as_secs_f64(),
         };
         MissionLog {

@@ -421,12 +421,7 @@ pub fn mission_figure(
     let max = env.current.nominal_peak_mps().max(1e-9);
     draw_current(&mut fig, &view, Some(&env.map), &snap, 0.0, 28, max);
     draw_network(&mut fig, &view, &env.network);
-    draw_obstacle_states(
-        &mut fig,
-        &view,
-        &env.obstacles.true_states(0.0),
-        OBSTACLE,
-    );
+    draw_obstacle_states(&mut fig, &view, &env.obstacles.true_states(0.0), OBSTACLE);
     let net = &env.network;
     for (k, r) in log.routes.iter().enumerate() {
         let pts: Vec<Vec3> = r

@@ -1253,3 +1253,52 @@ fn a_waypoint_made_unreachable_mid_leg_is_left_and_never_visited_again() {
     // Without the fault the first leg reaches it.
     assert!(first.execution.reached);
 }
+
+#[test]
+fn the_5_2_coupling_makes_computation_mission_time() {
+    // Each plan the vehicle waits for costs 0.01 s per path evaluation (about 20 s a plan):
+    // the legs' time line has gaps where it waited, and they add up to the computation
+    // booked; the mission clock ends at the last leg's end.
+    let mut c = small();
+    c.mission.coupling.enabled = true;
+    c.mission.coupling.orpp_eval_s = 0.01;
+    c.mission.coupling.tar_eval_s = 1e-4;
+    let on = fly_config(c.clone());
+    let gaps = |log: &armsp::mission::MissionLog| {
+        let (mut t, mut waited) = (0.0, 0.0);
+        for l in &log.legs {
+            assert!(
+                l.t_start_s >= t - 1e-9,
+                "legs overlap: {} < {t}",
+                l.t_start_s
+            );
+            waited += l.t_start_s - t;
+            t = l.t_start_s + l.actual_time_s;
+        }
+        (waited, t)
+    };
+    let (waited, end) = gaps(&on);
+    let s = &on.summary;
+    assert!(
+        s.compute_time_s > 1.0,
+        "the first leg's plan alone is waited for: {}",
+        s.compute_time_s
+    );
+    assert!(
+        (waited - s.compute_time_s).abs() < 1e-6,
+        "{waited} against {}",
+        s.compute_time_s
+    );
+    assert!((end - s.route_time_s).abs() < 1e-6);
+    // Off (the default), nothing is waited for and the legs follow one another.
+    let off = fly_config(small());
+    assert_eq!(off.summary.compute_time_s, 0.0);
+    assert!(gaps(&off).0.abs() < 1e-9);
+    // Bad values are refused by name.
+    c.mission.coupling.orpp_eval_s = f64::NAN;
+    let e = runner::prepare(c, None)
+        .err()
+        .expect("NaN refused")
+        .to_string();
+    assert!(e.contains("mission.coupling.orpp_eval_s"), "{e}");
+}

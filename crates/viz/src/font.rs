@@ -8,7 +8,7 @@
 
 use std::sync::OnceLock;
 
-use ab_glyph::{point, Font, FontRef, Glyph, GlyphId, PxScale, ScaleFont};
+use ab_glyph::{Font, FontRef, Glyph, GlyphId, PxScale, ScaleFont, point};
 
 /// DejaVu Sans 2.37, unmodified.
 static DEJAVU_SANS: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
@@ -158,7 +158,10 @@ mod tests {
         assert!((19..=21).contains(&cap.height), "{}", cap.height);
         assert!(cap.top + cap.height as i64 <= 1, "H sits on the baseline");
         let g = rasterize("g", 20.0, 0.0).expect("g draws");
-        assert!(g.top + g.height as i64 >= 4, "g descends below the baseline");
+        assert!(
+            g.top + g.height as i64 >= 4,
+            "g descends below the baseline"
+        );
     }
 
     #[test]

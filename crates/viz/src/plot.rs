@@ -536,11 +536,7 @@ impl BarChart {
             }
         }
         axes.draw_limits(fig, &self.limits);
-        legend(
-            fig,
-            area,
-            self.series.iter().map(|s| (s.0.as_str(), s.2)),
-        );
+        legend(fig, area, self.series.iter().map(|s| (s.0.as_str(), s.2)));
     }
 }
 

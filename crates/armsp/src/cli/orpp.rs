@@ -423,18 +423,8 @@ pub(crate) fn plot(
         "current m/s",
     );
     if let Some((_, first)) = results.first() {
-        render::draw_obstacle_states(
-            &mut fig,
-            &view,
-            &first.obstacles_start,
-            render::OBSTACLE,
-        );
-        render::draw_obstacle_states(
-            &mut fig,
-            &view,
-            &first.obstacles_end,
-            OBSTACLE_END,
-        );
+        render::draw_obstacle_states(&mut fig, &view, &first.obstacles_start, render::OBSTACLE);
+        render::draw_obstacle_states(&mut fig, &view, &first.obstacles_end, OBSTACLE_END);
     }
     for (i, (_, leg)) in results.iter().enumerate() {
         let c = PALETTE[i % PALETTE.len()];

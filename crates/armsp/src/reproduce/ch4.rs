@@ -257,7 +257,8 @@ fn convergence(
                 samples.clear();
                 leg.evaluate_with(&best.x, Some(&mut samples));
                 banded_cost = best.cost;
-                h.best_states.push(STATES.map(|(_, _, f)| Band::of(&samples, f)));
+                h.best_states
+                    .push(STATES.map(|(_, _, f)| Band::of(&samples, f)));
             } else if let Some(&last) = h.best_states.last() {
                 h.best_states.push(last);
             }
@@ -619,8 +620,9 @@ impl Ch4 {
             // One y range per row, so that the algorithms compare at a glance.
             let hi = curves
                 .iter()
-                .flatten()
+                .flat_map(|c| c.iter().step_by(10))
                 .map(|b| b.hi)
+                .chain(curves.iter().flatten().map(|b| b.mean))
                 .chain([limits[row]])
                 .filter(|v| v.is_finite())
                 .fold(0.0, f64::max);
@@ -633,12 +635,16 @@ impl Ch4 {
                 let bars = bands
                     .iter()
                     .enumerate()
-                    .filter(|(t, _)| t % 10 == 0)
+                    .step_by(10)
                     .map(|(t, b)| (t as f64, b.lo, b.hi))
                     .collect();
                 LineChart {
                     title: format!("{}: {name}", alg.name().to_uppercase()),
-                    xlabel: if row == 3 { "iteration".into() } else { String::new() },
+                    xlabel: if row == 3 {
+                        "iteration".into()
+                    } else {
+                        String::new()
+                    },
                     ylabel: if col == 0 {
                         format!("|{name}|, {unit}")
                     } else {
@@ -667,7 +673,9 @@ impl Ch4 {
         let n = runs.iter().map(|r| r.best_states.len()).min().unwrap_or(0);
         (0..n)
             .map(|t| {
-                let field = |f: fn(&Band) -> f64| median(runs.iter().map(|r| f(&r.best_states[t][k])).collect());
+                let field = |f: fn(&Band) -> f64| {
+                    median(runs.iter().map(|r| f(&r.best_states[t][k])).collect())
+                };
                 Band {
                     mean: field(|b| b.mean),
                     lo: field(|b| b.lo),

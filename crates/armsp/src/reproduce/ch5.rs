@@ -194,13 +194,19 @@ fn single_run_figures(res: &McResult) -> Vec<(String, Figure)> {
         ],
         Vec::new(),
     );
-    let budget = first_world(res).first().map_or(f64::NAN, |(_, r)| r.budget_s);
+    let budget = first_world(res)
+        .first()
+        .map_or(f64::NAN, |(_, r)| r.budget_s);
     let timing = world_bars(
         res,
         &format!("{world}: mission timing"),
         "time, s",
         &[
-            ("residual time", |r| r.residual_time_s, Color::rgb(230, 180, 20)),
+            (
+                "residual time",
+                |r| r.residual_time_s,
+                Color::rgb(230, 180, 20),
+            ),
             ("route time", |r| r.route_time_s, PALETTE[0]),
         ],
         vec![(budget, format!("T_∇ = {budget:.0} s"))],
@@ -438,7 +444,7 @@ impl Ch5 {
         let m = &self.first_mission.1;
         let _ = writeln!(
             md,
-            "### One mission and one world (Figures 5.10–5.13)\n\nFigure 5.10 is experiment 1's first mission (DE / FA, `armsp run --config configs/chapter5-missions.toml --seed {seed} --tar de --orpp fa`). The thesis's mission (its own world): 17 tasks on 17 paths, weight 47, 3 re-plans. Ours: {} tasks on {} legs, weight {:.1}, {} re-plans of the route, residual {:.0} s of {:.0} s ({}). Figures 5.11–5.13 are experiment 2's first world flown by every pair: the thesis finds CPU \"in range of seconds\" for every pair (5.11), every mission ending with a small positive residual time, ACO/DE, BBO/DE, BBO/BBO and BBO/FA the closest to the budget (5.12), and costs in one interval and violations near zero for every pair (5.13).\n\n![Figure 5.10](fig-5.10.png)\n\n![Figure 5.11](fig-5.11.png)\n\n![Figure 5.12](fig-5.12.png)\n\n![Figure 5.13](fig-5.13.png)\n",
+            "### One mission and one world (Figures 5.10–5.13)\n\nFigure 5.10 is experiment 1's first mission (DE / FA, `armsp run --config configs/chapter5-missions.toml --seed {seed} --tar de --orpp fa`). The thesis's mission (its own world): 17 tasks on 17 paths, weight 47, 3 re-plans. Ours: {} tasks on {} legs, weight {:.1}, route re-plans {}, residual {:.0} s of {:.0} s ({}). Figures 5.11–5.13 are experiment 2's first world flown by every pair: the thesis finds CPU \"in range of seconds\" for every pair (5.11), every mission ending with a small positive residual time, ACO/DE, BBO/DE, BBO/BBO and BBO/FA the closest to the budget (5.12), and costs in one interval and violations near zero for every pair (5.13).\n\n![Figure 5.10](fig-5.10.png)\n\n![Figure 5.11](fig-5.11.png)\n\n![Figure 5.12](fig-5.12.png)\n\n![Figure 5.13](fig-5.13.png)\n",
             m.tasks_completed,
             m.legs,
             m.weight,
