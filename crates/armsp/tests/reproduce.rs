@@ -198,6 +198,13 @@ fn chapter_5_flies_both_experiments_as_the_monte_carlo_does() {
         (m.weight, m.residual_time_s, m.mission_replans),
         (row.weight, row.residual_time_s, row.mission_replans)
     );
+    // The same-world missions: as many as experiment 1's, the first of them that mission too.
+    assert_eq!(c.same_world.len(), 1);
+    let w = &c.same_world[0];
+    assert_eq!(
+        (w.weight, w.residual_time_s),
+        (row.weight, row.residual_time_s)
+    );
     let md = c.markdown();
     assert!(md.contains("almost between 4.5 to 7") && md.contains("no failure has occurred"));
 }

@@ -78,6 +78,10 @@ pub struct Ch5 {
     pub exp2: McResult,
     /// Experiment 1's first mission, flown again for Figure 5.10: its picture and summary.
     pub first_mission: (Figure, crate::mission::MissionSummary),
+    /// Experiment 1 as the thesis words it, "with the same initial condition": as many
+    /// missions as experiment 1 in its first world, the planners' seeds drawn per mission
+    /// (the first is the world's own mission, Figure 5.10's).
+    pub same_world: Vec<crate::mission::MissionSummary>,
     /// Wall time, seconds.
     pub wall_s: f64,
 }
@@ -107,11 +111,13 @@ pub fn run(s: &Settings, progress: &Progress) -> Result<Ch5, ArmspError> {
     let exp1 = montecarlo::run(&base1, None, &meta1, progress)?;
     let exp2 = montecarlo::run(&base2, None, &meta2, progress)?;
     let first_mission = first_mission(&base1, s.seed)?;
+    let same_world = same_world(&base1, s.seed, s.exp1_runs)?;
     Ok(Ch5 {
         settings: s.clone(),
         exp1,
         exp2,
         first_mission,
+        same_world,
         wall_s: started.elapsed().as_secs_f64(),
     })
 }
@@ -132,6 +138,40 @@ fn first_mission(
     let log = runner::fly(&prepared)?;
     let fig = render::mission_figure(&prepared.env, chart.as_ref(), &log);
     Ok((fig, log.summary))
+}
+
+/// `n` missions in experiment 1's first world (DE / FA), each with its own planners' seed: the
+/// first the world's own (its seed is the world's), the others derived from it.
+fn same_world(
+    base: &ArmspConfig,
+    seed: u64,
+    n: usize,
+) -> Result<Vec<crate::mission::MissionSummary>, ArmspError> {
+    use rayon::prelude::*;
+    let mut cfg = montecarlo::run_config(base, seed, 0);
+    cfg.mission.tar = "de".into();
+    cfg.mission.orpp = "fa".into();
+    let p = runner::prepare(cfg, None)?;
+    let world_seed = p.config.seed;
+    (0..n)
+        .into_par_iter()
+        .map(|k| {
+            let setup = crate::mission::MissionSetup {
+                env: &p.env,
+                mask: &p.mask,
+                tar: &p.config.tar,
+                orpp: &p.config.orpp,
+                mission: &p.config.mission,
+                solvers: Default::default(),
+            };
+            let planners = if k == 0 {
+                world_seed
+            } else {
+                armsp_environment::seeding::derive_seed(world_seed, "same-world", k as u64)
+            };
+            crate::mission::run_mission(&setup, planners).map(|l| l.summary)
+        })
+        .collect()
 }
 
 /// The rows of experiment 2's first world, pair by pair in [`ALGS`] × [`ORPPS`] order.
@@ -395,6 +435,20 @@ impl Ch5 {
         let _ = writeln!(
             md,
             "\n![Figure 5.6](fig-5.6.png)\n\n![Figure 5.7](fig-5.7.png)\n\n![Figure 5.8](fig-5.8.png)\n\n![Figure 5.9](fig-5.9.png)\n"
+        );
+        let sw = &self.same_world;
+        let q =
+            |f: fn(&crate::mission::MissionSummary) -> f64| quartiles(sw.iter().map(f).collect());
+        let _ = writeln!(
+            md,
+            "The thesis flies its 50 missions \"with the same initial condition\"; the runs above are {} random worlds. The same number of missions in the first of those worlds, only the planners' seeds differing (the first mission is the world's own, Figure 5.10's): {} of {} reach the destination in time without collision or broken limit; residual {} s, weight {}, tasks {}, route re-plans {} (q1 / median / q3).\n",
+            e1.rows.len(),
+            sw.iter().filter(|m| m.success).count(),
+            sw.len(),
+            q(|m| m.residual_time_s),
+            q(|m| m.weight),
+            q(|m| m.tasks_completed as f64),
+            q(|m| m.mission_replans as f64),
         );
         let e2 = &self.exp2;
         let _ = writeln!(
