@@ -493,7 +493,7 @@ impl BarChart {
             lo = lo.min(v);
             hi = hi.max(v);
         }
-        if !(hi > lo) {
+        if hi <= lo {
             hi = lo + 1.0;
         }
         let y = (lo, hi + 0.25 * (hi - lo));

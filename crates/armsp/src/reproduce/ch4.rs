@@ -69,7 +69,8 @@ pub struct Run {
     pub best_cost: Vec<f64>,
     /// The collision violation of that best path after each iteration.
     pub best_collision: Vec<f64>,
-    /// On scenario 4 (Figure 4.17), the [`STATES`] of that best path after each iteration;
+    /// On scenario 4 (Figure 4.17), the surge, |sway|, |pitch| (degrees) and |yaw rate|
+    /// (degrees per second) of that best path after each iteration;
     /// empty on the other scenarios.
     pub best_states: Vec<[Band; 4]>,
     /// The flown leg: reached, no collision, no limit broken.

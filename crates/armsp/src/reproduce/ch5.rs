@@ -186,12 +186,15 @@ fn first_world(res: &McResult) -> Vec<(String, &RunRow)> {
         .collect()
 }
 
+/// One bar of each pair: its legend label, its value and its colour.
+type Bar = (&'static str, fn(&RunRow) -> f64, Color);
+
 /// A bar chart of experiment 2's first world: one group per pair, one bar per column.
 fn world_bars(
     res: &McResult,
     title: &str,
     ylabel: &str,
-    bars: &[(&str, fn(&RunRow) -> f64, Color)],
+    bars: &[Bar],
     limits: Vec<(f64, String)>,
 ) -> BarChart {
     let rows = first_world(res);
