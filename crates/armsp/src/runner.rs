@@ -88,6 +88,12 @@ pub fn prepare_cached(
 
 /// Flies the mission of a prepared world.
 pub fn fly(p: &Prepared) -> Result<MissionLog, ArmspError> {
+    fly_with_seed(p, p.config.seed)
+}
+
+/// Flies the mission of a prepared world with the planners seeded by `seed` instead of the
+/// world's seed (the world, its sensing and its obstacles stay those of the world's seed).
+pub fn fly_with_seed(p: &Prepared, seed: u64) -> Result<MissionLog, ArmspError> {
     let setup = MissionSetup {
         env: &p.env,
         mask: &p.mask,
@@ -96,7 +102,7 @@ pub fn fly(p: &Prepared) -> Result<MissionLog, ArmspError> {
         mission: &p.config.mission,
         solvers: Default::default(),
     };
-    run_mission(&setup, p.config.seed)
+    run_mission(&setup, seed)
 }
 
 /// The full `mission.json`: summary, settings, network, routes and legs.

@@ -97,6 +97,17 @@ pub struct Region {
 }
 
 impl Region {
+    /// The plot area inside `self`: room on the left for the y axis's ticks and label, above
+    /// for the title, and `bottom` pixels below for the x axis's.
+    pub fn plot_area(&self, bottom: f64) -> Region {
+        Region {
+            x: self.x + 60.0,
+            y: self.y + 24.0,
+            w: (self.w - 75.0).max(10.0),
+            h: (self.h - bottom).max(10.0),
+        }
+    }
+
     /// Panel `(col, row)` of a grid of `w` × `h`-pixel panels from the figure's top left.
     pub fn cell(col: usize, row: usize, w: usize, h: usize) -> Region {
         Region {
@@ -130,6 +141,36 @@ pub struct Axes {
 }
 
 impl Axes {
+    /// Axes over one unit per category of `labels` (slot `i` spans `[i, i + 1]`) and `y`,
+    /// drawn with the title, the y label and each category's label under its slot.
+    pub fn categories(
+        fig: &mut Figure,
+        area: Region,
+        y: (f64, f64),
+        title: &str,
+        ylabel: &str,
+        labels: &[String],
+    ) -> Axes {
+        let axes = Axes {
+            area,
+            x: (0.0, labels.len().max(1) as f64),
+            y,
+        };
+        axes.draw(fig, title, "", ylabel, false);
+        for (i, label) in labels.iter().enumerate() {
+            let (px, _) = axes.map(i as f64 + 0.5, y.0);
+            fig.text(
+                px,
+                area.y + area.h + 14.0,
+                label.clone(),
+                8.0,
+                Color::rgb(40, 40, 40),
+                Anchor::Middle,
+            );
+        }
+        axes
+    }
+
     /// Horizontal reference lines at data heights `limits[i].0`, dashed red, each labelled at
     /// its right end inside the plot (below a line near the top, above any other); a line
     /// outside the plot's range is left out.
@@ -290,12 +331,7 @@ fn data_range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
 impl LineChart {
     /// Draws the chart into `r` of `fig`.
     pub fn draw(&self, fig: &mut Figure, r: Region) {
-        let area = Region {
-            x: r.x + 60.0,
-            y: r.y + 24.0,
-            w: (r.w - 75.0).max(10.0),
-            h: (r.h - 64.0).max(10.0),
-        };
+        let area = r.plot_area(64.0);
         let x = data_range(
             self.series
                 .iter()
@@ -474,12 +510,7 @@ pub struct BarChart {
 impl BarChart {
     /// Draws the chart into `r` of `fig`; bars start at zero (a non-finite value draws none).
     pub fn draw(&self, fig: &mut Figure, r: Region) {
-        let area = Region {
-            x: r.x + 60.0,
-            y: r.y + 24.0,
-            w: (r.w - 75.0).max(10.0),
-            h: (r.h - 70.0).max(10.0),
-        };
+        let area = r.plot_area(70.0);
         // From zero (or the least negative value) to the largest, with a quarter of headroom
         // above for the legend and the limits' labels.
         let (mut lo, mut hi) = (0.0f64, f64::NEG_INFINITY);
@@ -498,26 +529,12 @@ impl BarChart {
         }
         let y = (lo, hi + 0.25 * (hi - lo));
         let n = self.categories.len().max(1) as f64;
-        let axes = Axes {
-            area,
-            x: (0.0, n),
-            y,
-        };
-        axes.draw(fig, &self.title, "", &self.ylabel, false);
-        let ink = Color::rgb(40, 40, 40);
+        let axes = Axes::categories(fig, area, y, &self.title, &self.ylabel, &self.categories);
         let k = self.series.len().max(1) as f64;
         let group_w = area.w / n * 0.8;
         let bar_w = group_w / k;
-        for (i, label) in self.categories.iter().enumerate() {
+        for i in 0..self.categories.len() {
             let (px, _) = axes.map(i as f64 + 0.5, y.0);
-            fig.text(
-                px,
-                area.y + area.h + 14.0,
-                label.clone(),
-                8.0,
-                ink,
-                Anchor::Middle,
-            );
             for (j, (_, values, c)) in self.series.iter().enumerate() {
                 let Some(v) = values.get(i).copied().filter(|v| v.is_finite()) else {
                     continue;
@@ -559,12 +576,7 @@ pub struct BoxPlot {
 impl BoxPlot {
     /// Draws the plot into `r` of `fig`.
     pub fn draw(&self, fig: &mut Figure, r: Region) {
-        let area = Region {
-            x: r.x + 60.0,
-            y: r.y + 24.0,
-            w: (r.w - 75.0).max(10.0),
-            h: (r.h - 70.0).max(10.0),
-        };
+        let area = r.plot_area(70.0);
         let y = data_range(
             self.groups
                 .iter()
@@ -572,12 +584,8 @@ impl BoxPlot {
                 .chain(self.limits.iter().map(|l| l.0)),
         );
         let n = self.groups.len().max(1) as f64;
-        let axes = Axes {
-            area,
-            x: (0.0, n),
-            y,
-        };
-        axes.draw(fig, &self.title, "", &self.ylabel, false);
+        let labels: Vec<String> = self.groups.iter().map(|g| g.0.clone()).collect();
+        let axes = Axes::categories(fig, area, y, &self.title, &self.ylabel, &labels);
         let ink = Color::rgb(40, 40, 40);
         axes.draw_limits(fig, &self.limits);
         let palette: &[Color] = if self.colors.is_empty() {
@@ -585,19 +593,11 @@ impl BoxPlot {
         } else {
             &self.colors
         };
-        for (i, (label, values)) in self.groups.iter().enumerate() {
+        for (i, (_, values)) in self.groups.iter().enumerate() {
             let c = palette[i % palette.len()];
             let xc = i as f64 + 0.5;
             let (px, _) = axes.map(xc, y.0);
             let bw = (area.w / n * 0.5).min(40.0);
-            fig.text(
-                px,
-                area.y + area.h + 14.0,
-                label.clone(),
-                8.0,
-                ink,
-                Anchor::Middle,
-            );
             let Some(s) = BoxStats::of(values) else {
                 continue;
             };

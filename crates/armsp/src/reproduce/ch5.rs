@@ -156,20 +156,12 @@ fn same_world(
     (0..n)
         .into_par_iter()
         .map(|k| {
-            let setup = crate::mission::MissionSetup {
-                env: &p.env,
-                mask: &p.mask,
-                tar: &p.config.tar,
-                orpp: &p.config.orpp,
-                mission: &p.config.mission,
-                solvers: Default::default(),
-            };
             let planners = if k == 0 {
                 world_seed
             } else {
                 armsp_environment::seeding::derive_seed(world_seed, "same-world", k as u64)
             };
-            crate::mission::run_mission(&setup, planners).map(|l| l.summary)
+            runner::fly_with_seed(&p, planners).map(|l| l.summary)
         })
         .collect()
 }
