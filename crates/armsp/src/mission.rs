@@ -905,21 +905,20 @@ impl<'a> Synchron<'a> {
         // is made here too, its computation waited for, and its time taught to the edge.
         let mut first = None;
         if (setup.mission.look_ahead || coupling.enabled) && !self.blocked.contains(&k) {
-            let planned = match &preplan {
-                Some(p) => Some(p.3),
+            // `waited`: the computation of a plan made here (none for one made ahead).
+            let (planned, waited) = match &preplan {
+                Some(p) => (Some(p.3), 0.0),
                 None => {
                     let p = armsp_orpp::plan_at(&self.world, setup.orpp, &request, make)
                         .map_err(leg_error)?;
-                    self.wait(coupling.compute_s(p.evals, coupling.orpp_eval_s));
+                    let waited = coupling.compute_s(p.evals, coupling.orpp_eval_s);
+                    self.wait(waited);
                     request.t_start = self.elapsed;
                     let t = p.eval.feasible.then_some(p.eval.time_s);
                     first = Some(p);
-                    t
+                    (t, waited)
                 }
             };
-            let waited = first
-                .as_ref()
-                .map_or(0.0, |p| coupling.compute_s(p.evals, coupling.orpp_eval_s));
             if let Some(t) = planned
                 && setup.mission.look_ahead
                 && let Some(flow) = self.look_ahead(i, j, k, t + waited)
@@ -930,8 +929,7 @@ impl<'a> Synchron<'a> {
             if let Some(t) = planned
                 && coupling.enabled
             {
-                let task = net0.edge(k).task.as_ref().map_or(0.0, |t| t.duration_s);
-                self.learn(k, t + waited + task);
+                self.learn(k, t + waited + net0.edge_task_time(k));
             }
         }
         let preplanned = preplan.is_some();
@@ -983,8 +981,7 @@ impl<'a> Synchron<'a> {
             && let Some((ni, nj, _, t)) = &pre
             && let Some(nk) = net0.edge_between(*ni, *nj)
         {
-            let task = net0.edge(nk).task.as_ref().map_or(0.0, |t| t.duration_s);
-            self.learn(nk, t + task);
+            self.learn(nk, t + net0.edge_task_time(nk));
         }
         let exec = exec?;
         // A waypoint made unreachable mid-leg (`Fault::TargetBlocked`) stays closed: every other
@@ -1036,7 +1033,7 @@ impl<'a> Synchron<'a> {
     /// the new route starts with it, or [`LOOK_AHEADS_MAX`] re-routes were made at `i`).
     fn look_ahead(&mut self, i: usize, j: usize, k: usize, path_s: f64) -> Option<Flow> {
         let edge = self.net0.edge(k);
-        let edge_task = edge.task.as_ref().map_or(0.0, |t| t.duration_s);
+        let edge_task = self.net0.edge_task_time(k);
         let learned = path_s + edge_task;
         let assumed = self
             .learned
@@ -1142,7 +1139,7 @@ impl<'a> Synchron<'a> {
             .filter(|s| s.leg == self.legs.len())
             .map(|s| s.factor)
             .product::<f64>();
-        let task_time = net0.edge(k).task.as_ref().map_or(0.0, |t| t.duration_s)
+        let task_time = net0.edge_task_time(k)
             + if self.visited.contains(&j) {
                 0.0
             } else {

@@ -26,6 +26,10 @@ pub const INK: Color = Color::rgb(30, 30, 30);
 pub const OBSTACLE: Color = Color::rgb(85, 85, 85);
 /// Every route a mission re-plans to (one colour: the legend has one entry for them).
 pub const REPLANNED: Color = Color::rgb(31, 119, 180);
+/// Tasks: tasked edges and waypoints.
+pub const TASK: Color = Color::rgb(235, 120, 20);
+/// The path the vehicle flew.
+pub const EXECUTED: Color = Color::rgb(200, 20, 40);
 
 /// Where a map sits in a figure and how metres map to pixels (north up).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -291,7 +295,7 @@ pub fn draw_network(fig: &mut Figure, view: &MapView, net: &Network) {
         match &e.task {
             Some(t) => {
                 let w = 1.5 + 3.5 * (t.weight / wmax).sqrt();
-                fig.line(pa, pb, Stroke::solid(Color::rgba(235, 120, 20, 230), w));
+                fig.line(pa, pb, Stroke::solid(TASK.with_alpha(230), w));
             }
             None => {
                 fig.line(
@@ -305,7 +309,7 @@ pub fn draw_network(fig: &mut Figure, view: &MapView, net: &Network) {
     for n in net.nodes() {
         let (px, py) = view.px(n.position.x, n.position.y);
         let fill = if n.task.is_some() {
-            Color::rgb(235, 120, 20)
+            TASK
         } else {
             Color::rgb(60, 60, 80)
         };
@@ -440,12 +444,7 @@ pub fn mission_figure(
             .iter()
             .map(|s| Vec3::new(s.x, s.y, s.z))
             .collect();
-        draw_path(
-            &mut fig,
-            &view,
-            &pts,
-            Stroke::solid(Color::rgb(200, 20, 40), 2.4),
-        );
+        draw_path(&mut fig, &view, &pts, Stroke::solid(EXECUTED, 2.4));
     }
     mark_start_destination(
         &mut fig,
@@ -488,8 +487,8 @@ pub fn mission_figure(
         &[
             ("first route", INK, true),
             ("re-planned route", REPLANNED, true),
-            ("executed path", Color::rgb(200, 20, 40), false),
-            ("tasked edge", Color::rgb(235, 120, 20), false),
+            ("executed path", EXECUTED, false),
+            ("tasked edge", TASK, false),
             ("obstacle (t = 0)", OBSTACLE, false),
         ],
     );

@@ -746,16 +746,14 @@ impl Pixmap {
         });
     }
 
-    /// Text whose origin is `offset` pixels along the line from `(x, y)` (the anchor's shift),
-    /// horizontal or reading bottom to top.
-    #[allow(clippy::too_many_arguments)]
+    /// A laid-out line of text whose origin is `offset` pixels along the line from `(x, y)`
+    /// (the anchor's shift), horizontal or reading bottom to top.
     fn text(
         &mut self,
         x: f64,
         y: f64,
         offset: f64,
-        text: &str,
-        size: f64,
+        line: &font::Line,
         color: Color,
         vertical: bool,
     ) {
@@ -771,7 +769,7 @@ impl Pixmap {
         } else {
             origin.floor()
         };
-        let Some(cov) = font::rasterize(text, size, (origin - whole).abs()) else {
+        let Some(cov) = line.rasterize((origin - whole).abs()) else {
             return;
         };
         for r in 0..cov.height {
@@ -883,13 +881,13 @@ impl Pixmap {
                 anchor,
                 vertical,
             } => {
-                let width = font::width(text, *size);
+                let line = font::line(text, *size);
                 let offset = match anchor {
                     Anchor::Start => 0.0,
-                    Anchor::Middle => -width / 2.0,
-                    Anchor::End => -width,
+                    Anchor::Middle => -line.width() / 2.0,
+                    Anchor::End => -line.width(),
                 };
-                self.text(*x, *y, offset, text, *size, *color, *vertical);
+                self.text(*x, *y, offset, &line, *color, *vertical);
             }
             Cmd::Image { x, y, w, h, raster } => {
                 if raster.width == 0 || raster.height == 0 {

@@ -38,13 +38,20 @@ fn scale(size: f64) -> PxScale {
     PxScale::from(em * f.height_unscaled() / units_per_em)
 }
 
-/// The glyphs of `text` at `size`, positioned with the baseline at y = 0 and the first glyph's
-/// origin at x = `x0`; returns them and the advance of the whole line.
-fn layout(text: &str, size: f64, x0: f32) -> (Vec<Glyph>, f32) {
+/// A line of text laid out once: its glyphs with the baseline at y = 0 and the origin at
+/// x = 0, and its advance.
+#[derive(Debug, Clone)]
+pub struct Line {
+    glyphs: Vec<Glyph>,
+    width: f32,
+}
+
+/// `text` at `size`, laid out with the font's advances and kerning.
+pub fn line(text: &str, size: f64) -> Line {
     let f = font();
     let sf = f.as_scaled(scale(size));
     let mut glyphs = Vec::with_capacity(text.len());
-    let mut x = x0;
+    let mut x = 0.0;
     let mut prev: Option<GlyphId> = None;
     for ch in text.chars() {
         let id = f.glyph_id(ch);
@@ -55,12 +62,12 @@ fn layout(text: &str, size: f64, x0: f32) -> (Vec<Glyph>, f32) {
         x += sf.h_advance(id);
         prev = Some(id);
     }
-    (glyphs, x - x0)
+    Line { glyphs, width: x }
 }
 
 /// Width in pixels of `text` drawn at `size`.
 pub fn width(text: &str, size: f64) -> f64 {
-    f64::from(layout(text, size, 0.0).1)
+    line(text, size).width()
 }
 
 /// Ascent of the font above the baseline at `size`, in pixels.
@@ -90,47 +97,66 @@ pub struct Coverage {
     pub values: Vec<f32>,
 }
 
-/// Rasterises `text` at `size`, its origin at the fractional pixel offset `frac` (0–1) so that
-/// glyphs keep sub-pixel positions; `None` when nothing would be drawn (empty text, spaces).
+/// Rasterises `text` at `size`, its origin at the fractional pixel offset `frac` (0–1);
+/// `None` when nothing would be drawn ([`Line::rasterize`]).
 pub fn rasterize(text: &str, size: f64, frac: f64) -> Option<Coverage> {
-    let f = font();
-    let (glyphs, _) = layout(text, size, frac as f32);
-    let outlined: Vec<_> = glyphs
-        .into_iter()
-        .filter_map(|g| f.outline_glyph(g))
-        .collect();
-    let (mut x0, mut y0, mut x1, mut y1) = (i64::MAX, i64::MAX, i64::MIN, i64::MIN);
-    for g in &outlined {
-        let b = g.px_bounds();
-        x0 = x0.min(b.min.x.floor() as i64);
-        y0 = y0.min(b.min.y.floor() as i64);
-        x1 = x1.max(b.max.x.ceil() as i64);
-        y1 = y1.max(b.max.y.ceil() as i64);
+    line(text, size).rasterize(frac)
+}
+
+impl Line {
+    /// Its advance, pixels.
+    pub fn width(&self) -> f64 {
+        f64::from(self.width)
     }
-    if outlined.is_empty() || x1 <= x0 || y1 <= y0 {
-        return None;
+
+    /// The line rasterised with its origin at the fractional pixel offset `frac` (0–1), so
+    /// that glyphs keep sub-pixel positions; `None` when nothing would be drawn (empty text,
+    /// spaces).
+    pub fn rasterize(&self, frac: f64) -> Option<Coverage> {
+        let f = font();
+        let outlined: Vec<_> = self
+            .glyphs
+            .iter()
+            .filter_map(|g| {
+                let mut g = g.clone();
+                g.position.x += frac as f32;
+                f.outline_glyph(g)
+            })
+            .collect();
+        let (mut x0, mut y0, mut x1, mut y1) = (i64::MAX, i64::MAX, i64::MIN, i64::MIN);
+        for g in &outlined {
+            let b = g.px_bounds();
+            x0 = x0.min(b.min.x.floor() as i64);
+            y0 = y0.min(b.min.y.floor() as i64);
+            x1 = x1.max(b.max.x.ceil() as i64);
+            y1 = y1.max(b.max.y.ceil() as i64);
+        }
+        if outlined.is_empty() || x1 <= x0 || y1 <= y0 {
+            return None;
+        }
+        let (w, h) = ((x1 - x0) as usize, (y1 - y0) as usize);
+        let mut values = vec![0.0f32; w * h];
+        for g in &outlined {
+            let b = g.px_bounds();
+            let (gx, gy) = (b.min.x.floor() as i64 - x0, b.min.y.floor() as i64 - y0);
+            g.draw(|x, y, c| {
+                let (px, py) = (gx + i64::from(x), gy + i64::from(y));
+                if px >= 0 && py >= 0 && (px as usize) < w && (py as usize) < h {
+                    let v = &mut values[py as usize * w + px as usize];
+                    // Glyphs of a line rarely overlap; where they do (kerning), the darker
+                    // wins.
+                    *v = v.max(c.clamp(0.0, 1.0));
+                }
+            });
+        }
+        Some(Coverage {
+            width: w,
+            height: h,
+            left: x0,
+            top: y0,
+            values,
+        })
     }
-    let (w, h) = ((x1 - x0) as usize, (y1 - y0) as usize);
-    let mut values = vec![0.0f32; w * h];
-    for g in &outlined {
-        let b = g.px_bounds();
-        let (gx, gy) = (b.min.x.floor() as i64 - x0, b.min.y.floor() as i64 - y0);
-        g.draw(|x, y, c| {
-            let (px, py) = (gx + i64::from(x), gy + i64::from(y));
-            if px >= 0 && py >= 0 && (px as usize) < w && (py as usize) < h {
-                let v = &mut values[py as usize * w + px as usize];
-                // Glyphs of a line rarely overlap; where they do (kerning), the darker wins.
-                *v = v.max(c.clamp(0.0, 1.0));
-            }
-        });
-    }
-    Some(Coverage {
-        width: w,
-        height: h,
-        left: x0,
-        top: y0,
-        values,
-    })
 }
 
 #[cfg(test)]

@@ -533,6 +533,7 @@ impl BarChart {
         let k = self.series.len().max(1) as f64;
         let group_w = area.w / n * 0.8;
         let bar_w = group_w / k;
+        let (_, p0) = axes.map(0.0, 0.0);
         for i in 0..self.categories.len() {
             let (px, _) = axes.map(i as f64 + 0.5, y.0);
             for (j, (_, values, c)) in self.series.iter().enumerate() {
@@ -540,7 +541,6 @@ impl BarChart {
                     continue;
                 };
                 let x0 = px - group_w / 2.0 + j as f64 * bar_w;
-                let (_, p0) = axes.map(0.0, 0.0);
                 let (_, pv) = axes.map(0.0, v);
                 fig.rect(
                     x0,

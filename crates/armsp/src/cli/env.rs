@@ -644,7 +644,7 @@ fn render_cmd(
     let network_items: &[(&str, Color, bool)] = if net.is_some() {
         &[
             ("edge", Color::rgb(90, 90, 110), false),
-            ("tasked edge", Color::rgb(235, 120, 20), false),
+            ("tasked edge", render::TASK, false),
         ]
     } else {
         &[]

@@ -97,19 +97,18 @@ pub struct Band {
 impl Band {
     /// The band of `f` over `samples`; NaN fields when there are none.
     fn of(samples: &[armsp_orpp::PathSample], f: State) -> Band {
-        let (mut sum, mut lo, mut hi) = (0.0, f64::INFINITY, f64::NEG_INFINITY);
-        for s in samples {
-            let v = f(s);
-            sum += v;
-            lo = lo.min(v);
-            hi = hi.max(v);
-        }
         if samples.is_empty() {
             return Band {
                 mean: f64::NAN,
                 lo: f64::NAN,
                 hi: f64::NAN,
             };
+        }
+        let (mut sum, mut lo, mut hi) = (0.0, f64::INFINITY, f64::NEG_INFINITY);
+        for v in samples.iter().map(f) {
+            sum += v;
+            lo = lo.min(v);
+            hi = hi.max(v);
         }
         Band {
             mean: sum / samples.len() as f64,
@@ -254,7 +253,8 @@ fn convergence(
         h.best_cost.push(r.best);
         h.best_collision.push(best.collision);
         if states {
-            if best.cost != banded_cost || h.best_states.is_empty() {
+            // `banded_cost` starts NaN, so the first iteration is always banded.
+            if best.cost != banded_cost {
                 samples.clear();
                 leg.evaluate_with(&best.x, Some(&mut samples));
                 banded_cost = best.cost;

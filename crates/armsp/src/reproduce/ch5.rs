@@ -110,8 +110,7 @@ pub fn run(s: &Settings, progress: &Progress) -> Result<Ch5, ArmspError> {
     };
     let exp1 = montecarlo::run(&base1, None, &meta1, progress)?;
     let exp2 = montecarlo::run(&base2, None, &meta2, progress)?;
-    let first_mission = first_mission(&base1, s.seed)?;
-    let same_world = same_world(&base1, s.seed, s.exp1_runs)?;
+    let (first_mission, same_world) = first_world_missions(&base1, s.seed, s.exp1_runs)?;
     Ok(Ch5 {
         settings: s.clone(),
         exp1,
@@ -122,11 +121,12 @@ pub fn run(s: &Settings, progress: &Progress) -> Result<Ch5, ArmspError> {
     })
 }
 
-/// Experiment 1's mission 0 (DE / FA), flown again as `armsp run` flies it, and drawn.
-fn first_mission(
-    base: &ArmspConfig,
-    seed: u64,
-) -> Result<(Figure, crate::mission::MissionSummary), ArmspError> {
+/// Experiment 1's first world (DE / FA), built once and flown `n` times (at least once), each
+/// mission with its own planners' seed: the first the world's own (its seed is the world's:
+/// the mission `armsp run` flies, drawn for Figure 5.10), the others derived from it.
+/// Returns that figure with its mission's summary, and the `n` missions' summaries.
+fn first_world_missions(base: &ArmspConfig, seed: u64, n: usize) -> Result<FirstWorld, ArmspError> {
+    use rayon::prelude::*;
     let mut cfg = montecarlo::run_config(base, seed, 0);
     cfg.mission.tar = "de".into();
     cfg.mission.orpp = "fa".into();
@@ -134,26 +134,9 @@ fn first_mission(
         armsp_environment::MapSource::Chart => Some(cfg.map.open_chart(None)?),
         armsp_environment::MapSource::Synthetic => None,
     };
-    let prepared = runner::prepare(cfg, None)?;
-    let log = runner::fly(&prepared)?;
-    let fig = render::mission_figure(&prepared.env, chart.as_ref(), &log);
-    Ok((fig, log.summary))
-}
-
-/// `n` missions in experiment 1's first world (DE / FA), each with its own planners' seed: the
-/// first the world's own (its seed is the world's), the others derived from it.
-fn same_world(
-    base: &ArmspConfig,
-    seed: u64,
-    n: usize,
-) -> Result<Vec<crate::mission::MissionSummary>, ArmspError> {
-    use rayon::prelude::*;
-    let mut cfg = montecarlo::run_config(base, seed, 0);
-    cfg.mission.tar = "de".into();
-    cfg.mission.orpp = "fa".into();
     let p = runner::prepare(cfg, None)?;
     let world_seed = p.config.seed;
-    (0..n)
+    let mut logs: Vec<crate::mission::MissionLog> = (0..n.max(1))
         .into_par_iter()
         .map(|k| {
             let planners = if k == 0 {
@@ -161,10 +144,20 @@ fn same_world(
             } else {
                 armsp_environment::seeding::derive_seed(world_seed, "same-world", k as u64)
             };
-            runner::fly_with_seed(&p, planners).map(|l| l.summary)
+            runner::fly_with_seed(&p, planners)
         })
-        .collect()
+        .collect::<Result<_, _>>()?;
+    let fig = render::mission_figure(&p.env, chart.as_ref(), &logs[0]);
+    let first = logs[0].summary.clone();
+    logs.truncate(n);
+    Ok(((fig, first), logs.into_iter().map(|l| l.summary).collect()))
 }
+
+/// Figure 5.10 with its mission's summary, and the summaries of the missions in that world.
+type FirstWorld = (
+    (Figure, crate::mission::MissionSummary),
+    Vec<crate::mission::MissionSummary>,
+);
 
 /// The rows of experiment 2's first world, pair by pair in [`ALGS`] × [`ORPPS`] order.
 fn first_world(res: &McResult) -> Vec<(String, &RunRow)> {
@@ -181,15 +174,15 @@ fn first_world(res: &McResult) -> Vec<(String, &RunRow)> {
 /// One bar of each pair: its legend label, its value and its colour.
 type Bar = (&'static str, fn(&RunRow) -> f64, Color);
 
-/// A bar chart of experiment 2's first world: one group per pair, one bar per column.
+/// A bar chart of experiment 2's first world (`rows`, from [`first_world`]): one group per
+/// pair, one bar per column.
 fn world_bars(
-    res: &McResult,
+    rows: &[(String, &RunRow)],
     title: &str,
     ylabel: &str,
     bars: &[Bar],
     limits: Vec<(f64, String)>,
 ) -> BarChart {
-    let rows = first_world(res);
     BarChart {
         title: title.into(),
         ylabel: ylabel.into(),
@@ -211,7 +204,8 @@ fn world_bars(
 /// Figures 5.11–5.13 of experiment 2's first world.
 fn single_run_figures(res: &McResult) -> Vec<(String, Figure)> {
     let (w, h) = (1200usize, 380usize);
-    let seed = first_world(res).first().map_or(0, |(_, r)| r.seed);
+    let rows = first_world(res);
+    let seed = rows.first().map_or(0, |(_, r)| r.seed);
     let world = format!("Experiment 2, world 0 (seed {seed})");
     let one = |chart: BarChart| {
         let mut fig = Figure::new(w, h);
@@ -219,7 +213,7 @@ fn single_run_figures(res: &McResult) -> Vec<(String, Figure)> {
         fig
     };
     let cpu = world_bars(
-        res,
+        &rows,
         &format!("{world}: CPU time of one mission"),
         "CPU s",
         &[
@@ -229,11 +223,9 @@ fn single_run_figures(res: &McResult) -> Vec<(String, Figure)> {
         ],
         Vec::new(),
     );
-    let budget = first_world(res)
-        .first()
-        .map_or(f64::NAN, |(_, r)| r.budget_s);
+    let budget = rows.first().map_or(f64::NAN, |(_, r)| r.budget_s);
     let timing = world_bars(
-        res,
+        &rows,
         &format!("{world}: mission timing"),
         "time, s",
         &[
@@ -248,7 +240,7 @@ fn single_run_figures(res: &McResult) -> Vec<(String, Figure)> {
     );
     let mut costs = Figure::new(w, 2 * h);
     world_bars(
-        res,
+        &rows,
         &format!("{world}: cost"),
         "cost",
         &[
@@ -259,7 +251,7 @@ fn single_run_figures(res: &McResult) -> Vec<(String, Figure)> {
     )
     .draw(&mut costs, Region::cell(0, 0, w, h));
     world_bars(
-        res,
+        &rows,
         &format!("{world}: violation of the flown path (integrated)"),
         "violation",
         &[("violation flown", |r| r.violation, PALETTE[1])],

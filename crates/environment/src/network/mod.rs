@@ -491,6 +491,11 @@ impl Network {
     pub fn node_time(&self, i: usize) -> f64 {
         self.nodes[i].task.as_ref().map_or(0.0, |t| t.duration_s)
     }
+    /// Time spent on edge `k`'s task (its duration, 0 without a task; part of `t_ij`).
+    #[inline]
+    pub fn edge_task_time(&self, k: usize) -> f64 {
+        self.edges[k].task.as_ref().map_or(0.0, |t| t.duration_s)
+    }
     /// Weight collected at node `i` (0 without a task).
     #[inline]
     pub fn node_weight(&self, i: usize) -> f64 {
