@@ -482,6 +482,7 @@ mod tests {
                     actual_time_s: 40.0,
                     expected_time_s: 40.0,
                     preplanned: false,
+                    route: 0,
                     oracle_time_s: None,
                     execution: ExecutedLeg {
                         feasible: true,

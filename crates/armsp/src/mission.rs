@@ -211,8 +211,15 @@ pub struct RouteRecord {
     pub weight: f64,
     /// Budget left when planned, seconds.
     pub budget_s: f64,
-    /// TAR cost of the route.
+    /// The budget the TAR planned within, seconds: what was left less the reserve, or the
+    /// shortest route's time when that is more (then the route is a shortest one); NaN for a
+    /// fastest route home (no TAR run).
+    pub within_s: f64,
+    /// TAR cost of the route, `C_TAR` (3-5); NaN for a fastest route home (no TAR run).
     pub cost: f64,
+    /// The TAR's violation of the route, `Viol_TAR` (3-5): `max(1 − budget / T_R, 0)` against
+    /// the budget it planned within; NaN for a fastest route home (no TAR run).
+    pub violation: f64,
     /// CPU of the TAR run, seconds.
     pub cpu_s: f64,
 }
@@ -236,6 +243,8 @@ pub struct LegRecord {
     pub expected_time_s: f64,
     /// Whether the leg came from a plan made while the previous leg was flown.
     pub preplanned: bool,
+    /// The route it was flown on: an index into [`MissionLog::routes`].
+    pub route: usize,
     /// The executed leg (samples, plans, re-plans, violations).
     pub execution: ExecutedLeg,
     /// The leg's oracle time (with `mission.oracle`): the minimum from its start to its end,
@@ -406,10 +415,21 @@ pub struct MissionSummary {
     pub legs: usize,
     /// Cost of the first route, `C_TAR`.
     pub tar_cost: f64,
+    /// `C_TAR` of the mission as flown: the mean over legs of the cost (3-5) of the route each
+    /// leg was flown on (a leg on a fastest route home, which no TAR planned, takes the last
+    /// TAR route's); the first route's when no leg was flown.
+    pub tar_cost_flown: f64,
+    /// `Viol_TAR` (3-5): the largest violation of any route the TAR planned.
+    pub tar_violation: f64,
+    /// `C_℘` (4-17): the mean over legs of the cost of the plan each leg set off with,
+    /// seconds (its path time plus the penalties of its violations and risk); NaN when no
+    /// leg was flown.
+    pub path_cost_s: f64,
     /// Mean path cost over legs relative to their expected times, `f(C_path)`.
     pub path_cost_ratio: f64,
-    /// `Cost_total = C_TAR · f(C_path) + Σ CPU_path + Σ CPU_TAR(re-plans)` (5-3); it includes
-    /// measured CPU times, so it varies slightly from run to run.
+    /// `Cost_total` (5-3): `Σ_legs C_TAR(route of the leg) · (actual / expected time) / legs
+    /// + Σ CPU_path + Σ CPU_TAR(re-plans)`, which with one route is `C_TAR · f(C_path) + …`; it
+    /// includes measured CPU times, so it varies slightly from run to run.
     pub cost_total: f64,
     /// Total violations of the executed legs (sum of their integrated violations).
     pub violation: f64,
@@ -708,14 +728,14 @@ impl<'a> Synchron<'a> {
             compute_time: 0.0,
             failure: None,
         };
-        let first = s
+        let (first, within) = s
             .plan_route(net0, 0)
             .map_err(|e| ArmspError::Mission(format!("no route at all: {e}")))?;
         s.routes.push(task_record(
             net0,
             0.0,
             RouteReason::Initial,
-            &first,
+            (&first, within),
             net0.budget_s,
         ));
         s.tar_cost = first.cost;
@@ -726,8 +746,9 @@ impl<'a> Synchron<'a> {
     }
 
     /// The TAR's route on `net` (run `k` of the mission), within the budget less the reserve;
-    /// when even the shortest route does not fit that, it may use the reserve.
-    fn plan_route(&self, net: &Network, k: u64) -> Result<armsp_tar::TarResult, ArmspError> {
+    /// when even the shortest route does not fit that, it may use the reserve. Returns the
+    /// route and the budget it was planned within.
+    fn plan_route(&self, net: &Network, k: u64) -> Result<(armsp_tar::TarResult, f64), ArmspError> {
         let reserve = self.reserve_of(net.budget_s);
         let shortest = net.shortest_route_time();
         let b = (net.budget_s * (1.0 - reserve)).max(shortest.min(net.budget_s));
@@ -743,12 +764,14 @@ impl<'a> Synchron<'a> {
             }
             None => planner.plan(self.tar_alg, seed),
         }
+        .map(|r| (r, b))
         .map_err(|e| ArmspError::Mission(e.to_string()))
     }
 
     /// A task route from waypoint `from` within what is left of the budget, over the edges
-    /// neither flown nor found blocked (its CPU booked as a re-plan's).
-    fn task_route_from(&mut self, from: usize) -> Result<armsp_tar::TarResult, ArmspError> {
+    /// neither flown nor found blocked (its CPU booked as a re-plan's), with the budget it
+    /// was planned within.
+    fn task_route_from(&mut self, from: usize) -> Result<(armsp_tar::TarResult, f64), ArmspError> {
         let net = self.routing_net();
         let remaining = net.budget_s - self.elapsed;
         let sub = reroute_network(
@@ -758,12 +781,12 @@ impl<'a> Synchron<'a> {
             &[self.traversed.clone(), self.removed.clone()].concat(),
             &self.visited,
         );
-        let r = self.plan_route(&sub, self.mission_replans as u64)?;
+        let (r, within) = self.plan_route(&sub, self.mission_replans as u64)?;
         self.cpu_tar += r.cpu_s;
         self.cpu_tar_replans += r.cpu_s;
         let c = &self.setup.mission.coupling;
         self.wait(c.compute_s(r.evals, c.tar_eval_s));
-        Ok(r)
+        Ok((r, within))
     }
 
     /// The vehicle waits `s` seconds of computation at its waypoint (`mission.coupling`).
@@ -1076,9 +1099,9 @@ impl<'a> Synchron<'a> {
         if !self.heading_home {
             self.mission_replans += 1;
             match self.task_route_from(i) {
-                Ok(r) => {
+                Ok((r, within)) => {
                     let same = starts_with_k(&r.route);
-                    let rec = task_record(&net, self.elapsed, why, &r, remaining);
+                    let rec = task_record(&net, self.elapsed, why, (&r, within), remaining);
                     self.adopt(rec, r.route);
                     return (!same).then_some(Flow::Continue);
                 }
@@ -1114,6 +1137,7 @@ impl<'a> Synchron<'a> {
             actual_time_s: exec.time_s,
             expected_time_s: expected,
             preplanned,
+            route: self.routes.len().saturating_sub(1),
             execution: exec,
             oracle_time_s: None,
         });
@@ -1182,6 +1206,7 @@ impl<'a> Synchron<'a> {
             actual_time_s: actual,
             expected_time_s: expected,
             preplanned,
+            route: self.routes.len().saturating_sub(1),
             execution: exec,
             oracle_time_s,
         });
@@ -1204,13 +1229,13 @@ impl<'a> Synchron<'a> {
         } else {
             let remaining = net0.budget_s - self.elapsed;
             match self.task_route_from(i) {
-                Ok(r) => {
+                Ok((r, within)) => {
                     let why = RouteReason::BlockedEdge {
                         from,
                         to,
                         detail: exec.reason.clone().unwrap_or_default(),
                     };
-                    let rec = task_record(net0, self.elapsed, why, &r, remaining);
+                    let rec = task_record(net0, self.elapsed, why, (&r, within), remaining);
                     self.adopt(rec, r.route);
                     return Flow::Continue;
                 }
@@ -1243,14 +1268,14 @@ impl<'a> Synchron<'a> {
         self.mission_replans += 1;
         let remaining = net0.budget_s - self.elapsed;
         match self.task_route_from(j) {
-            Ok(r) => {
+            Ok((r, within)) => {
                 let why = RouteReason::SlowLeg {
                     from: net0.node(i).id,
                     to: net0.node(j).id,
                     actual_s: actual,
                     expected_s: expected,
                 };
-                let rec = task_record(net0, self.elapsed, why, &r, remaining);
+                let rec = task_record(net0, self.elapsed, why, (&r, within), remaining);
                 self.adopt(rec, r.route);
                 Flow::Continue
             }
@@ -1309,14 +1334,44 @@ impl<'a> Synchron<'a> {
                 failure = Some(MissionFailure::LimitsBroken { total: violation });
             }
         }
+        let ratio = |l: &LegRecord| l.actual_time_s / l.expected_time_s.max(1e-9);
+        let mean = |v: &mut dyn Iterator<Item = f64>| {
+            let (sum, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
+            if n == 0 { f64::NAN } else { sum / n as f64 }
+        };
         let path_cost_ratio = if legs.is_empty() {
             1.0
         } else {
-            legs.iter()
-                .map(|l| l.actual_time_s / l.expected_time_s.max(1e-9))
-                .sum::<f64>()
-                / legs.len() as f64
+            mean(&mut legs.iter().map(ratio))
         };
+        // Each leg's C_TAR: its route's, or the last TAR route's before a route home.
+        let leg_tar_cost = |l: &LegRecord| {
+            self.routes[..=l.route.min(self.routes.len().saturating_sub(1))]
+                .iter()
+                .rev()
+                .map(|r| r.cost)
+                .find(|c| c.is_finite())
+                .unwrap_or(self.tar_cost)
+        };
+        let (tar_cost_flown, tar_cost_term) = if legs.is_empty() {
+            (self.tar_cost, self.tar_cost * path_cost_ratio)
+        } else {
+            (
+                mean(&mut legs.iter().map(leg_tar_cost)),
+                mean(&mut legs.iter().map(|l| leg_tar_cost(l) * ratio(l))),
+            )
+        };
+        let tar_violation = self
+            .routes
+            .iter()
+            .map(|r| r.violation)
+            .filter(|v| v.is_finite())
+            .fold(0.0, f64::max);
+        let path_cost_s = mean(
+            &mut legs
+                .iter()
+                .filter_map(|l| l.execution.plans.first().map(|p| p.eval.cost)),
+        );
         let summary = MissionSummary {
             success: failure.is_none(),
             failure_message: failure.as_ref().map(ToString::to_string),
@@ -1332,8 +1387,11 @@ impl<'a> Synchron<'a> {
             collisions,
             legs: legs.len(),
             tar_cost: self.tar_cost,
+            tar_cost_flown,
+            tar_violation,
+            path_cost_s,
             path_cost_ratio,
-            cost_total: self.tar_cost * path_cost_ratio + cpu_orpp + self.cpu_tar_replans,
+            cost_total: tar_cost_term + cpu_orpp + self.cpu_tar_replans,
             violation,
             cpu_tar_s: self.cpu_tar,
             cpu_orpp_s: cpu_orpp,
@@ -1392,12 +1450,13 @@ fn route_home(
     })
 }
 
-/// The record of a task route the TAR planned at mission time `t_s` within `budget_s`.
+/// The record of a task route the TAR planned at mission time `t_s` with `budget_s` left,
+/// within `within_s` of it.
 fn task_record(
     net0: &Network,
     t_s: f64,
     cause: RouteReason,
-    plan: &armsp_tar::TarResult,
+    (plan, within_s): (&armsp_tar::TarResult, f64),
     budget_s: f64,
 ) -> RouteRecord {
     RouteRecord {
@@ -1408,12 +1467,15 @@ fn task_record(
         planned_time_s: plan.metrics.time_s,
         weight: plan.metrics.weight,
         budget_s,
+        within_s,
         cost: plan.cost,
+        violation: plan.violation,
         cpu_s: plan.cpu_s,
     }
 }
 
-/// The record of a fastest route home (no TAR run: no planned time, weight, cost or CPU).
+/// The record of a fastest route home (no TAR run: no weight, cost, violation or CPU; its
+/// planned time the sum of its legs' expected times `t_ij` and waypoint durations).
 fn home_record(
     net0: &Network,
     t_s: f64,
@@ -1426,10 +1488,19 @@ fn home_record(
         reason: cause.to_string(),
         cause,
         route: ids(net0, route),
-        planned_time_s: 0.0,
+        planned_time_s: route
+            .windows(2)
+            .map(|w| {
+                net0.edge_between(w[0], w[1]).map_or(f64::INFINITY, |k| {
+                    net0.edge(k).time_s + net0.node_time(w[1])
+                })
+            })
+            .sum(),
         weight: 0.0,
         budget_s,
+        within_s: f64::NAN,
         cost: f64::NAN,
+        violation: f64::NAN,
         cpu_s: 0.0,
     }
 }

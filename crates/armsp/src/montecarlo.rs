@@ -59,6 +59,15 @@ pub struct RunRow {
     pub violation: f64,
     /// Cost of the first route, `C_TAR`.
     pub tar_cost: f64,
+    /// `C_TAR` of the mission as flown: the mean over legs of their routes' costs.
+    #[serde(default)]
+    pub tar_cost_flown: f64,
+    /// `Viol_TAR` (3-5): the largest violation of any route the TAR planned.
+    #[serde(default)]
+    pub tar_violation: f64,
+    /// `C_℘` (4-17): the mean over legs of the cost of the plan each set off with, seconds.
+    #[serde(default)]
+    pub path_cost_s: f64,
     /// `Cost_total` (5-3; includes CPU seconds).
     pub cost_total: f64,
     /// CPU of the TAR, seconds.
@@ -67,6 +76,55 @@ pub struct RunRow {
     pub cpu_orpp_s: f64,
     /// Wall time of the mission, seconds.
     pub wall_s: f64,
+    /// The legs flown, in order (thesis Figure 5.8's per-leg `T_℘` against `T_ε`).
+    #[serde(default)]
+    pub legs: Vec<LegRow>,
+}
+
+/// One leg of a mission flown in a Monte Carlo.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LegRow {
+    /// From node id.
+    pub from: i64,
+    /// To node id.
+    pub to: i64,
+    /// Mission time at the start of the leg, seconds.
+    pub t_start_s: f64,
+    /// The leg's path time as planned when it set off, `T_℘`, seconds.
+    pub planned_time_s: f64,
+    /// The TAR's expectation `T_ε = t_ij`, seconds.
+    pub expected_time_s: f64,
+    /// Path time as flown, seconds.
+    pub path_time_s: f64,
+    /// Leg time as flown, path and task time, seconds.
+    pub actual_time_s: f64,
+    /// Cost (4-17) of the plan it set off with, seconds; NaN when it had none.
+    pub path_cost_s: f64,
+    /// Path re-plans during the leg.
+    pub replans: usize,
+    /// ORPP CPU of the leg, seconds.
+    pub cpu_s: f64,
+    /// The route it was flown on (0 = the first route).
+    pub route: usize,
+}
+
+impl LegRow {
+    /// The row of a leg record.
+    pub fn of(l: &crate::mission::LegRecord) -> LegRow {
+        LegRow {
+            from: l.from,
+            to: l.to,
+            t_start_s: l.t_start_s,
+            planned_time_s: l.execution.planned_time_s,
+            expected_time_s: l.expected_time_s,
+            path_time_s: l.path_time_s,
+            actual_time_s: l.actual_time_s,
+            path_cost_s: l.execution.plans.first().map_or(f64::NAN, |p| p.eval.cost),
+            replans: l.execution.replans,
+            cpu_s: l.execution.cpu_s,
+            route: l.route,
+        }
+    }
 }
 
 /// What a Monte Carlo was asked to do.
@@ -107,7 +165,10 @@ pub struct McResult {
 }
 
 /// The CSV columns (timing columns last).
-pub const CSV_HEADER: &str = "item,run,tar,orpp,seed,waypoints,budget_s,success,failure,cause,residual_time_s,route_time_s,weight,tasks_completed,mission_replans,path_replans,collisions,violation,tar_cost,cost_total,cpu_tar_s,cpu_orpp_s,wall_s";
+pub const CSV_HEADER: &str = "item,run,tar,orpp,seed,waypoints,budget_s,success,failure,cause,residual_time_s,route_time_s,weight,tasks_completed,mission_replans,path_replans,collisions,violation,tar_cost,tar_cost_flown,tar_violation,path_cost_s,cost_total,cpu_tar_s,cpu_orpp_s,wall_s";
+
+/// The columns of [`McResult::legs_csv`].
+pub const LEGS_CSV_HEADER: &str = "item,tar,orpp,leg,from,to,t_start_s,planned_time_s,expected_time_s,path_time_s,actual_time_s,path_cost_s,replans,route,cpu_s";
 
 impl McResult {
     /// Rows as CSV.
@@ -117,7 +178,7 @@ impl McResult {
         for r in &self.rows {
             let _ = writeln!(
                 s,
-                "{},{},{},{},{},{},{},{},\"{}\",{},{:.3},{:.3},{:.4},{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
+                "{},{},{},{},{},{},{},{},\"{}\",{},{:.3},{:.3},{:.4},{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.3},{:.6},{:.6},{:.6},{:.6}",
                 r.item,
                 r.run,
                 r.tar,
@@ -142,11 +203,45 @@ impl McResult {
                 r.collisions,
                 r.violation,
                 r.tar_cost,
+                r.tar_cost_flown,
+                r.tar_violation,
+                r.path_cost_s,
                 r.cost_total,
                 r.cpu_tar_s,
                 r.cpu_orpp_s,
                 r.wall_s
             );
+        }
+        s
+    }
+
+    /// Every leg of every mission as CSV, one row per leg: the mission's `item`, its pair, the
+    /// leg's index in the mission, then the [`LegRow`] fields (its CPU last).
+    pub fn legs_csv(&self) -> String {
+        let mut s = String::from(LEGS_CSV_HEADER);
+        s.push('\n');
+        for r in &self.rows {
+            for (i, l) in r.legs.iter().enumerate() {
+                let _ = writeln!(
+                    s,
+                    "{},{},{},{},{},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{},{},{:.6}",
+                    r.item,
+                    r.tar,
+                    r.orpp,
+                    i,
+                    l.from,
+                    l.to,
+                    l.t_start_s,
+                    l.planned_time_s,
+                    l.expected_time_s,
+                    l.path_time_s,
+                    l.actual_time_s,
+                    l.path_cost_s,
+                    l.replans,
+                    l.route,
+                    l.cpu_s
+                );
+            }
         }
         s
     }
@@ -306,10 +401,14 @@ impl RunRow {
             collisions: 0,
             violation: 0.0,
             tar_cost: f64::NAN,
+            tar_cost_flown: f64::NAN,
+            tar_violation: f64::NAN,
+            path_cost_s: f64::NAN,
             cost_total: f64::NAN,
             cpu_tar_s: 0.0,
             cpu_orpp_s: 0.0,
             wall_s: 0.0,
+            legs: Vec::new(),
         }
     }
 }
@@ -393,6 +492,7 @@ pub fn run(
                 let row = match runner::fly(&pr) {
                     Ok(log) => {
                         let s = log.summary;
+                        let legs = log.legs.iter().map(LegRow::of).collect();
                         RunRow {
                             item: k,
                             run: r,
@@ -416,10 +516,14 @@ pub fn run(
                             collisions: s.collisions,
                             violation: s.violation,
                             tar_cost: s.tar_cost,
+                            tar_cost_flown: s.tar_cost_flown,
+                            tar_violation: s.tar_violation,
+                            path_cost_s: s.path_cost_s,
                             cost_total: s.cost_total,
                             cpu_tar_s: s.cpu_tar_s,
                             cpu_orpp_s: s.cpu_orpp_s,
                             wall_s: s.wall_s,
+                            legs,
                         }
                     }
                     Err(e) => RunRow {
@@ -528,10 +632,14 @@ mod tests {
             collisions: 0,
             violation: 0.0,
             tar_cost: 0.6,
+            tar_cost_flown: 0.6,
+            tar_violation: 0.0,
+            path_cost_s: 900.0,
             cost_total: 0.7,
             cpu_tar_s: 0.1,
             cpu_orpp_s: 0.2,
             wall_s: 0.3,
+            legs: Vec::new(),
         }
     }
 

@@ -208,11 +208,16 @@ fn the_least_reserve_holds_however_little_budget_is_left() {
     let fraction = runner::fly(&runner::prepare(c.clone(), None).unwrap()).unwrap();
     c.mission.reserve_min_s = 1200.0;
     let floored = runner::fly(&runner::prepare(c.clone(), None).unwrap()).unwrap();
-    for r in &floored.routes {
+    for r in floored.routes.iter().filter(|r| !r.cost.is_nan()) {
+        assert!(r.planned_time_s <= r.within_s + 1e-6, "{r:?}");
+        // Within the floor, or (when even the shortest route does not fit that) a shortest
+        // route: planned within exactly its own time.
         assert!(
-            r.planned_time_s <= r.budget_s - 1200.0 + 1e-6 || r.budget_s < 1200.0,
-            "planned {} s with {} s left",
+            r.within_s <= r.budget_s - 1200.0 + 1e-6
+                || (r.planned_time_s - r.within_s).abs() < 1e-6,
+            "planned {} s within {} s with {} s left: {r:?}",
             r.planned_time_s,
+            r.within_s,
             r.budget_s
         );
     }
@@ -1080,7 +1085,9 @@ fn strong_current(seed: u64, look_ahead: bool) -> ArmspConfig {
 #[test]
 fn a_leg_planned_too_slow_for_the_route_is_routed_round_before_it_is_flown() {
     let mut foreseen = 0;
-    for seed in 1..=3 {
+    // Seeds 5 and 7 have legs foreseen slow (2 and 4 re-routes); 1–4, 6 and 8–10 none since
+    // obstacles start on the network's edges.
+    for seed in 5..=7 {
         let log = fly_config(strong_current(seed, true));
         for (r, route) in log.routes.iter().enumerate() {
             let RouteReason::ForeseenSlowLeg {
@@ -1098,7 +1105,12 @@ fn a_leg_planned_too_slow_for_the_route_is_routed_round_before_it_is_flown() {
                 route.route[0], from,
                 "the new route starts where the vehicle is"
             );
-            assert!(route.planned_time_s <= route.budget_s + 1e-6, "{route:?}");
+            // A TAR route fits its budget; a fastest route home (no TAR, cost NaN) is taken
+            // when none does, and may not.
+            assert!(
+                route.cost.is_nan() || route.planned_time_s <= route.budget_s + 1e-6,
+                "{route:?}"
+            );
             // The next leg flown starts at that waypoint then (after the last route planned
             // there); when it is the same edge, it flies the very plan that was read.
             if log.routes.get(r + 1).is_some_and(|n| n.t_s == route.t_s) {

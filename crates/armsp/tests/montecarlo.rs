@@ -48,6 +48,14 @@ fn untimed(r: &McResult) -> Vec<RunRow> {
             cpu_tar_s: 0.0,
             cpu_orpp_s: 0.0,
             wall_s: 0.0,
+            legs: x
+                .legs
+                .iter()
+                .map(|l| montecarlo::LegRow {
+                    cpu_s: 0.0,
+                    ..l.clone()
+                })
+                .collect(),
             ..x.clone()
         })
         .collect()

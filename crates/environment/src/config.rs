@@ -11,7 +11,7 @@ use crate::map::TerrainMap;
 use crate::map::chart::{Chart, ClassifyConfig, classify};
 use crate::map::synthetic::{self, SyntheticConfig};
 use crate::network::{self, Network, NetworkConfig};
-use crate::obstacles::{ObstacleConfig, ObstacleField, Placement};
+use crate::obstacles::{MissionPlacement, ObstacleConfig, ObstacleField, Placement};
 use crate::seeding::derive_seed;
 use crate::{builtin, check};
 
@@ -209,10 +209,21 @@ impl Environment {
         // An ocean model's file must span the mission's time (its budget).
         current.check_window((0.0, network.budget_s))?;
         let keep_out: Vec<_> = network.nodes().iter().map(|n| n.position).collect();
+        let placement = match config.obstacles.placement {
+            MissionPlacement::Edges => Placement::Segments {
+                segments: network
+                    .edges()
+                    .iter()
+                    .map(|e| (network.node(e.a).position, network.node(e.b).position))
+                    .collect(),
+                spread_radii: config.obstacles.edge_spread_radii,
+            },
+            MissionPlacement::Chart => Placement::Region([0.0, 0.0, map.width_m(), map.height_m()]),
+        };
         let obstacles = ObstacleField::generate(
             &config.obstacles,
             derive_seed(seed, "obstacles", 0),
-            &Placement::Region([0.0, 0.0, map.width_m(), map.height_m()]),
+            &placement,
             &map,
             Some(&current),
             &keep_out,

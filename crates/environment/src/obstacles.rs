@@ -74,6 +74,27 @@ pub struct ObstacleConfig {
     /// Distance an obstacle's boundary keeps from the points it must not cover (waypoints,
     /// a leg's start and target), metres.
     pub keep_out_m: f64,
+    /// Where a mission world's obstacles start (thesis §5.5.1): on the network's edges
+    /// (default) or anywhere on the chart. A scenario world places its obstacles on its one
+    /// leg (`scenario.obstacle_spread_m`) and refuses this key.
+    pub placement: MissionPlacement,
+    /// Sideways spread of an obstacle placed on an edge: the standard deviation of its offset
+    /// from the edge, in units of its own radius (thesis §5.5.1, `σ² ≈ Θ_r`, read as a spread
+    /// of the order of the obstacle's size).
+    pub edge_spread_radii: f64,
+}
+
+/// Where a mission world's obstacles start ([`ObstacleConfig::placement`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MissionPlacement {
+    /// Between the waypoints of the network's edges, as the thesis places them (§5.5.1):
+    /// an edge drawn with probability proportional to its length, a point at `U(0.2, 0.8)` of
+    /// it, offset sideways by `N(0, edge_spread_radii · radius)`.
+    #[default]
+    Edges,
+    /// Uniformly over the whole chart (the project's placement before 2026-12).
+    Chart,
 }
 
 impl Default for ObstacleConfig {
@@ -96,6 +117,8 @@ impl Default for ObstacleConfig {
             depth_min_m: 0.0,
             depth_max_m: 100.0,
             keep_out_m: 100.0,
+            placement: MissionPlacement::Edges,
+            edge_spread_radii: 1.0,
         }
     }
 }
@@ -131,6 +154,7 @@ impl ObstacleConfig {
             11_000.0,
         )?;
         check::in_range(&k("keep_out_m"), self.keep_out_m, 0.0, 1e5)?;
+        check::in_range(&k("edge_spread_radii"), self.edge_spread_radii, 0.0, 1e3)?;
         if self.horizon_s / self.step_s > 5e6 {
             return Err(ConfigError::new(
                 k("horizon_s"),
@@ -162,6 +186,30 @@ pub enum Placement {
         /// Standard deviation of the sideways offset, metres.
         spread_m: f64,
     },
+    /// On one of several segments (a network's edges, thesis §5.5.1): a segment drawn with
+    /// probability proportional to its horizontal length, then as [`Placement::Between`] on
+    /// it with the sideways offset `N(0, spread_radii · radius)`. At least one segment must
+    /// have a positive length.
+    Segments {
+        /// The segments' ends.
+        segments: Vec<(Vec3, Vec3)>,
+        /// Standard deviation of the sideways offset, in units of the obstacle's radius.
+        spread_radii: f64,
+    },
+}
+
+/// A point at `U(0.2, 0.8)` of the horizontal segment `a → b`, offset sideways by
+/// `N(0, spread_m)`.
+fn point_beside(a: Vec3, b: Vec3, spread_m: f64, rng: &mut SimRng) -> (f64, f64) {
+    let u = 0.2 + 0.6 * rng.random::<f64>();
+    let d = b - a;
+    let len = (d.x * d.x + d.y * d.y).sqrt().max(1e-9);
+    let side: f64 = StandardNormal.sample(rng);
+    let off = side * spread_m;
+    (
+        a.x + u * d.x - d.y / len * off,
+        a.y + u * d.y + d.x / len * off,
+    )
 }
 
 /// One obstacle's fixed description.
@@ -331,6 +379,26 @@ impl ObstacleField {
         keep_out: &[Vec3],
     ) -> Result<Self> {
         config.validate("obstacles")?;
+        // Cumulative horizontal lengths of the segments, to draw one by length.
+        let cumulative: Vec<f64> = match placement {
+            Placement::Segments { segments, .. } => segments
+                .iter()
+                .scan(0.0, |acc, (a, b)| {
+                    *acc += (b - a).xy().norm();
+                    Some(*acc)
+                })
+                .collect(),
+            _ => Vec::new(),
+        };
+        if matches!(placement, Placement::Segments { .. })
+            && config.count() > 0
+            && cumulative.last().is_none_or(|&l| !(l > 0.0))
+        {
+            return Err(EnvError::Generation(
+                "obstacles are placed on the network's edges, but it has no edge of positive length"
+                    .into(),
+            ));
+        }
         let kinds = std::iter::repeat_n(ObstacleKind::QuasiStatic, config.quasi_static)
             .chain(std::iter::repeat_n(ObstacleKind::Moving, config.moving))
             .chain(std::iter::repeat_n(
@@ -352,15 +420,19 @@ impl ObstacleField {
                         y0 + rng.random::<f64>() * (y1 - y0),
                     ),
                     Placement::Between { a, b, spread_m } => {
-                        let u = 0.2 + 0.6 * rng.random::<f64>();
-                        let d = b - a;
-                        let len = (d.x * d.x + d.y * d.y).sqrt().max(1e-9);
-                        let side: f64 = StandardNormal.sample(&mut rng);
-                        let off = side * spread_m;
-                        (
-                            a.x + u * d.x - d.y / len * off,
-                            a.y + u * d.y + d.x / len * off,
-                        )
+                        point_beside(*a, *b, *spread_m, &mut rng)
+                    }
+                    Placement::Segments {
+                        segments,
+                        spread_radii,
+                    } => {
+                        let total = cumulative.last().copied().unwrap_or(0.0);
+                        let at = rng.random::<f64>() * total;
+                        let k = cumulative
+                            .partition_point(|&c| c <= at)
+                            .min(segments.len() - 1);
+                        let (a, b) = segments[k];
+                        point_beside(a, b, spread_radii * radius, &mut rng)
                     }
                 };
                 let z = config.depth_min_m
@@ -738,5 +810,83 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.to_string().contains("could not place obstacle"), "{e}");
+    }
+
+    #[test]
+    fn placement_on_segments_follows_their_lengths_and_spread() {
+        let map = water(200);
+        // A long horizontal edge and a short vertical one, far apart.
+        let long = (Vec3::new(100.0, 500.0, 0.0), Vec3::new(1900.0, 500.0, 0.0));
+        let short = (
+            Vec3::new(1000.0, 1500.0, 0.0),
+            Vec3::new(1000.0, 1700.0, 0.0),
+        );
+        let cfg = ObstacleConfig {
+            quasi_static: 300,
+            moving: 0,
+            current_driven: 0,
+            keep_out_m: 0.0,
+            ..Default::default()
+        };
+        let f = ObstacleField::generate(
+            &cfg,
+            3,
+            &Placement::Segments {
+                segments: vec![long, short],
+                spread_radii: 1.0,
+            },
+            &map,
+            None,
+            &[],
+        )
+        .unwrap();
+        let (mut on_long, mut on_short) = (0, 0);
+        for (s, o) in f.true_states(0.0).iter().zip(f.obstacles()) {
+            let (dl, ds) = ((s.centre.y - 500.0).abs(), (s.centre.x - 1000.0).abs());
+            if s.centre.y < 1000.0 {
+                on_long += 1;
+                // Within the middle 60 % of the edge, and within 5 radii of it.
+                assert!(s.centre.x >= 460.0 - 1e-9 && s.centre.x <= 1540.0 + 1e-9);
+                assert!(
+                    dl <= 5.0 * o.radius_m,
+                    "{dl} from the edge, radius {}",
+                    o.radius_m
+                );
+            } else {
+                on_short += 1;
+                assert!(s.centre.y >= 1540.0 - 1e-9 && s.centre.y <= 1660.0 + 1e-9);
+                assert!(ds <= 5.0 * o.radius_m);
+            }
+        }
+        // The long edge is 9 × the short one: 270 of 300 expected on it.
+        assert!(
+            (240..=295).contains(&on_long),
+            "{on_long} on the long edge, {on_short} on the short"
+        );
+        // No edge of positive length: a clear error, not a panic.
+        let point = Vec3::new(500.0, 500.0, 0.0);
+        let e = ObstacleField::generate(
+            &cfg,
+            3,
+            &Placement::Segments {
+                segments: vec![(point, point)],
+                spread_radii: 1.0,
+            },
+            &map,
+            None,
+            &[],
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("no edge of positive length"), "{e}");
+        let bad = ObstacleConfig {
+            edge_spread_radii: f64::NAN,
+            ..Default::default()
+        };
+        assert!(
+            bad.validate("obstacles")
+                .unwrap_err()
+                .to_string()
+                .contains("edge_spread_radii")
+        );
     }
 }

@@ -129,6 +129,17 @@ impl ScenarioWorld {
     pub fn build(file: &ScenarioFile, seed: u64) -> Result<ScenarioWorld, OrppError> {
         let s = &file.scenario;
         file.orpp.validate()?;
+        let mission_keys = ObstacleConfig::default();
+        if file.obstacles.placement != mission_keys.placement
+            || file.obstacles.edge_spread_radii != mission_keys.edge_spread_radii
+        {
+            return Err(OrppError::Config(
+                "obstacles.placement and obstacles.edge_spread_radii place a mission world's \
+                 obstacles on its network; a scenario places them on its leg: set \
+                 scenario.obstacle_spread_m instead"
+                    .into(),
+            ));
+        }
         let chart = builtin::chart(&s.chart)?;
         let full = classify(&chart, &ClassifyConfig::default(), None)?.map;
         let [x, y, w, h] = s.window;

@@ -102,3 +102,15 @@ fn what_the_fuzzing_found_is_named() {
         assert!(err.contains(key), "{edit}: {err}");
     }
 }
+
+#[test]
+fn mission_placement_keys_are_refused_in_a_scenario() {
+    // A scenario's obstacles are placed on its leg; the mission world's placement keys would be
+    // ignored there, so they are refused with the key to use instead.
+    for edit in ["placement = \"chart\"", "edge_spread_radii = 2.0"] {
+        let text = SCENARIOS[2].replace("[obstacles]", &format!("[obstacles]\n{edit}"));
+        let file: ScenarioFile = toml::from_str(&text).unwrap();
+        let err = ScenarioWorld::build(&file, 1).err().unwrap().to_string();
+        assert!(err.contains("scenario.obstacle_spread_m"), "{edit}: {err}");
+    }
+}

@@ -153,6 +153,7 @@ fn slurm_shard(
 fn write(out: &Path, pictures: Pictures, res: &McResult) -> anyhow::Result<PathBuf> {
     let dir = OutDir::with_pictures(out, pictures)?;
     dir.write("runs.csv", res.csv().as_bytes())?;
+    dir.write("legs.csv", res.legs_csv().as_bytes())?;
     dir.write("runs.json", serde_json::to_string_pretty(res)?.as_bytes())?;
     dir.write("summary.md", res.summary_md().as_bytes())?;
     if pictures != Pictures::None {

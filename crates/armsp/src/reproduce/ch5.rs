@@ -1,8 +1,9 @@
 //! Chapter 5 of the thesis (§5.5): ARMSP missions.
 //!
 //! - **Experiment 1** (Figures 5.6–5.9): 50 missions at `T_∇ = 7200` s with DE in the TAR and FA
-//!   in the ORPP (`configs/chapter5-missions.toml`) — weight and tasks (5.6), the TAR's cost
-//!   and the flown violation (5.7), CPU time (5.8), residual and route time (5.9).
+//!   in the ORPP (`configs/chapter5-missions.toml`) — weight and tasks (5.6), the TAR's and the
+//!   ORPP's costs and violations (5.7), CPU time and each mission's per-leg `T_℘` against
+//!   `T_ε` (5.8), residual and route time (5.9).
 //! - **Experiment 2** (Figures 5.14–5.17): 100 Monte Carlo runs at 10 800 s for every TAR ×
 //!   ORPP pair (`configs/chapter5-montecarlo.toml`) — CPU (5.14), weight and tasks (5.15),
 //!   `Cost_total` (5.16), residual time (5.17).
@@ -10,12 +11,11 @@
 //! - **Figure 5.10**: experiment 1's first mission (DE / FA) on the chart, its routes before
 //!   and after each re-plan and its flown path (the mission `armsp run` draws).
 //! - **Figures 5.11–5.13**: experiment 2's first world flown by every pair — CPU of the TAR,
-//!   the ORPP and both (5.11), residual and route time against `T_∇` (5.12), the TAR's cost,
-//!   `Cost_total` and the flown violation (5.13).
+//!   the ORPP and both (5.11), residual and route time against `T_∇` (5.12), the TAR's, the
+//!   ORPP's and the whole mission's costs and the violations (5.13).
 //!
 //! Both are [`crate::montecarlo::run`] on the shipped configurations (compiled in), so a run
-//! here equals `armsp montecarlo` with the same configuration, runs and seed. Not drawn: the
-//! per-leg `T_℘` against `T_ε` of 5.8 (the Monte Carlo keeps one row per mission).
+//! here equals `armsp montecarlo` with the same configuration, runs and seed.
 
 use std::fmt::Write as _;
 
@@ -238,13 +238,17 @@ fn single_run_figures(res: &McResult) -> Vec<(String, Figure)> {
         ],
         vec![(budget, format!("T_∇ = {budget:.0} s"))],
     );
-    let mut costs = Figure::new(w, 2 * h);
+    let mut costs = Figure::new(w, 3 * h);
     world_bars(
         &rows,
-        &format!("{world}: cost"),
+        &format!("{world}: cost of the TAR and of the mission"),
         "cost",
         &[
-            ("C_TAR (3-5)", |r| r.tar_cost, PALETTE[0]),
+            (
+                "C_TAR (3-5), routes flown",
+                |r| r.tar_cost_flown,
+                PALETTE[0],
+            ),
             ("Cost_total (5-3)", |r| r.cost_total, PALETTE[5]),
         ],
         Vec::new(),
@@ -252,12 +256,27 @@ fn single_run_figures(res: &McResult) -> Vec<(String, Figure)> {
     .draw(&mut costs, Region::cell(0, 0, w, h));
     world_bars(
         &rows,
-        &format!("{world}: violation of the flown path (integrated)"),
-        "violation",
-        &[("violation flown", |r| r.violation, PALETTE[1])],
+        &format!("{world}: cost of the ORPP, mean over legs"),
+        "C_℘ (4-17), s",
+        &[("C_℘ (4-17)", |r| r.path_cost_s, PALETTE[2])],
         Vec::new(),
     )
     .draw(&mut costs, Region::cell(0, 1, w, h));
+    world_bars(
+        &rows,
+        &format!("{world}: violations"),
+        "violation",
+        &[
+            (
+                "Viol_TAR (3-5), largest of the routes",
+                |r| r.tar_violation,
+                PALETTE[0],
+            ),
+            ("ORPP, flown path (integrated)", |r| r.violation, PALETTE[1]),
+        ],
+        Vec::new(),
+    )
+    .draw(&mut costs, Region::cell(0, 2, w, h));
     vec![
         ("fig-5.11".into(), one(cpu)),
         ("fig-5.12".into(), one(timing)),
@@ -282,6 +301,18 @@ const TASKS: Column = Column {
 const TAR_COST: Column = Column {
     label: "C_TAR (3-5)",
     value: |r| r.tar_cost,
+};
+const TAR_COST_FLOWN: Column = Column {
+    label: "C_TAR (3-5) of the routes flown",
+    value: |r| r.tar_cost_flown,
+};
+const TAR_VIOLATION: Column = Column {
+    label: "Viol_TAR (3-5), largest of the routes",
+    value: |r| r.tar_violation,
+};
+const PATH_COST: Column = Column {
+    label: "C_℘ (4-17), mean over legs, s",
+    value: |r| r.path_cost_s,
 };
 const VIOLATION: Column = Column {
     label: "violation flown (integrated)",
@@ -336,43 +367,85 @@ fn pair<'r>(res: &'r McResult, tar: &'r str, orpp: &'r str) -> impl Iterator<Ite
         .filter(move |r| r.tar == tar && r.orpp == orpp)
 }
 
-/// A figure of box-plot panels, one per column, the groups being the pairs of `res`.
+/// Height of one panel.
+const PANEL_H: usize = 380;
+
+/// The width of a figure of panels with one box per pair of `res`.
+fn panels_width(res: &McResult) -> usize {
+    (160 + 62 * res.meta.tar.len() * res.meta.orpp.len()).clamp(520, 1200)
+}
+
+/// A figure of box-plot panels, one per column, the groups being the pairs of `res`: one
+/// panel under another, or two side by side when `res` has a single pair (one box a panel).
 fn panels(res: &McResult, title: &str, cols: &[(&Column, Option<f64>)]) -> Figure {
-    let pairs: Vec<(String, String)> = res
-        .meta
-        .tar
-        .iter()
-        .flat_map(|t| res.meta.orpp.iter().map(move |o| (t.clone(), o.clone())))
-        .collect();
-    let w = (160 + 62 * pairs.len()).clamp(520, 1200);
-    let h = 380;
-    let mut fig = Figure::new(w, h * cols.len());
+    let w = panels_width(res);
+    let across = if res.pairs().len() == 1 { 2 } else { 1 };
+    let rows = cols.len().div_ceil(across);
+    let mut fig = Figure::new(w * across.min(cols.len()).max(1), PANEL_H * rows);
     for (k, (col, limit)) in cols.iter().enumerate() {
-        let groups = pairs
-            .iter()
-            .map(|(t, o)| {
-                (
-                    format!("{}/{}", t.to_uppercase(), o.to_uppercase()),
-                    pair(res, t, o).map(col.value).collect(),
-                )
-            })
-            .collect();
-        // One colour per TAR algorithm.
-        let colors = pairs
-            .iter()
-            .map(|(t, _)| PALETTE[ALGS.iter().position(|a| a == t).unwrap_or(4) % PALETTE.len()])
-            .collect();
-        BoxPlot {
-            title: format!("{title}: {}", col.label),
-            ylabel: col.label.into(),
-            groups,
-            colors,
-            limits: limit
-                .map(|l| vec![(l, format!("{l:.0}"))])
-                .unwrap_or_default(),
-        }
-        .draw(&mut fig, Region::cell(0, k, w, h));
+        column_box(res, title, col, *limit)
+            .draw(&mut fig, Region::cell(k % across, k / across, w, PANEL_H));
     }
+    fig
+}
+
+/// The box plot of one column, one box per pair of `res`, with an optional limit line.
+fn column_box(res: &McResult, title: &str, col: &Column, limit: Option<f64>) -> BoxPlot {
+    let pairs = res.pairs();
+    let groups = pairs
+        .iter()
+        .map(|(t, o)| {
+            (
+                format!("{}/{}", t.to_uppercase(), o.to_uppercase()),
+                pair(res, t, o).map(col.value).collect(),
+            )
+        })
+        .collect();
+    // One colour per TAR algorithm.
+    let colors = pairs
+        .iter()
+        .map(|(t, _)| PALETTE[ALGS.iter().position(|a| a == t).unwrap_or(4) % PALETTE.len()])
+        .collect();
+    BoxPlot {
+        title: format!("{title}: {}", col.label),
+        ylabel: col.label.into(),
+        groups,
+        colors,
+        limits: limit
+            .map(|l| vec![(l, format!("{l:.0}"))])
+            .unwrap_or_default(),
+    }
+}
+
+/// Figure 5.8: the CPU of the TAR and of the ORPP per mission side by side, and below them each mission's
+/// legs, the ORPP's planned path time `T_℘` (yellow) beside the TAR's expectation `T_ε`
+/// (blue), one pair of boxes per mission.
+fn figure_5_8(res: &McResult, title: &str) -> Figure {
+    let (yellow, blue) = (Color::rgb(230, 180, 20), PALETTE[0]);
+    let mut groups = Vec::new();
+    for r in &res.rows {
+        groups.push((
+            format!("{}", r.run + 1),
+            r.legs.iter().map(|l| l.planned_time_s).collect(),
+        ));
+        groups.push((
+            String::new(),
+            r.legs.iter().map(|l| l.expected_time_s).collect(),
+        ));
+    }
+    let w = (200 + 22 * res.rows.len()).clamp(panels_width(res).max(640), 1600);
+    let mut fig = Figure::new(w, 2 * PANEL_H);
+    for (k, col) in [&CPU_TAR, &CPU_ORPP].into_iter().enumerate() {
+        column_box(res, title, col, None).draw(&mut fig, Region::cell(k, 0, w / 2, PANEL_H));
+    }
+    BoxPlot {
+        title: format!("{title}: per leg, T_℘ planned (yellow), T_ε of the TAR (blue)"),
+        ylabel: "leg path time, s".into(),
+        groups,
+        colors: vec![yellow, blue],
+        limits: Vec::new(),
+    }
+    .draw(&mut fig, Region::cell(0, 1, w, PANEL_H));
     fig
 }
 
@@ -396,12 +469,15 @@ impl Ch5 {
             "### Experiment 1: {} missions at 7200 s, DE / FA (Figures 5.6–5.9)\n\n| quantity | thesis | ours (q1 / median / q3) |\n|---|---|---|",
             s.exp1_runs
         );
-        let rows1: [(&Column, &str); 8] = [
+        let rows1: [(&Column, &str); 11] = [
             (&RESIDUAL, "small and positive in every mission (5.9)"),
             (&ROUTE_TIME, "approaches T_∇ = 7200 s (5.9)"),
             (&WEIGHT, "box plot, no numbers (5.6)"),
             (&TASKS, "box plot, no numbers (5.6)"),
             (&TAR_COST, "box plot (5.7)"),
+            (&TAR_COST_FLOWN, "box plot (5.7)"),
+            (&TAR_VIOLATION, "\"considerably approach zero\" (5.7)"),
+            (&PATH_COST, "box plot (5.7)"),
             (&VIOLATION, "\"considerably approach zero\" (5.7)"),
             (&CPU_TAR, "\"in range of seconds\" (5.8, MATLAB)"),
             (&CPU_ORPP, "\"in range of seconds\" (5.8, MATLAB)"),
@@ -419,6 +495,19 @@ impl Ch5 {
                 quartiles(e1.rows.iter().map(col.value).collect())
             );
         }
+        let legs: Vec<&montecarlo::LegRow> = e1.rows.iter().flat_map(|r| &r.legs).collect();
+        let _ = writeln!(
+            md,
+            "| per leg: T_℘ planned, s ({} legs) | \"in a similar range\" as T_ε (5.8) | {} |\n| per leg: T_ε expected by the TAR, s | (5.8) | {} |\n| per leg: T_℘ / T_ε | \"very close to each other\" (5.8) | {} |",
+            legs.len(),
+            quartiles(legs.iter().map(|l| l.planned_time_s).collect()),
+            quartiles(legs.iter().map(|l| l.expected_time_s).collect()),
+            quartiles(
+                legs.iter()
+                    .map(|l| l.planned_time_s / l.expected_time_s)
+                    .collect()
+            ),
+        );
         let _ = writeln!(
             md,
             "\n![Figure 5.6](fig-5.6.png)\n\n![Figure 5.7](fig-5.7.png)\n\n![Figure 5.8](fig-5.8.png)\n\n![Figure 5.9](fig-5.9.png)\n"
@@ -445,7 +534,7 @@ impl Ch5 {
         );
         let _ = writeln!(
             md,
-            "| TAR / ORPP | success | residual s | weight | tasks | Cost_total | CPU TAR s | CPU ORPP s |\n|---|---|---|---|---|---|---|---|"
+            "| TAR / ORPP | success | residual s | weight | tasks | Cost_total | C_℘ s | Viol_TAR | CPU TAR s | CPU ORPP s |\n|---|---|---|---|---|---|---|---|---|---|"
         );
         for t in ALGS {
             for o in ORPPS {
@@ -453,13 +542,15 @@ impl Ch5 {
                 let q = |c: &Column| quartiles(rows.iter().map(|r| (c.value)(r)).collect());
                 let _ = writeln!(
                     md,
-                    "| {t} / {o} | {} of {} | {} | {} | {} | {} | {} | {} |",
+                    "| {t} / {o} | {} of {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                     rows.iter().filter(|r| r.success).count(),
                     rows.len(),
                     q(&RESIDUAL),
                     q(&WEIGHT),
                     q(&TASKS),
                     q(&COST_TOTAL),
+                    q(&PATH_COST),
+                    q(&TAR_VIOLATION),
                     q(&CPU_TAR),
                     q(&CPU_ORPP)
                 );
@@ -473,7 +564,7 @@ impl Ch5 {
             .collect();
         let _ = writeln!(
             md,
-            "\nFailures ({} of {}): {}.\n\n![Figure 5.14](fig-5.14.png)\n\n![Figure 5.15](fig-5.15.png)\n\n![Figure 5.16](fig-5.16.png)\n\n![Figure 5.17](fig-5.17.png)\n\nNot drawn: 5.8's per-leg `T_℘` against `T_ε`.\n",
+            "\nFailures ({} of {}): {}.\n\n![Figure 5.14](fig-5.14.png)\n\n![Figure 5.15](fig-5.15.png)\n\n![Figure 5.16](fig-5.16.png)\n\n![Figure 5.17](fig-5.17.png)\n",
             failures.len(),
             e2.rows.len(),
             if failures.is_empty() {
@@ -511,12 +602,18 @@ impl Ch5 {
             ),
             (
                 "fig-5.7".into(),
-                panels(e1, t1, &[(&TAR_COST, None), (&VIOLATION, None)]),
+                panels(
+                    e1,
+                    t1,
+                    &[
+                        (&TAR_COST_FLOWN, None),
+                        (&TAR_VIOLATION, None),
+                        (&PATH_COST, None),
+                        (&VIOLATION, None),
+                    ],
+                ),
             ),
-            (
-                "fig-5.8".into(),
-                panels(e1, t1, &[(&CPU_TAR, None), (&CPU_ORPP, None)]),
-            ),
+            ("fig-5.8".into(), figure_5_8(e1, t1)),
             (
                 "fig-5.9".into(),
                 panels(

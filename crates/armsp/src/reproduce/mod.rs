@@ -131,6 +131,7 @@ pub fn run(options: &Options) -> Result<Reproduction, ArmspError> {
         report.push_str(&c5.markdown());
         figures.extend(c5.figures());
         data.push(("ch5_experiment1_runs.csv".to_string(), c5.exp1.csv()));
+        data.push(("ch5_experiment1_legs.csv".to_string(), c5.exp1.legs_csv()));
         data.push(("ch5_experiment2_runs.csv".to_string(), c5.exp2.csv()));
     }
     let _ = writeln!(
