@@ -459,11 +459,7 @@ pub fn mission_figure(
         log.tar,
         log.orpp,
         log.seed,
-        if s.success {
-            "success".to_string()
-        } else {
-            format!("FAILED: {}", s.failure_message.clone().unwrap_or_default())
-        },
+        if s.success { "success" } else { "FAILED" },
         s.residual_time_s,
         s.budget_s,
         s.weight,
@@ -472,6 +468,17 @@ pub fn mission_figure(
         s.path_replans
     );
     fig.text(view.left, 24.0, title, 10.0, INK, Anchor::Start);
+    // Why it failed, under the map (a failure's message can be longer than the title's room).
+    if let Some(m) = &s.failure_message {
+        fig.text(
+            view.left,
+            view.top + view.h + 20.0,
+            format!("FAILED: {m}"),
+            10.0,
+            Color::rgb(180, 0, 0),
+            Anchor::Start,
+        );
+    }
     colour_bar(
         &mut fig,
         view.left + view.w + 20.0,

@@ -138,6 +138,7 @@ fn generated_networks_have_a_second_way_round_every_bridge_the_chart_allows() {
     .map;
     let plain = NetworkConfig {
         two_edge_connected: false,
+        two_connected: false,
         ..NetworkConfig::default()
     };
     let cfg = NetworkConfig::default();
@@ -183,5 +184,86 @@ fn generated_networks_have_a_second_way_round_every_bridge_the_chart_allows() {
     assert!(
         after * 4 <= before,
         "{after} of 20 kept one, against {before}"
+    );
+}
+
+#[test]
+fn generated_networks_have_a_second_way_round_every_cut_waypoint_the_chart_allows() {
+    // A waypoint whose loss splits the network (the only gateway to the destination's part of
+    // the chart) is given a way round where any pair across it has a line of sight over water.
+    use armsp_environment::network::{NetworkConfig, generate};
+    let chart = builtin::chart("hook-passage-10km").unwrap();
+    let map = armsp_environment::map::chart::classify(
+        &chart,
+        &Default::default(),
+        chart.metres_per_pixel(),
+    )
+    .unwrap()
+    .map;
+    let cfg = NetworkConfig::default();
+    let edge_only = NetworkConfig {
+        two_connected: false,
+        ..NetworkConfig::default()
+    };
+    let mask = map.coast_mask(cfg.edge_clearance_m);
+    // The parts left when waypoint `v` is removed: a label per node (`usize::MAX` for `v`).
+    let parts = |net: &armsp_environment::network::Network, v: usize| {
+        let n = net.node_count();
+        let mut label = vec![usize::MAX; n];
+        for s in (0..n).filter(|&s| s != v) {
+            if label[s] != usize::MAX {
+                continue;
+            }
+            label[s] = s;
+            let mut stack = vec![s];
+            while let Some(x) = stack.pop() {
+                for &(y, _) in net.neighbours(x) {
+                    if y != v && label[y] == usize::MAX {
+                        label[y] = s;
+                        stack.push(y);
+                    }
+                }
+            }
+        }
+        label
+    };
+    let cut_count = |net: &armsp_environment::network::Network| {
+        (0..net.node_count())
+            .filter(|&v| {
+                let l = parts(net, v);
+                let mut seen = l.iter().filter(|&&x| x != usize::MAX);
+                let first = seen.next().copied();
+                seen.any(|&x| Some(x) != first)
+            })
+            .count()
+    };
+    let (mut before, mut after) = (0, 0);
+    for seed in 1..=20u64 {
+        before += cut_count(&generate(&edge_only, &map, seed).unwrap());
+        let net = generate(&cfg, &map, seed).unwrap();
+        after += cut_count(&net);
+        for v in 0..net.node_count() {
+            let l = parts(&net, v);
+            for a in (0..net.node_count()).filter(|&a| a != v) {
+                for b in (0..net.node_count()).filter(|&b| b != v && l[b] != l[a]) {
+                    let (p, q) = (net.node(a).position, net.node(b).position);
+                    assert!(
+                        !mask.segment_clear((p.x, p.y), (q.x, q.y)),
+                        "seed {seed}: cut waypoint {} has a way round by {} – {}",
+                        net.node(v).id,
+                        net.node(a).id,
+                        net.node(b).id
+                    );
+                }
+            }
+        }
+    }
+    assert!(
+        before >= 20,
+        "{before} cut waypoints in 20 networks without the augmentation"
+    );
+    assert!(
+        after * 4 <= before,
+        "{after} cut waypoints kept, against {before}"
     );
 }

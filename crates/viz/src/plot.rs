@@ -317,11 +317,11 @@ fn data_range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
         return (0.0, 1.0);
     }
     if hi - lo < 1e-12 {
-        let pad = if lo.abs() > 1e-12 {
-            lo.abs() * 0.1
-        } else {
-            1.0
-        };
+        if lo.abs() <= 1e-12 {
+            // All zero (a violation that never happened): zero at the bottom, not mid-axis.
+            return (-0.05, 1.0);
+        }
+        let pad = lo.abs() * 0.1;
         return (lo - pad, hi + pad);
     }
     let pad = (hi - lo) * 0.05;

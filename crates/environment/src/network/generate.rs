@@ -25,6 +25,11 @@ pub struct NetworkConfig {
     /// the destination) a second way round where the chart allows: the shortest
     /// line-of-sight pair joining its two sides is added as an edge.
     pub two_edge_connected: bool,
+    /// Give every cut waypoint (a waypoint whose loss would split the network, e.g. the only
+    /// gateway to the destination's part of the chart) a second way round where the chart
+    /// allows: the shortest line-of-sight pair joining two of the parts it separates is added
+    /// as an edge, until it separates none or no such pair is left.
+    pub two_connected: bool,
     /// Number of edge tasks (thesis: 30 in chapter 3, 15 in chapter 5).
     pub tasks: usize,
     /// Number of node tasks ("sample at this point").
@@ -70,6 +75,7 @@ impl Default for NetworkConfig {
             neighbours: 4,
             complete: false,
             two_edge_connected: true,
+            two_connected: true,
             tasks: 15,
             node_tasks: 0,
             priority: [1.0, 10.0],
@@ -394,7 +400,62 @@ fn build_edges(
     if config.two_edge_connected && !config.complete {
         augment_bridges(points, &mut set, los);
     }
+    if config.two_connected && !config.complete {
+        augment_cut_vertices(points, &mut set, los);
+    }
     set.into_iter().collect()
+}
+
+/// Adds, for each cut vertex of the connected graph `set` in turn (lowest index first), the
+/// shortest line-of-sight pair joining two of the parts its removal leaves, until it leaves
+/// one part or no such pair remains (the chart's water allows no way round it).
+fn augment_cut_vertices(
+    points: &[[f64; 3]],
+    set: &mut std::collections::BTreeSet<(usize, usize)>,
+    los: &impl Fn(&[f64; 3], &[f64; 3]) -> bool,
+) {
+    let n = points.len();
+    let d2 = |a: usize, b: usize| {
+        (points[a][0] - points[b][0]).powi(2) + (points[a][1] - points[b][1]).powi(2)
+    };
+    let mut hopeless: std::collections::BTreeSet<usize> = Default::default();
+    loop {
+        let edges: Vec<(usize, usize)> = set.iter().copied().collect();
+        let cut = (0..n).filter(|v| !hopeless.contains(v)).find_map(|v| {
+            let rest: Vec<(usize, usize)> = edges
+                .iter()
+                .copied()
+                .filter(|&(a, b)| a != v && b != v)
+                .collect();
+            let part = components(n, &rest);
+            let mut labels = (0..n).filter(|&x| x != v).map(|x| part[x]);
+            let first = labels.next()?;
+            labels.any(|l| l != first).then_some((v, part))
+        });
+        let Some((v, part)) = cut else {
+            return;
+        };
+        let mut pairs: Vec<(usize, usize)> = Vec::new();
+        for a in (0..n).filter(|&a| a != v) {
+            for b in (a + 1..n).filter(|&b| b != v && part[a] != part[b]) {
+                if !set.contains(&(a, b)) {
+                    pairs.push((a, b));
+                }
+            }
+        }
+        pairs.sort_by(|&(a, b), &(c, d)| d2(a, b).total_cmp(&d2(c, d)).then((a, b).cmp(&(c, d))));
+        match pairs
+            .into_iter()
+            .find(|&(a, b)| los(&points[a], &points[b]))
+        {
+            Some(p) => {
+                set.insert(p);
+            }
+            None => {
+                hopeless.insert(v);
+            }
+        }
+    }
 }
 
 /// Adds, for each bridge of the connected graph `set` in turn, the shortest line-of-sight pair
