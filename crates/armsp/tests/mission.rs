@@ -1085,8 +1085,8 @@ fn strong_current(seed: u64, look_ahead: bool) -> ArmspConfig {
 #[test]
 fn a_leg_planned_too_slow_for_the_route_is_routed_round_before_it_is_flown() {
     let mut foreseen = 0;
-    // Seeds 5 and 7 have legs foreseen slow (2 and 4 re-routes); 1–4, 6 and 8–10 none since
-    // obstacles start on the network's edges.
+    // Worlds with legs foreseen slow (at least one, asserted below); since obstacles start on
+    // the network's edges, seeds 1–3 have none.
     for seed in 5..=7 {
         let log = fly_config(strong_current(seed, true));
         for (r, route) in log.routes.iter().enumerate() {

@@ -220,13 +220,15 @@ impl Environment {
             },
             MissionPlacement::Chart => Placement::Region([0.0, 0.0, map.width_m(), map.height_m()]),
         };
-        let obstacles = ObstacleField::generate(
+        // Waypoints stay clear of every quasi-static boundary for the whole budget.
+        let obstacles = ObstacleField::generate_clear_until(
             &config.obstacles,
             derive_seed(seed, "obstacles", 0),
             &placement,
             &map,
             Some(&current),
             &keep_out,
+            network.budget_s,
         )?;
         Ok(Environment {
             map,

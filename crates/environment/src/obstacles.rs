@@ -378,6 +378,23 @@ impl ObstacleField {
         current: Option<&CurrentModel>,
         keep_out: &[Vec3],
     ) -> Result<Self> {
+        Self::generate_clear_until(config, seed, placement, map, current, keep_out, 0.0)
+    }
+
+    /// [`generate`](Self::generate), with a quasi-static obstacle's boundary kept clear of
+    /// `keep_out` up to mission time `until_s`: its σ grows by `sigma_growth_mps` (4-2), so its
+    /// boundary at `until_s` is `radius + 2 (σ0 + g · until_s)`. A mission world keeps its
+    /// waypoints clear for its whole budget: a waypoint under a boundary that has grown over it
+    /// can be reached by no feasible path.
+    pub fn generate_clear_until(
+        config: &ObstacleConfig,
+        seed: u64,
+        placement: &Placement,
+        map: &TerrainMap,
+        current: Option<&CurrentModel>,
+        keep_out: &[Vec3],
+        until_s: f64,
+    ) -> Result<Self> {
         config.validate("obstacles")?;
         // Cumulative horizontal lengths of the segments, to draw one by length.
         let cumulative: Vec<f64> = match placement {
@@ -411,7 +428,12 @@ impl ObstacleField {
             let mut rng = stream(seed, "obstacle", id as u64);
             let radius = config.radius_min_m
                 + rng.random::<f64>() * (config.radius_max_m - config.radius_min_m);
-            let boundary = radius + 2.0 * config.sigma0_m + config.keep_out_m;
+            let growth = if kind == ObstacleKind::QuasiStatic {
+                config.sigma_growth_mps * until_s.max(0.0)
+            } else {
+                0.0
+            };
+            let boundary = radius + 2.0 * (config.sigma0_m + growth) + config.keep_out_m;
             let mut placed = None;
             for _ in 0..2000 {
                 let (x, y) = match placement {
@@ -888,5 +910,45 @@ mod tests {
                 .to_string()
                 .contains("edge_spread_radii")
         );
+    }
+
+    #[test]
+    fn waypoints_stay_clear_of_quasi_static_boundaries_for_the_whole_budget() {
+        let map = water(200);
+        let (a, b) = (
+            Vec3::new(100.0, 1000.0, 20.0),
+            Vec3::new(1900.0, 1000.0, 20.0),
+        );
+        let cfg = ObstacleConfig {
+            quasi_static: 40,
+            moving: 0,
+            current_driven: 0,
+            sigma_growth_mps: 0.01,
+            ..Default::default()
+        };
+        let until = 10_800.0;
+        let placement = Placement::Between {
+            a,
+            b,
+            spread_m: 100.0,
+        };
+        // The leg's ends and a waypoint in its middle, where the obstacles are placed.
+        let points = [a, (a + b) / 2.0, b];
+        let f =
+            ObstacleField::generate_clear_until(&cfg, 5, &placement, &map, None, &points, until)
+                .unwrap();
+        let grown = 2.0 * (cfg.sigma0_m + cfg.sigma_growth_mps * until) + cfg.keep_out_m;
+        for (s, o) in f.true_states(0.0).iter().zip(f.obstacles()) {
+            for p in &points {
+                assert!((s.centre - p).norm() >= o.radius_m + grown - 1e-9);
+            }
+        }
+        // Without the budget, some start closer than their grown boundary.
+        let g = ObstacleField::generate(&cfg, 5, &placement, &map, None, &points).unwrap();
+        assert!(g.true_states(0.0).iter().zip(g.obstacles()).any(|(s, o)| {
+            points
+                .iter()
+                .any(|p| (s.centre - p).norm() < o.radius_m + grown)
+        }));
     }
 }
