@@ -427,9 +427,10 @@ pub struct MissionSummary {
     pub path_cost_s: f64,
     /// Mean path cost over legs relative to their expected times, `f(C_path)`.
     pub path_cost_ratio: f64,
-    /// `Cost_total` (5-3): `Σ_legs C_TAR(route of the leg) · (actual / expected time) / legs
-    /// + Σ CPU_path + Σ CPU_TAR(re-plans)`, which with one route is `C_TAR · f(C_path) + …`; it
-    /// includes measured CPU times, so it varies slightly from run to run.
+    /// `Cost_total` (5-3): the mean over legs of `C_TAR(route of the leg) · actual / expected
+    /// time`, plus `Σ CPU_path + Σ CPU_TAR(re-plans)`; with one route it is
+    /// `C_TAR · f(C_path) + …`. It includes measured CPU times, so it varies slightly from run
+    /// to run.
     pub cost_total: f64,
     /// Total violations of the executed legs (sum of their integrated violations).
     pub violation: f64,

@@ -409,7 +409,7 @@ impl ObstacleField {
         };
         if matches!(placement, Placement::Segments { .. })
             && config.count() > 0
-            && cumulative.last().is_none_or(|&l| !(l > 0.0))
+            && cumulative.last().is_none_or(|&l| l.is_nan() || l <= 0.0)
         {
             return Err(EnvError::Generation(
                 "obstacles are placed on the network's edges, but it has no edge of positive length"
