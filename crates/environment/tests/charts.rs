@@ -128,14 +128,7 @@ fn generated_networks_have_a_second_way_round_every_bridge_the_chart_allows() {
     // some waypoint (sometimes the destination) on a single edge; with it, a bridge is left only
     // where no other pair across it has a line of sight over water.
     use armsp_environment::network::{NetworkConfig, generate};
-    let chart = builtin::chart("hook-passage-10km").unwrap();
-    let map = armsp_environment::map::chart::classify(
-        &chart,
-        &Default::default(),
-        chart.metres_per_pixel(),
-    )
-    .unwrap()
-    .map;
+    let map = hook_passage();
     let plain = NetworkConfig {
         two_edge_connected: false,
         two_connected: false,
@@ -192,14 +185,7 @@ fn generated_networks_have_a_second_way_round_every_cut_waypoint_the_chart_allow
     // A waypoint whose loss splits the network (the only gateway to the destination's part of
     // the chart) is given a way round where any pair across it has a line of sight over water.
     use armsp_environment::network::{NetworkConfig, generate};
-    let chart = builtin::chart("hook-passage-10km").unwrap();
-    let map = armsp_environment::map::chart::classify(
-        &chart,
-        &Default::default(),
-        chart.metres_per_pixel(),
-    )
-    .unwrap()
-    .map;
+    let map = hook_passage();
     let cfg = NetworkConfig::default();
     let edge_only = NetworkConfig {
         two_connected: false,
@@ -266,4 +252,12 @@ fn generated_networks_have_a_second_way_round_every_cut_waypoint_the_chart_allow
         after * 4 <= before,
         "{after} cut waypoints kept, against {before}"
     );
+}
+
+/// The Hook Passage chart classified at its own resolution.
+fn hook_passage() -> armsp_environment::map::TerrainMap {
+    let chart = builtin::chart("hook-passage-10km").unwrap();
+    armsp_environment::map::chart::classify(&chart, &Default::default(), chart.metres_per_pixel())
+        .unwrap()
+        .map
 }

@@ -406,6 +406,22 @@ fn build_edges(
     set.into_iter().collect()
 }
 
+/// The shortest of `pairs` (horizontal distance, ties by index) whose straight line `los`
+/// clears.
+fn shortest_visible(
+    points: &[[f64; 3]],
+    mut pairs: Vec<(usize, usize)>,
+    los: &impl Fn(&[f64; 3], &[f64; 3]) -> bool,
+) -> Option<(usize, usize)> {
+    let d2 = |a: usize, b: usize| {
+        (points[a][0] - points[b][0]).powi(2) + (points[a][1] - points[b][1]).powi(2)
+    };
+    pairs.sort_by(|&(a, b), &(c, d)| d2(a, b).total_cmp(&d2(c, d)).then((a, b).cmp(&(c, d))));
+    pairs
+        .into_iter()
+        .find(|&(a, b)| los(&points[a], &points[b]))
+}
+
 /// Adds, for each cut vertex of the connected graph `set` in turn (lowest index first), the
 /// shortest line-of-sight pair joining two of the parts its removal leaves, until it leaves
 /// one part or no such pair remains (the chart's water allows no way round it).
@@ -415,9 +431,6 @@ fn augment_cut_vertices(
     los: &impl Fn(&[f64; 3], &[f64; 3]) -> bool,
 ) {
     let n = points.len();
-    let d2 = |a: usize, b: usize| {
-        (points[a][0] - points[b][0]).powi(2) + (points[a][1] - points[b][1]).powi(2)
-    };
     let mut hopeless: std::collections::BTreeSet<usize> = Default::default();
     loop {
         let edges: Vec<(usize, usize)> = set.iter().copied().collect();
@@ -443,11 +456,7 @@ fn augment_cut_vertices(
                 }
             }
         }
-        pairs.sort_by(|&(a, b), &(c, d)| d2(a, b).total_cmp(&d2(c, d)).then((a, b).cmp(&(c, d))));
-        match pairs
-            .into_iter()
-            .find(|&(a, b)| los(&points[a], &points[b]))
-        {
+        match shortest_visible(points, pairs, los) {
             Some(p) => {
                 set.insert(p);
             }
@@ -467,9 +476,6 @@ fn augment_bridges(
     los: &impl Fn(&[f64; 3], &[f64; 3]) -> bool,
 ) {
     let n = points.len();
-    let d2 = |a: usize, b: usize| {
-        (points[a][0] - points[b][0]).powi(2) + (points[a][1] - points[b][1]).powi(2)
-    };
     // Bridges no pair can duplicate are remembered, so that each is tried once.
     let mut hopeless: std::collections::BTreeSet<(usize, usize)> = Default::default();
     loop {
@@ -479,7 +485,7 @@ fn augment_bridges(
         };
         let rest: Vec<(usize, usize)> = edges.iter().copied().filter(|&e| e != (u, v)).collect();
         let side = components(n, &rest);
-        let mut pairs: Vec<(usize, usize)> = (0..n)
+        let pairs: Vec<(usize, usize)> = (0..n)
             .filter(|&a| side[a] == side[u])
             .flat_map(|a| {
                 (0..n)
@@ -488,11 +494,7 @@ fn augment_bridges(
             })
             .filter(|p| *p != (u, v) && !set.contains(p))
             .collect();
-        pairs.sort_by(|&(a, b), &(c, d)| d2(a, b).total_cmp(&d2(c, d)).then((a, b).cmp(&(c, d))));
-        match pairs
-            .into_iter()
-            .find(|&(a, b)| los(&points[a], &points[b]))
-        {
+        match shortest_visible(points, pairs, los) {
             Some(p) => {
                 set.insert(p);
             }
