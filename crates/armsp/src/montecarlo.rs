@@ -17,6 +17,17 @@ use crate::error::ArmspError;
 use crate::progress::Progress;
 use crate::runner;
 
+/// NaN (a quantity a mission that did not fly has not got) is written to JSON as `null`;
+/// read back, `null` is NaN again, so that shards with such rows merge.
+fn f64_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// A field missing from an older `runs.json`: not measured.
+fn nan() -> f64 {
+    f64::NAN
+}
+
 /// One row: a mission flown by one pair in one world.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRow {
@@ -33,6 +44,7 @@ pub struct RunRow {
     /// Waypoints of the world's network.
     pub waypoints: usize,
     /// Budget, seconds.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub budget_s: f64,
     /// Mission success.
     pub success: bool,
@@ -42,10 +54,13 @@ pub struct RunRow {
     #[serde(default)]
     pub cause: Option<crate::mission::FailureCause>,
     /// Residual time, seconds.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub residual_time_s: f64,
     /// Executed route time, seconds.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub route_time_s: f64,
     /// Weight collected.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub weight: f64,
     /// Tasks completed.
     pub tasks_completed: usize,
@@ -56,25 +71,31 @@ pub struct RunRow {
     /// Collisions.
     pub collisions: usize,
     /// Sum of integrated violations of the executed legs.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub violation: f64,
     /// Cost of the first route, `C_TAR`.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub tar_cost: f64,
     /// `C_TAR` of the mission as flown: the mean over legs of their routes' costs.
-    #[serde(default)]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub tar_cost_flown: f64,
     /// `Viol_TAR` (3-5): the largest violation of any route the TAR planned.
-    #[serde(default)]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub tar_violation: f64,
     /// `C_℘` (4-17): the mean over legs of the cost of the plan each set off with, seconds.
-    #[serde(default)]
+    #[serde(default = "nan", deserialize_with = "f64_or_nan")]
     pub path_cost_s: f64,
     /// `Cost_total` (5-3; includes CPU seconds).
+    #[serde(deserialize_with = "f64_or_nan")]
     pub cost_total: f64,
     /// CPU of the TAR, seconds.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub cpu_tar_s: f64,
     /// CPU of the ORPP, seconds.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub cpu_orpp_s: f64,
     /// Wall time of the mission, seconds.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub wall_s: f64,
     /// The legs flown, in order (thesis Figure 5.8's per-leg `T_℘` against `T_ε`).
     #[serde(default)]
@@ -89,20 +110,27 @@ pub struct LegRow {
     /// To node id.
     pub to: i64,
     /// Mission time at the start of the leg, seconds.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub t_start_s: f64,
     /// The leg's path time as planned when it set off, `T_℘`, seconds.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub planned_time_s: f64,
     /// The TAR's expectation `T_ε = t_ij`, seconds.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub expected_time_s: f64,
     /// Path time as flown, seconds.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub path_time_s: f64,
     /// Leg time as flown, path and task time, seconds.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub actual_time_s: f64,
     /// Cost (4-17) of the plan it set off with, seconds; NaN when it had none.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub path_cost_s: f64,
     /// Path re-plans during the leg.
     pub replans: usize,
     /// ORPP CPU of the leg, seconds.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub cpu_s: f64,
     /// The route it was flown on (0 = the first route).
     pub route: usize,
@@ -641,6 +669,36 @@ mod tests {
             wall_s: 0.3,
             legs: Vec::new(),
         }
+    }
+
+    #[test]
+    fn a_row_that_did_not_fly_survives_its_json_round_trip() {
+        // NaN is written as null; a shard holding such a row must still merge.
+        let mut r = row(0, None);
+        r.residual_time_s = f64::NAN;
+        r.legs.push(LegRow {
+            from: 1,
+            to: 2,
+            t_start_s: 0.0,
+            planned_time_s: 10.0,
+            expected_time_s: 11.0,
+            path_time_s: 10.0,
+            actual_time_s: 10.0,
+            path_cost_s: f64::NAN,
+            replans: 0,
+            cpu_s: 0.1,
+            route: 0,
+        });
+        let text = serde_json::to_string(&r).unwrap();
+        assert!(text.contains("null"), "{text}");
+        let back: RunRow = serde_json::from_str(&text).unwrap();
+        assert!(back.residual_time_s.is_nan() && back.legs[0].path_cost_s.is_nan());
+        assert_eq!(back.weight, r.weight);
+        // A row written before a column existed reads it as not measured.
+        let mut old: serde_json::Value = serde_json::from_str(&text).unwrap();
+        old.as_object_mut().unwrap().remove("path_cost_s");
+        let back: RunRow = serde_json::from_value(old).unwrap();
+        assert!(back.path_cost_s.is_nan());
     }
 
     #[test]
