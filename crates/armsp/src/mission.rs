@@ -252,6 +252,13 @@ pub struct LegRecord {
     pub oracle_time_s: Option<f64>,
 }
 
+impl LegRecord {
+    /// The cost (4-17) of the plan the leg set off with, seconds; `None` when it had none.
+    pub fn first_plan_cost(&self) -> Option<f64> {
+        self.execution.plans.first().map(|p| p.eval.cost)
+    }
+}
+
 /// The broad cause of a mission's failure, for grouping failures over many missions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -905,7 +912,7 @@ impl<'a> Synchron<'a> {
         let leg_index = self.legs.len();
         let leg_seed = derive_seed(self.seed, "leg", leg_index as u64);
         let (a, b) = (net0.node(i).position, net0.node(j).position);
-        let expected = net0.edge(k).time_s + net0.node_time(j);
+        let expected = expected_leg_s(net0, k, j);
         let preplan = self.preplan.take().filter(|p| (p.0, p.1) == (i, j));
         let builtin = armsp_orpp::planner::factory(self.orpp_alg, setup.orpp);
         let make: &armsp_orpp::SolverFactory<'_> = setup.solvers.orpp.unwrap_or(&builtin);
@@ -1368,11 +1375,7 @@ impl<'a> Synchron<'a> {
             .map(|r| r.violation)
             .filter(|v| v.is_finite())
             .fold(0.0, f64::max);
-        let path_cost_s = mean(
-            &mut legs
-                .iter()
-                .filter_map(|l| l.execution.plans.first().map(|p| p.eval.cost)),
-        );
+        let path_cost_s = mean(&mut legs.iter().filter_map(LegRecord::first_plan_cost));
         let summary = MissionSummary {
             success: failure.is_none(),
             failure_message: failure.as_ref().map(ToString::to_string),
@@ -1492,9 +1495,8 @@ fn home_record(
         planned_time_s: route
             .windows(2)
             .map(|w| {
-                net0.edge_between(w[0], w[1]).map_or(f64::INFINITY, |k| {
-                    net0.edge(k).time_s + net0.node_time(w[1])
-                })
+                net0.edge_between(w[0], w[1])
+                    .map_or(f64::INFINITY, |k| expected_leg_s(net0, k, w[1]))
             })
             .sum(),
         weight: 0.0,
@@ -1504,6 +1506,11 @@ fn home_record(
         violation: f64::NAN,
         cpu_s: 0.0,
     }
+}
+
+/// The TAR's expectation of leg edge `k` into waypoint `j`: `T_ε = t_ij` plus `j`'s duration.
+fn expected_leg_s(net: &Network, k: usize, j: usize) -> f64 {
+    net.edge(k).time_s + net.node_time(j)
 }
 
 /// At most this many look-ahead re-routes at one waypoint ([`Synchron::look_ahead`]); the

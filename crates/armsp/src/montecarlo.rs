@@ -147,7 +147,7 @@ impl LegRow {
             expected_time_s: l.expected_time_s,
             path_time_s: l.path_time_s,
             actual_time_s: l.actual_time_s,
-            path_cost_s: l.execution.plans.first().map_or(f64::NAN, |p| p.eval.cost),
+            path_cost_s: l.first_plan_cost().unwrap_or(f64::NAN),
             replans: l.execution.replans,
             cpu_s: l.execution.cpu_s,
             route: l.route,

@@ -667,6 +667,16 @@ mod tests {
     use super::*;
     use crate::current::CurrentConfig;
 
+    /// `n` quasi-static obstacles and no other, the rest default.
+    fn quasi_static_only(n: usize) -> ObstacleConfig {
+        ObstacleConfig {
+            quasi_static: n,
+            moving: 0,
+            current_driven: 0,
+            ..Default::default()
+        }
+    }
+
     fn water(n: usize) -> TerrainMap {
         TerrainMap::from_values(n, n, 10.0, vec![1.0; n * n]).unwrap()
     }
@@ -844,11 +854,8 @@ mod tests {
             Vec3::new(1000.0, 1700.0, 0.0),
         );
         let cfg = ObstacleConfig {
-            quasi_static: 300,
-            moving: 0,
-            current_driven: 0,
             keep_out_m: 0.0,
-            ..Default::default()
+            ..quasi_static_only(300)
         };
         let f = ObstacleField::generate(
             &cfg,
@@ -920,11 +927,8 @@ mod tests {
             Vec3::new(1900.0, 1000.0, 20.0),
         );
         let cfg = ObstacleConfig {
-            quasi_static: 40,
-            moving: 0,
-            current_driven: 0,
             sigma_growth_mps: 0.01,
-            ..Default::default()
+            ..quasi_static_only(40)
         };
         let until = 10_800.0;
         let placement = Placement::Between {
