@@ -59,6 +59,13 @@ pub struct MissionConfig {
     /// arrivals: a fraction of what is left is smallest at the end, where a single detour
     /// costs a few hundred seconds; docs/MODEL.md "Reserve").
     pub reserve_min_s: f64,
+    /// The vehicle's endurance as a multiple of the budget: the battery outlasts the mission's
+    /// time budget by this factor. At each waypoint the Synchron checks that the route in
+    /// force (else the fastest way home) is expected to end within `endurance_factor ·
+    /// T_budget`; when neither is, the vehicle stops at the waypoint, in open water, instead of
+    /// setting out on a way it expects to outlast its battery (issue #9's "end safely";
+    /// docs/MODEL.md "Endurance").
+    pub endurance_factor: f64,
     /// Look before the leap: before it flies a leg, the Synchron reads the leg's first plan
     /// (made at the waypoint, the plan the leg then flies) and, when its planned time would
     /// make the rest of the route overrun what is left of the budget, learns that time for
@@ -136,6 +143,7 @@ impl Default for MissionConfig {
             reserve_fraction: 0.1,
             reserve_from_overrun: true,
             reserve_min_s: 300.0,
+            endurance_factor: 1.25,
             look_ahead: true,
             oracle: false,
             faults: Vec::new(),
@@ -166,6 +174,12 @@ impl MissionConfig {
             return Err(ArmspError::Config(format!(
                 "mission.reserve_min_s = {} (allowed: [0, 86400] s)",
                 self.reserve_min_s
+            )));
+        }
+        if !(self.endurance_factor.is_finite() && (1.0..=10.0).contains(&self.endurance_factor)) {
+            return Err(ArmspError::Config(format!(
+                "mission.endurance_factor = {} (allowed: [1, 10])",
+                self.endurance_factor
             )));
         }
         for (name, v) in [
@@ -272,6 +286,9 @@ pub enum FailureCause {
     Collision,
     /// A limit was broken on the executed path.
     LimitBroken,
+    /// The vehicle stopped at a waypoint, in open water: no way to the destination was
+    /// expected to end within its endurance.
+    Stopped,
     /// The mission ended elsewhere than at the destination, or the Synchron broke down.
     NotReached,
 }
@@ -285,6 +302,7 @@ impl std::fmt::Display for FailureCause {
             FailureCause::Late => "reached the destination late",
             FailureCause::Collision => "collisions with obstacles",
             FailureCause::LimitBroken => "a limit broken on the executed path",
+            FailureCause::Stopped => "stopped in open water short of the endurance",
             FailureCause::NotReached => "did not reach the destination",
         })
     }
@@ -313,6 +331,19 @@ pub enum MissionFailure {
     },
     /// After a slower-than-expected leg no route to the destination remained.
     NoRouteLeft,
+    /// The vehicle stopped at waypoint `at`, in open water, at mission time `t_s`: the
+    /// fastest way to the destination from there (expected `home_s`, `None` when there is
+    /// none) would end past the endurance `endurance_s` (`mission.endurance_factor`).
+    Stopped {
+        /// The waypoint's node id.
+        at: i64,
+        /// Mission time of the stop, seconds.
+        t_s: f64,
+        /// The fastest way home's expected time from there, seconds.
+        home_s: Option<f64>,
+        /// The endurance, seconds of mission time.
+        endurance_s: f64,
+    },
     /// The executed legs did not end at the destination.
     NotReached,
     /// The destination was reached this long after the budget ran out, seconds.
@@ -342,6 +373,7 @@ impl MissionFailure {
             MissionFailure::Late { .. } => FailureCause::Late,
             MissionFailure::Collisions { .. } => FailureCause::Collision,
             MissionFailure::LimitsBroken { .. } => FailureCause::LimitBroken,
+            MissionFailure::Stopped { .. } => FailureCause::Stopped,
             MissionFailure::Looped
             | MissionFailure::MissingEdge { .. }
             | MissionFailure::NotReached => FailureCause::NotReached,
@@ -375,6 +407,25 @@ impl std::fmt::Display for MissionFailure {
             MissionFailure::NoRouteLeft => {
                 write!(f, "the destination cannot be reached any more")
             }
+            MissionFailure::Stopped {
+                at,
+                t_s,
+                home_s: Some(home),
+                endurance_s,
+            } => write!(
+                f,
+                "stopped at waypoint {at} at {t_s:.0} s: the fastest way to the destination \
+                 takes {home:.0} s, past the endurance of {endurance_s:.0} s"
+            ),
+            MissionFailure::Stopped {
+                at,
+                t_s,
+                home_s: None,
+                ..
+            } => write!(
+                f,
+                "stopped at waypoint {at} at {t_s:.0} s: no way to the destination is left"
+            ),
             MissionFailure::NotReached => write!(f, "did not reach the destination"),
             MissionFailure::Late { by_s } => write!(
                 f,
@@ -584,6 +635,14 @@ pub enum RouteReason {
     },
     /// No task route fits the remaining budget: the fastest route to the destination.
     OverBudget,
+    /// The route in force was expected to end past the endurance: the fastest route to the
+    /// destination, which is not.
+    Endurance {
+        /// The route in force's expected end, mission seconds.
+        expected_end_s: f64,
+        /// The endurance, mission seconds.
+        endurance_s: f64,
+    },
 }
 
 impl std::fmt::Display for RouteReason {
@@ -620,6 +679,14 @@ impl std::fmt::Display for RouteReason {
                 "blocked edge {from} – {to} and no task route fits: fastest way to the destination"
             ),
             RouteReason::OverBudget => write!(f, "over budget: fastest route to the destination"),
+            RouteReason::Endurance {
+                expected_end_s,
+                endurance_s,
+            } => write!(
+                f,
+                "the route would end at {expected_end_s:.0} s, past the endurance of \
+                 {endurance_s:.0} s: fastest route to the destination"
+            ),
         }
     }
 }
@@ -896,11 +963,82 @@ impl<'a> Synchron<'a> {
                 });
                 return Ok(());
             };
+            match self.check_endurance(i) {
+                Some(Flow::Stop) => return Ok(()),
+                Some(Flow::Continue) => continue,
+                None => {}
+            }
             if let Flow::Stop = self.fly_leg(i, j, k)? {
                 return Ok(());
             }
         }
         Ok(())
+    }
+
+    /// The expected time of `route` on the routing network: its legs' `t_ij` (learned where
+    /// learned) and the durations of the waypoints not visited yet.
+    fn expected_route_s(&self, route: &[usize]) -> f64 {
+        let net = self.routing_net().with_node_tasks_done(&self.visited);
+        route_expected_s(&net, route)
+    }
+
+    /// The endurance check at waypoint `i`, before the next leg: when the rest of the route
+    /// in force is expected to end past `mission.endurance_factor · T_budget`, a task route is
+    /// planned from here within what is left of the budget; when none fits (or the vehicle is
+    /// heading home already) the fastest way home is taken if it is expected to end within
+    /// the endurance, else the vehicle stops here ([`MissionFailure::Stopped`]). `None`: fly
+    /// on.
+    fn check_endurance(&mut self, i: usize) -> Option<Flow> {
+        let net0 = Arc::clone(&self.net0);
+        let endurance = net0.budget_s * self.setup.mission.endurance_factor;
+        let rest = self.expected_route_s(&self.route[self.pos_in_route..]);
+        if self.elapsed + rest <= endurance {
+            return None;
+        }
+        let why = RouteReason::Endurance {
+            expected_end_s: self.elapsed + rest,
+            endurance_s: endurance,
+        };
+        if !self.heading_home {
+            // A task route within what is left of the budget ends within the endurance.
+            self.mission_replans += 1;
+            let remaining = net0.budget_s - self.elapsed;
+            match self.task_route_from(i) {
+                Ok((r, within)) => {
+                    let rec = task_record(&net0, self.elapsed, why, (&r, within), remaining);
+                    self.adopt(rec, r.route);
+                    return Some(Flow::Continue);
+                }
+                Err(_) => self.heading_home = true,
+            }
+        }
+        let home = self.home_from(i);
+        let home_s = home.as_ref().map(|r| self.expected_route_s(r));
+        match (home, home_s) {
+            (Some(r), Some(t))
+                if self.elapsed + t <= endurance && r[..] != self.route[self.pos_in_route..] =>
+            {
+                self.mission_replans += 1;
+                let rec = home_record(
+                    &self.routing_net(),
+                    self.elapsed,
+                    why,
+                    &r,
+                    net0.budget_s - self.elapsed,
+                );
+                self.adopt(rec, r);
+                Some(Flow::Continue)
+            }
+            _ => {
+                self.failure = Some(MissionFailure::Stopped {
+                    at: net0.node(i).id,
+                    t_s: self.elapsed,
+                    home_s,
+                    endurance_s: endurance,
+                });
+                Some(Flow::Stop)
+            }
+        }
     }
 
     /// Flies leg `i → j` (edge `k`) while planning the next one for the expected arrival time,
@@ -1492,13 +1630,7 @@ fn home_record(
         reason: cause.to_string(),
         cause,
         route: ids(net0, route),
-        planned_time_s: route
-            .windows(2)
-            .map(|w| {
-                net0.edge_between(w[0], w[1])
-                    .map_or(f64::INFINITY, |k| expected_leg_s(net0, k, w[1]))
-            })
-            .sum(),
+        planned_time_s: route_expected_s(net0, route),
         weight: 0.0,
         budget_s,
         within_s: f64::NAN,
@@ -1506,6 +1638,18 @@ fn home_record(
         violation: f64::NAN,
         cpu_s: 0.0,
     }
+}
+
+/// The expected time of `route` on `net`: the sum of its legs' [`expected_leg_s`]
+/// (infinite when it uses an edge `net` does not have).
+fn route_expected_s(net: &Network, route: &[usize]) -> f64 {
+    route
+        .windows(2)
+        .map(|w| {
+            net.edge_between(w[0], w[1])
+                .map_or(f64::INFINITY, |k| expected_leg_s(net, k, w[1]))
+        })
+        .sum()
 }
 
 /// The TAR's expectation of leg edge `k` into waypoint `j`: `T_ε = t_ij` plus `j`'s duration.

@@ -894,17 +894,76 @@ fn plans(log: &armsp::mission::MissionLog) -> Vec<(f64, &armsp_orpp::execute::Pl
 }
 
 /// The vehicle ends safely: no collision, and at the destination (in time or late) or stopped
-/// at a waypoint because the destination was cut off.
+/// at a waypoint because the destination was cut off or out of its endurance.
 fn ended_safely(log: &armsp::mission::MissionLog) {
     assert_eq!(log.summary.collisions, 0, "{:?}", log.summary);
     let cause = log.summary.failure.as_ref().map(MissionFailure::cause);
     assert!(
         matches!(
             cause,
-            None | Some(FailureCause::Late | FailureCause::DestinationCutOff)
+            None | Some(
+                FailureCause::Late | FailureCause::DestinationCutOff | FailureCause::Stopped
+            )
         ),
         "{:?}",
         log.summary
+    );
+}
+
+#[test]
+fn a_vehicle_that_cannot_get_home_within_its_endurance_stops_at_a_waypoint() {
+    // At a fifth of its speed from 600 s on, the small mission's way home outlasts the battery
+    // (1.25 budgets by default).
+    let drop = "[[mission.faults]]\nkind = \"speed-drop\"\nat_s = 600.0\nfactor = 0.2\n";
+    let log = fly_config(with_faults(drop));
+    ended_safely(&log);
+    let Some(MissionFailure::Stopped {
+        at,
+        t_s,
+        home_s,
+        endurance_s,
+    }) = log.summary.failure.clone()
+    else {
+        panic!("{:?}", log.summary);
+    };
+    assert_eq!(endurance_s, 1.25 * log.summary.budget_s);
+    // It stopped where its last leg ended, when that leg ended, short of the endurance.
+    let last = log.legs.last().expect("legs were flown");
+    assert_eq!(last.to, at);
+    assert!((last.t_start_s + last.actual_time_s - t_s).abs() < 1e-6);
+    assert!(t_s <= endurance_s, "{t_s}");
+    // And it stopped because the way home would have ended past it.
+    let home = home_s.expect("a way home exists");
+    assert!(t_s + home > endurance_s, "{t_s} + {home}");
+    assert!(
+        log.summary
+            .failure_message
+            .as_ref()
+            .unwrap()
+            .contains(&format!("waypoint {at}"))
+    );
+    // With a battery ten budgets long the same vehicle flies on and arrives, late.
+    let mut long = with_faults(drop);
+    long.mission.endurance_factor = 10.0;
+    let flown = fly_config(long);
+    assert!(
+        matches!(flown.summary.failure, Some(MissionFailure::Late { .. })),
+        "{:?}",
+        flown.summary
+    );
+    assert!(flown.summary.route_time_s > endurance_s);
+    assert!(flown.legs.len() > log.legs.len());
+}
+
+#[test]
+fn an_endurance_below_the_budget_is_refused() {
+    let e = ArmspConfig::from_toml(&format!("{SMALL}\nendurance_factor = 0.9\n"), "test")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("mission.endurance_factor = 0.9 (allowed: [1, 10])"),
+        "{e}"
     );
 }
 
