@@ -14,7 +14,10 @@ count) and its `mission.json` is read:
   else `accumulated` (small overruns of several legs);
 - collision: the leg, the obstacles within 2 radii of the flown track at its end, their kinds;
 - limit-broken: the leg and the limit (surge, sway, pitch, depth, current …) with its amount;
-- destination-cut-off / not-reached: the route reasons that removed edges.
+- destination-cut-off / not-reached: the route reasons that removed edges;
+- stopped (the vehicle stopped at a waypoint, its way home expected past its endurance): the
+  waypoint, the time, the way home's expected time, the endurance, and how many edges had
+  been found blocked.
 
 Usage:
     python3 scripts/failure_catalogue.py --bin target/release/armsp \\
@@ -170,6 +173,13 @@ def classify(m):
         return limits(m)
     if kind == "collisions":
         return collision(m)
+    if kind == "stopped":
+        f = m["summary"]["failure"]
+        blocked = [r for r in m["routes"] if r.get("cause", {}).get("kind", "").startswith("blocked")]
+        return "stopped", {"at": f["at"], "t_s": round(f["t_s"]),
+                           "home_s": None if f["home_s"] is None else round(f["home_s"]),
+                           "endurance_s": round(f["endurance_s"]), "blocked_edges": len(blocked),
+                           "returned_legs": sum(1 for l in m["legs"] if l["execution"].get("returned"))}
     return kind or "unknown", cut_off(m)
 
 
