@@ -185,6 +185,164 @@ impl TarContext<'_> {
         r
     }
 
+    /// Iterated local search from a route (the *polish*, `tar.polish_rounds`; docs/MODEL.md
+    /// "Route polish"). Each round perturbs the best route so far and improves the result
+    /// ([`improve_route`](Self::improve_route): 2-opt, insertion by ratio, drops and swaps),
+    /// which replaces the best when its cost is lower. The perturbation removes a run of
+    /// consecutive waypoints — at most a quarter of the route, its place uniform — and rejoins
+    /// the ends by their edge, or by the fastest path over waypoints off the route when they
+    /// have none. On a sparse network every other round is instead a *kick*: a run of any
+    /// length (none, or the whole route) is replaced by the fastest way through a waypoint off
+    /// the route drawn at random, which reaches the parts of the network that insertions
+    /// between neighbours never do. Stops after `rounds` rounds or `idle` rounds in a row
+    /// without a better route. The draws come from `seed` alone, so the result does not
+    /// depend on threads.
+    pub fn polish_route(
+        &self,
+        route: Vec<usize>,
+        rounds: usize,
+        idle: usize,
+        seed: u64,
+    ) -> Vec<usize> {
+        use rand::RngExt as _;
+        let mut best = route;
+        let (t, w) = self.time_weight(&best);
+        if t > self.budget * (1.0 + 1e-12) {
+            return best;
+        }
+        let mut best_cost = self.cost_of(t, w);
+        let mut rng = armsp_metaheur::rng::seeded(seed);
+        let mut since = 0;
+        for _ in 0..rounds {
+            // Interior waypoints only: the ends stay.
+            let inner = best.len().saturating_sub(2);
+            if since >= idle || (inner == 0 && self.dense) || best.len() < 2 {
+                break;
+            }
+            // On a sparse network every other round is a kick: any run of the route (the whole
+            // of it, or none) is replaced by a way through a waypoint off the route drawn at
+            // random (a far part of the network, which insertions between neighbours never
+            // reach). Else a run of at most a quarter of the route is removed and the ends
+            // rejoined by their edge, or by the fastest path over waypoints off the rest of
+            // the route when they have none.
+            let kick = !self.dense && rng.random_bool(0.5);
+            let len = if kick {
+                rng.random_range(0..=inner)
+            } else if inner == 0 {
+                since += 1;
+                continue;
+            } else {
+                rng.random_range(1..=(inner / 4).max(1))
+            };
+            let at = 1 + rng.random_range(0..=inner - len);
+            let mut r = best.clone();
+            r.drain(at..at + len);
+            let via = kick
+                .then(|| {
+                    let off: Vec<usize> = (0..self.n).filter(|v| !r.contains(v)).collect();
+                    (!off.is_empty()).then(|| off[rng.random_range(0..off.len())])
+                })
+                .flatten();
+            if via.is_some() || self.edge(r[at - 1], r[at]).is_none() {
+                match self.detour(&r, at, via) {
+                    Some(path) => {
+                        r.splice(at..at, path);
+                    }
+                    None => {
+                        since += 1;
+                        continue;
+                    }
+                }
+            }
+            let (t, _) = self.time_weight(&r);
+            if !self.valid_len(r.len()) || t > self.budget * (1.0 + 1e-12) {
+                since += 1;
+                continue;
+            }
+            let r = self.improve_route(r);
+            let (t, w) = self.time_weight(&r);
+            let cost = self.cost_of(t, w);
+            if t <= self.budget * (1.0 + 1e-12) && cost < best_cost - 1e-12 {
+                best = r;
+                best_cost = cost;
+                since = 0;
+            } else {
+                since += 1;
+            }
+        }
+        best
+    }
+
+    /// The waypoints strictly between `r[at - 1]` and `r[at]` on the fastest way joining them
+    /// over waypoints not on `r` — through waypoint `via` when given (a waypoint off `r`) —
+    /// or `None` when there is none.
+    fn detour(&self, r: &[usize], at: usize, via: Option<usize>) -> Option<Vec<usize>> {
+        let (a, b) = (r[at - 1], r[at]);
+        let mut blocked = vec![false; self.n];
+        for &v in r {
+            blocked[v] = true;
+        }
+        match via {
+            None => self.fastest_path(a, b, &mut blocked),
+            Some(v) => {
+                let mut first = self.fastest_path(a, v, &mut blocked)?;
+                for &u in &first {
+                    blocked[u] = true;
+                }
+                first.push(v);
+                blocked[v] = true;
+                let second = self.fastest_path(v, b, &mut blocked)?;
+                first.extend(second);
+                Some(first)
+            }
+        }
+    }
+
+    /// The waypoints strictly between `a` and `b` on the fastest path joining them over
+    /// waypoints not `blocked` (Dijkstra on edge times plus waypoint durations; `b` may be
+    /// blocked, it is the end); `None` when there is none.
+    fn fastest_path(&self, a: usize, b: usize, blocked: &mut [bool]) -> Option<Vec<usize>> {
+        use std::cmp::Reverse;
+        use std::collections::BinaryHeap;
+        let b_was = std::mem::replace(&mut blocked[b], false);
+        let mut dist = vec![f64::INFINITY; self.n];
+        let mut prev = vec![usize::MAX; self.n];
+        let mut heap = BinaryHeap::new();
+        dist[a] = 0.0;
+        heap.push(Reverse((Ordered(0.0), a)));
+        while let Some(Reverse((Ordered(d), u))) = heap.pop() {
+            if d > dist[u] {
+                continue;
+            }
+            if u == b {
+                break;
+            }
+            for &(v, e) in &self.adjacency[u] {
+                if blocked[v] {
+                    continue;
+                }
+                let nd = d + self.edge_time[e] + if v == b { 0.0 } else { self.node_time[v] };
+                if nd < dist[v] {
+                    dist[v] = nd;
+                    prev[v] = u;
+                    heap.push(Reverse((Ordered(nd), v)));
+                }
+            }
+        }
+        blocked[b] = b_was;
+        if !dist[b].is_finite() {
+            return None;
+        }
+        let mut path = Vec::new();
+        let mut v = prev[b];
+        while v != a {
+            path.push(v);
+            v = prev[v];
+        }
+        path.reverse();
+        Some(path)
+    }
+
     /// Off-route candidates `(v, edge a–v, edge v–b)` for a waypoint between `a` and `b`: the
     /// neighbours of `a` adjacent to `b` — on a dense network, unless `full`, only the near
     /// neighbours of `a` and of `b` (a waypoint may then appear twice; the moves are the same).
@@ -332,6 +490,30 @@ impl TarContext<'_> {
             }
         }
         None
+    }
+}
+
+/// A finite `f64` ordered for the heap of [`TarContext::detour`].
+#[derive(Debug, Clone, Copy)]
+struct Ordered(f64);
+
+impl PartialEq for Ordered {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other).is_eq()
+    }
+}
+
+impl Eq for Ordered {}
+
+impl PartialOrd for Ordered {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Ordered {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0)
     }
 }
 

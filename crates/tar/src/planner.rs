@@ -73,7 +73,13 @@ impl Algorithm {
 
 /// The default [`TarConfig::stagnation_window`]: iterations without a better route after which
 /// a run stops (measured in `docs/benchmarks.md`, "The TAR on dense networks").
-pub const STAGNATION_WINDOW: usize = 20;
+pub const STAGNATION_WINDOW: usize = 10;
+
+/// The default rounds of the route polish ([`TarConfig::polish_rounds`]).
+pub const POLISH_ROUNDS: usize = 2000;
+
+/// The default idle rounds that end the polish ([`TarConfig::polish_idle`]).
+pub const POLISH_IDLE: usize = 400;
 
 /// The `[tar]` table: objective, decoder, improvement step and each algorithm's parameters.
 /// Defaults are the thesis's (§3.5: 100 iterations, populations of 70).
@@ -99,6 +105,12 @@ pub struct TarConfig {
     /// The same for the ant colony, 0 (never) by default: ants improve after long idle spells
     /// (docs/MODEL.md, "Stopping on stagnation").
     pub aco_stagnation_window: usize,
+    /// Rounds of the route polish after a run (an iterated local search from the run's best
+    /// route, [`TarContext::polish_route`](crate::context::TarContext::polish_route); docs/MODEL.md
+    /// "Route polish"); 0: none. Only with `improve`.
+    pub polish_rounds: usize,
+    /// The polish stops after this many rounds in a row without a better route.
+    pub polish_idle: usize,
     /// Evaluate populations in parallel.
     pub parallel: bool,
     /// PSO parameters.
@@ -125,6 +137,8 @@ impl Default for TarConfig {
             iterations: 100,
             stagnation_window: STAGNATION_WINDOW,
             aco_stagnation_window: 0,
+            polish_rounds: POLISH_ROUNDS,
+            polish_idle: POLISH_IDLE,
             parallel: false,
             pso: PsoConfig::tar_thesis(),
             ga: GaConfig::default(),
@@ -155,6 +169,7 @@ impl TarConfig {
             seed_shortest: false,
             stagnation_window: 0,
             aco_stagnation_window: 0,
+            polish_rounds: 0,
             ga: GaConfig {
                 operators: vec![
                     MutationOp::Insertion,
@@ -183,6 +198,8 @@ impl TarConfig {
         for (key, w) in [
             ("stagnation_window", self.stagnation_window),
             ("aco_stagnation_window", self.aco_stagnation_window),
+            ("polish_rounds", self.polish_rounds),
+            ("polish_idle", self.polish_idle),
         ] {
             if w > 1_000_000 {
                 return Err(TarError::Config(format!(
@@ -234,6 +251,9 @@ pub struct TarResult {
     pub history: Vec<IterRecord>,
 }
 
+/// Mixed into a run's seed for the polish's draws (so they are not the run's own).
+const POLISH_SEED: u64 = 0x706f_6c69_7368;
+
 /// What a run measured besides its route.
 struct RunStats {
     cpu_s: f64,
@@ -279,6 +299,37 @@ impl<'a> Planner<'a> {
             self.config.decoder,
             self.config.improve,
         )
+    }
+
+    /// The polish of a run's best route (`tar.polish_rounds`, with `improve`), its CPU and
+    /// wall time added to the run's.
+    fn polish(
+        &self,
+        ctx: &TarContext<'_>,
+        e: Evaluated,
+        seed: u64,
+        run: &mut RunStats,
+    ) -> Evaluated {
+        let c = &self.config;
+        if !(c.improve && c.polish_rounds > 0 && e.complete) {
+            return e;
+        }
+        let cpu0 = cpu_time::ThreadTime::try_now().ok();
+        let t0 = std::time::Instant::now();
+        let route = ctx.polish_route(e.route, c.polish_rounds, c.polish_idle, seed ^ POLISH_SEED);
+        if let (Some(a), Some(b)) = (cpu0, cpu_time::ThreadTime::try_now().ok()) {
+            run.cpu_s += b.duration_since(a).as_secs_f64();
+        }
+        run.wall_s += t0.elapsed().as_secs_f64();
+        let (time_s, weight) = ctx.time_weight(&route);
+        Evaluated {
+            cost: ctx.cost_of(time_s, weight),
+            route,
+            time_s,
+            weight,
+            complete: true,
+            improved: true,
+        }
     }
 
     fn finish(
@@ -349,17 +400,14 @@ impl<'a> Planner<'a> {
             .warm_start(warm)
             .run()?;
         let best = ctx.evaluate_priorities(&run.best_x);
-        self.finish(
-            name,
-            best,
-            seed,
-            RunStats {
-                cpu_s: run.cpu_s,
-                wall_s: run.wall_s,
-                evals: run.evals,
-                history: run.history,
-            },
-        )
+        let mut stats = RunStats {
+            cpu_s: run.cpu_s,
+            wall_s: run.wall_s,
+            evals: run.evals,
+            history: run.history,
+        };
+        let best = self.polish(&ctx, best, seed, &mut stats);
+        self.finish(name, best, seed, stats)
     }
 
     /// Runs the ant colony.
@@ -375,17 +423,14 @@ impl<'a> Planner<'a> {
             &self.termination(self.config.aco_stagnation_window),
             seed,
         )?;
-        self.finish(
-            "aco",
-            r.best,
-            seed,
-            RunStats {
-                cpu_s: r.cpu_s,
-                wall_s: r.wall_s,
-                evals: r.evals,
-                history: r.history,
-            },
-        )
+        let mut stats = RunStats {
+            cpu_s: r.cpu_s,
+            wall_s: r.wall_s,
+            evals: r.evals,
+            history: r.history,
+        };
+        let best = self.polish(&ctx, r.best, seed, &mut stats);
+        self.finish("aco", best, seed, stats)
     }
 
     /// Proves the max-weight optimum (needs the `exact` feature).

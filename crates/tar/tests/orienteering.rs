@@ -162,3 +162,39 @@ fn a_run_stops_on_stagnation_and_the_thesis_preset_runs_every_iteration() {
         );
     }
 }
+
+/// The route polish (`tar.polish_rounds`) starts from the run's best route with draws of its
+/// own: the same run with the polish off ends no better, every polished route keeps the
+/// budget, a polished run is repeatable, and on a 100-node OPLib instance the polish finds a
+/// better route than some run of the four ended with.
+#[test]
+fn the_polish_never_loses_and_finds_better_routes() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/oplib/kroA100-gen2-50.oplib");
+    let net = Network::read(&path).unwrap();
+    let off = TarConfig {
+        polish_rounds: 0,
+        ..max_weight()
+    };
+    let (on, off) = (
+        Planner::new(&net, max_weight()).unwrap(),
+        Planner::new(&net, off).unwrap(),
+    );
+    let mut better = 0;
+    for alg in Algorithm::METAHEURISTICS {
+        for seed in 1..=2 {
+            let (p, q) = (on.plan(alg, seed).unwrap(), off.plan(alg, seed).unwrap());
+            assert!(
+                p.metrics.weight >= q.metrics.weight,
+                "{alg:?} seed {seed}: {} < {}",
+                p.metrics.weight,
+                q.metrics.weight
+            );
+            route::check(&net, &p.route, true).unwrap();
+            better += usize::from(p.metrics.weight > q.metrics.weight);
+            if seed == 1 {
+                assert_eq!(on.plan(alg, seed).unwrap().route, p.route);
+            }
+        }
+    }
+    assert!(better >= 1, "the polish improved none of the 8 runs");
+}
