@@ -635,8 +635,8 @@ pub enum RouteReason {
     },
     /// No task route fits the remaining budget: the fastest route to the destination.
     OverBudget,
-    /// The route in force was expected to end past the endurance: the fastest route to the
-    /// destination, which is not.
+    /// The route in force was expected to end past the endurance: a task route within what
+    /// is left of the budget, or (none fitting) the fastest route to the destination.
     Endurance {
         /// The route in force's expected end, mission seconds.
         expected_end_s: f64,
@@ -685,7 +685,7 @@ impl std::fmt::Display for RouteReason {
             } => write!(
                 f,
                 "the route would end at {expected_end_s:.0} s, past the endurance of \
-                 {endurance_s:.0} s: fastest route to the destination"
+                 {endurance_s:.0} s"
             ),
         }
     }

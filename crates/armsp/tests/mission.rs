@@ -822,8 +822,11 @@ fn a_leg_slowed_past_the_budget_fails_with_a_typed_outcome() {
     let mut c = small();
     c.mission.slow_legs = vec![SlowLeg {
         leg: 0,
-        factor: 40.0,
+        factor: 10.0,
     }];
+    // A battery long enough to fly on to the destination (with the default 1.25 budgets the
+    // vehicle would stop at the leg's end instead).
+    c.mission.endurance_factor = 10.0;
     let p = runner::prepare(c, None).unwrap();
     let log = runner::fly(&p).unwrap();
     let s = &log.summary;
