@@ -975,13 +975,6 @@ impl<'a> Synchron<'a> {
         Ok(())
     }
 
-    /// The expected time of `route` on the routing network: its legs' `t_ij` (learned where
-    /// learned) and the durations of the waypoints not visited yet.
-    fn expected_route_s(&self, route: &[usize]) -> f64 {
-        let net = self.routing_net().with_node_tasks_done(&self.visited);
-        route_expected_s(&net, route)
-    }
-
     /// The endurance check at waypoint `i`, before the next leg: when the rest of the route
     /// in force is expected to end past `mission.endurance_factor · T_budget`, a task route is
     /// planned from here within what is left of the budget; when none fits (or the vehicle is
@@ -991,7 +984,11 @@ impl<'a> Synchron<'a> {
     fn check_endurance(&mut self, i: usize) -> Option<Flow> {
         let net0 = Arc::clone(&self.net0);
         let endurance = net0.budget_s * self.setup.mission.endurance_factor;
-        let rest = self.expected_route_s(&self.route[self.pos_in_route..]);
+        // Expected times on the routing network (`t_ij` learned where learned), the waypoints
+        // visited already without their durations.
+        let net = self.routing_net();
+        let todo = net.clone().with_node_tasks_done(&self.visited);
+        let rest = route_expected_s(&todo, &self.route[self.pos_in_route..]);
         if self.elapsed + rest <= endurance {
             return None;
         }
@@ -1013,19 +1010,13 @@ impl<'a> Synchron<'a> {
             }
         }
         let home = self.home_from(i);
-        let home_s = home.as_ref().map(|r| self.expected_route_s(r));
+        let home_s = home.as_ref().map(|r| route_expected_s(&todo, r));
         match (home, home_s) {
             (Some(r), Some(t))
                 if self.elapsed + t <= endurance && r[..] != self.route[self.pos_in_route..] =>
             {
                 self.mission_replans += 1;
-                let rec = home_record(
-                    &self.routing_net(),
-                    self.elapsed,
-                    why,
-                    &r,
-                    net0.budget_s - self.elapsed,
-                );
+                let rec = home_record(&net, self.elapsed, why, &r, net0.budget_s - self.elapsed);
                 self.adopt(rec, r);
                 Some(Flow::Continue)
             }

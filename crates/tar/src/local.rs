@@ -239,7 +239,11 @@ impl TarContext<'_> {
             r.drain(at..at + len);
             let via = kick
                 .then(|| {
-                    let off: Vec<usize> = (0..self.n).filter(|v| !r.contains(v)).collect();
+                    let mut on = vec![false; self.n];
+                    for &v in &r {
+                        on[v] = true;
+                    }
+                    let off: Vec<usize> = (0..self.n).filter(|&v| !on[v]).collect();
                     (!off.is_empty()).then(|| off[rng.random_range(0..off.len())])
                 })
                 .flatten();

@@ -251,6 +251,19 @@ pub struct TarResult {
     pub history: Vec<IterRecord>,
 }
 
+/// Runs `f`: its result, the CPU time of the thread (0 where it cannot be read) and the wall
+/// time it took, seconds.
+fn timed<T>(f: impl FnOnce() -> T) -> (T, f64, f64) {
+    let cpu0 = cpu_time::ThreadTime::try_now().ok();
+    let t0 = std::time::Instant::now();
+    let out = f();
+    let cpu_s = match (cpu0, cpu_time::ThreadTime::try_now().ok()) {
+        (Some(a), Some(b)) => b.duration_since(a).as_secs_f64(),
+        _ => 0.0,
+    };
+    (out, cpu_s, t0.elapsed().as_secs_f64())
+}
+
 /// Mixed into a run's seed for the polish's draws (so they are not the run's own).
 const POLISH_SEED: u64 = 0x706f_6c69_7368;
 
@@ -314,13 +327,10 @@ impl<'a> Planner<'a> {
         if !(c.improve && c.polish_rounds > 0 && e.complete) {
             return e;
         }
-        let cpu0 = cpu_time::ThreadTime::try_now().ok();
-        let t0 = std::time::Instant::now();
-        let route = ctx.polish_route(e.route, c.polish_rounds, c.polish_idle, seed ^ POLISH_SEED);
-        if let (Some(a), Some(b)) = (cpu0, cpu_time::ThreadTime::try_now().ok()) {
-            run.cpu_s += b.duration_since(a).as_secs_f64();
-        }
-        run.wall_s += t0.elapsed().as_secs_f64();
+        let (route, cpu_s, wall_s) =
+            timed(|| ctx.polish_route(e.route, c.polish_rounds, c.polish_idle, seed ^ POLISH_SEED));
+        run.cpu_s += cpu_s;
+        run.wall_s += wall_s;
         let (time_s, weight) = ctx.time_weight(&route);
         Evaluated {
             cost: ctx.cost_of(time_s, weight),
@@ -437,13 +447,8 @@ impl<'a> Planner<'a> {
     pub fn plan_exact(&self) -> Result<TarResult, TarError> {
         #[cfg(feature = "exact")]
         {
-            let cpu0 = cpu_time::ThreadTime::try_now().ok();
-            let t0 = std::time::Instant::now();
-            let sol = crate::exact::solve(self.net, &self.config.exact)?;
-            let cpu_s = match (cpu0, cpu_time::ThreadTime::try_now().ok()) {
-                (Some(a), Some(b)) => b.duration_since(a).as_secs_f64(),
-                _ => 0.0,
-            };
+            let (sol, cpu_s, wall_s) = timed(|| crate::exact::solve(self.net, &self.config.exact));
+            let sol = sol?;
             let ctx = self.context();
             let (t, w) = ctx.time_weight(&sol.route);
             let e = Evaluated {
@@ -460,7 +465,7 @@ impl<'a> Planner<'a> {
                 0,
                 RunStats {
                     cpu_s,
-                    wall_s: t0.elapsed().as_secs_f64(),
+                    wall_s,
                     evals: sol.mip_solves,
                     history: Vec::new(),
                 },
