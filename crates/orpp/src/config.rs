@@ -244,6 +244,10 @@ pub struct OrppConfig {
     /// obstacle's predicted boundary and no re-plan avoids it (issue #9; docs/MODEL.md
     /// "Holding off an obstacle"); 0 never holds (it flies on, as before).
     pub hold_max_s: f64,
+    /// How far ahead, in seconds of flight, a conflict with a predicted obstacle boundary
+    /// makes the vehicle hold (docs/MODEL.md "Holding off an obstacle"): one further ahead is
+    /// flown towards and looked at again at the next updates.
+    pub hold_horizon_s: f64,
     /// Iterations of a re-plan (warm-started).
     pub replan_iterations: usize,
     /// `preset = "mission"`: a path that new information made infeasible is first repaired by
@@ -322,6 +326,7 @@ impl Default for OrppConfig {
             replan: ReplanPolicy::OnChange,
             replan_threshold: 0.02,
             hold_max_s: 300.0,
+            hold_horizon_s: 120.0,
             repair_first: true,
             replan_iterations: 20,
             reference_cell_m: 20.0,
@@ -434,6 +439,7 @@ impl OrppConfig {
         )?;
         range("replan_threshold", self.replan_threshold, 0.0, 10.0)?;
         range("hold_max_s", self.hold_max_s, 0.0, 86_400.0)?;
+        range("hold_horizon_s", self.hold_horizon_s, 0.0, 86_400.0)?;
         range("reference_cell_m", self.reference_cell_m, 1.0, 1e3)?;
         if self.iterations == 0 || self.replan_iterations == 0 {
             return Err(OrppError::Config(

@@ -538,10 +538,31 @@ fn execute(
         }
     };
     let path = leg.points(&plan.x);
+    // A first plan that breaks nothing but predicted obstacle boundaries the vehicle would
+    // reach only past the hold horizon is flown: the boundaries are grown by the prediction
+    // horizon, and the conflict is looked at again at every update as the vehicle closes in
+    // (it holds, re-plans or turns back as on any leg). Without holds (`hold_max_s = 0`) such
+    // a plan leaves the edge blocked, as before.
+    let provisional = !plan.eval.feasible
+        && cfg.hold_max_s > 0.0
+        && plan.eval.violations.obstacle > 0.0
+        && Violations {
+            obstacle: 0.0,
+            ..plan.eval.violations
+        }
+        .none()
+        && threats_ahead(
+            &estimates,
+            &path,
+            t_start,
+            plan.eval.time_s,
+            cfg.hold_horizon_s,
+        )
+        .is_empty();
     let first = PlanRecord {
         t_s: 0.0,
         kind: PlanKind::First,
-        adopted: plan.eval.feasible,
+        adopted: plan.eval.feasible || provisional,
         points: pts(&path),
         eval: plan.eval,
         cpu_s: plan.cpu_s,
@@ -552,7 +573,7 @@ fn execute(
         sensed: sensed_field,
     };
     let obstacles_start = world.obstacles.true_states(t_start);
-    if !plan.eval.feasible {
+    if !plan.eval.feasible && !provisional {
         return Ok(ExecutedLeg {
             planned_samples: plan.samples,
             planned_time_s: plan.eval.time_s,
@@ -1166,37 +1187,44 @@ impl Flight<'_, '_> {
             .none();
         let adopt = (p.eval.feasible && (p.eval.cost < e_rest.cost || !e_rest.feasible)) || escape;
         let threatened: Vec<usize> = if !adopt && e_rest.violations.obstacle > 0.0 && !inside_now {
-            sensed
-                .estimates
-                .iter()
-                .filter(|e| {
-                    sensed.rest.windows(2).any(|w| {
-                        let (c, b) = e.predict(t);
-                        seg_point_distance(w[0], w[1], c) < b
-                    })
-                })
-                .map(|e| e.id)
-                .collect()
+            threats_ahead(
+                &sensed.estimates,
+                &sensed.rest,
+                t,
+                e_rest.time_s,
+                cfg.hold_horizon_s,
+            )
         } else {
             Vec::new()
         };
-        let held_s: f64 = self.holds.iter().map(|h| h.to_s - h.from_s).sum::<f64>()
-            + if self.holding {
-                t - self.holds.last().map_or(t, |h| h.from_s)
-            } else {
-                0.0
-            };
         let hold_point_safe = sensed.estimates.iter().all(|e| {
             [t, t + 0.5 * period, t + period].iter().all(|&tau| {
                 let (c, b) = e.predict(tau);
                 (pos - c).norm() >= b
             })
         });
+        // The way ahead is blocked at this update: the rest of the path enters a predicted
+        // boundary and nothing was adopted. A leg gives up (turns back) when it is blocked and
+        // either its holds have reached `hold_max_s` or it has overrun its first plan's time
+        // by `hold_max_s` (flying on towards conflicts past the horizon, adopting paths that
+        // the next update finds blocked again), so it cannot wander round an obstacle for
+        // longer than a hold would last.
+        let blocked_now =
+            cfg.hold_max_s > 0.0 && !adopt && e_rest.violations.obstacle > 0.0 && !inside_now;
+        let held_s: f64 = self.holds.iter().map(|h| h.to_s - h.from_s).sum::<f64>()
+            + if self.holding {
+                t - self.holds.last().map_or(t, |h| h.from_s)
+            } else {
+                0.0
+            };
+        let overrun_s = t - self.t_start - self.plans[0].eval.time_s;
+        let within_limit =
+            held_s + period <= cfg.hold_max_s && overrun_s + period <= cfg.hold_max_s;
         let want_hold = !threatened.is_empty() && cfg.hold_max_s > 0.0;
-        let hold = want_hold && hold_point_safe && held_s + period <= cfg.hold_max_s;
-        // Held as long as allowed and the way ahead is still blocked: turn back to the leg's
-        // start (the Synchron then routes round the edge), if a path there is clear.
-        let give_up = want_hold && hold_point_safe && !hold && self.retreat.is_none();
+        let hold = want_hold && hold_point_safe && within_limit;
+        // Blocked as long as allowed: turn back to the leg's start (the Synchron then routes
+        // round the edge), if a path there is clear.
+        let give_up = blocked_now && !within_limit && self.retreat.is_none();
         self.set_hold(
             hold,
             t,
@@ -1284,10 +1312,14 @@ impl Flight<'_, '_> {
             feasible: true,
             reason: self.retreat.as_ref().map(|r| {
                 format!(
-                    "turned back at {:.0} s: obstacle(s) {:?} blocked the way after holding {:.0} s",
+                    "turned back at {:.0} s: obstacle(s) {:?} blocked the way ({:.0} s held, \
+                     {:.0} s into a leg planned for {:.0} s)",
                     r.at_s,
                     r.blocking,
-                    self.holds.iter().map(|h| h.to_s - h.from_s).sum::<f64>()
+                    // `0.0 +`: an empty sum is −0.
+                    0.0 + self.holds.iter().map(|h| h.to_s - h.from_s).sum::<f64>(),
+                    r.at_s - self.t_start,
+                    self.plans[0].eval.time_s
                 )
             }),
             // A retreat ends at the leg's start: the target was not reached.
@@ -1326,9 +1358,81 @@ fn pts(p: &[Vec3]) -> Vec<[f64; 3]> {
     p.iter().map(|v| [v.x, v.y, v.z]).collect()
 }
 
+/// The sensed obstacles whose predicted boundary the rest of the path `rest` enters within its
+/// first `horizon_s` of flight, each checked at the time the vehicle would reach the segment
+/// (the path's time `rest_time_s` spread along it by length; docs/MODEL.md, "Holding off an
+/// obstacle"). A conflict predicted further ahead is left to the re-plans of the updates to
+/// come: its boundary, grown by the prediction horizon, shrinks as the vehicle closes in and
+/// senses again.
+fn threats_ahead(
+    estimates: &[ObstacleEstimate],
+    rest: &[Vec3],
+    t: f64,
+    rest_time_s: f64,
+    horizon_s: f64,
+) -> Vec<usize> {
+    let length: f64 = rest.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+    if length <= 0.0 || !rest_time_s.is_finite() {
+        return Vec::new();
+    }
+    let s_per_m = rest_time_s / length;
+    let mut at = 0.0;
+    let mut ahead = Vec::with_capacity(rest.len());
+    for w in rest.windows(2) {
+        let len = (w[1] - w[0]).norm();
+        let mid_t = t + (at + 0.5 * len) * s_per_m;
+        at += len;
+        if mid_t - t > horizon_s {
+            break;
+        }
+        ahead.push((w[0], w[1], mid_t));
+    }
+    estimates
+        .iter()
+        .filter(|e| {
+            ahead.iter().any(|&(a, b, tau)| {
+                let (c, r) = e.predict(tau);
+                seg_point_distance(a, b, c) < r
+            })
+        })
+        .map(|e| e.id)
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// An obstacle crossing a straight 1000 m path 600 m ahead, at the time the vehicle gets
+    /// there (it moves 1 m/s towards the path, from 300 m off it): a threat within a 300 s
+    /// horizon of a 500 s flight, none within 120 s; one on the path now but gone by then
+    /// threatens nothing.
+    #[test]
+    fn a_threat_is_a_predicted_conflict_within_the_horizon_at_the_time_of_passage() {
+        let rest: Vec<Vec3> = (0..=100)
+            .map(|i| Vec3::new(10.0 * f64::from(i), 0.0, 20.0))
+            .collect();
+        let estimate = |id, centre: Vec3, velocity: Vec3| ObstacleEstimate {
+            id,
+            kind: armsp_environment::obstacles::ObstacleKind::QuasiStatic,
+            centre,
+            velocity,
+            radius_m: 20.0,
+            sigma_m: 5.0,
+            sigma_growth_mps: 0.0,
+            sigma_diffusion: 0.0,
+            sensed_at_s: 100.0,
+            velocity_until_s: None,
+        };
+        // Reaches (600, 0) at 100 + 300 s, when the vehicle (2 m/s) is there.
+        let crossing = estimate(0, Vec3::new(600.0, -300.0, 20.0), Vec3::new(0.0, 1.0, 0.0));
+        // On the path at 100 s, 60 m off it 30 s later, while the vehicle is 940 m away from it.
+        let leaving = estimate(1, Vec3::new(950.0, 0.0, 20.0), Vec3::new(0.0, 2.0, 0.0));
+        let both = [crossing, leaving];
+        assert_eq!(threats_ahead(&both, &rest, 100.0, 500.0, 320.0), vec![0]);
+        assert!(threats_ahead(&both, &rest, 100.0, 500.0, 120.0).is_empty());
+        assert!(threats_ahead(&both, &rest, 100.0, f64::NAN, 1e4).is_empty());
+    }
 
     fn leg(feasible: bool, collisions: usize, reached: bool, v: Violations) -> ExecutedLeg {
         ExecutedLeg {

@@ -10,6 +10,26 @@ use armsp_environment::obstacles::{ObstacleConfig, ObstacleField, ObstacleKind};
 use armsp_orpp::{ExecutedLeg, Faults, LegRequest, OrppAlgorithm, OrppConfig, World, execute_leg};
 
 fn fly(hold_max_s: f64) -> ExecutedLeg {
+    // A quasi-static obstacle of radius 80 m whose centre is 30 m from the target; the start
+    // is out of sonar range, so the first plan is the straight leg.
+    let cfg = OrppConfig {
+        hold_max_s,
+        ..OrppConfig::default()
+    };
+    fly_past(
+        &cfg,
+        (
+            ObstacleKind::QuasiStatic,
+            80.0,
+            Vec3::new(2530.0, 1000.0, 20.0),
+        ),
+        Vec3::new(300.0, 1000.0, 20.0),
+    )
+}
+
+/// Flies from `start` to (2500, 1000, 20) in still water past one obstacle that stays where
+/// it is placed.
+fn fly_past(cfg: &OrppConfig, obstacle: (ObstacleKind, f64, Vec3), start: Vec3) -> ExecutedLeg {
     let map = TerrainMap::from_values(300, 200, 10.0, vec![1.0; 300 * 200]).unwrap();
     let mask = map.coast_mask(0.0);
     let still = CurrentConfig {
@@ -17,15 +37,11 @@ fn fly(hold_max_s: f64) -> ExecutedLeg {
         ..CurrentConfig::default()
     };
     let current = CurrentModel::new(&still, map.width_m(), map.height_m(), 1).unwrap();
-    // A quasi-static obstacle of radius 80 m whose centre is 30 m from the target.
+    let (kind, radius, centre) = obstacle;
     let obstacles = ObstacleField::scripted(
         &ObstacleConfig::default(),
         1,
-        vec![(
-            ObstacleKind::QuasiStatic,
-            80.0,
-            vec![Vec3::new(2530.0, 1000.0, 20.0)],
-        )],
+        vec![(kind, radius, vec![centre])],
     )
     .unwrap();
     let world = World {
@@ -35,23 +51,17 @@ fn fly(hold_max_s: f64) -> ExecutedLeg {
         obstacles: &obstacles,
         faults: Faults::NONE,
     };
-    let cfg = OrppConfig {
-        hold_max_s,
-        ..OrppConfig::default()
-    };
-    let start = Vec3::new(300.0, 1000.0, 20.0);
     execute_leg(
         &world,
-        &cfg,
+        cfg,
         LegRequest {
             start,
-            // Out of sonar range at the start: the first plan is the straight leg.
             target: Vec3::new(2500.0, 1000.0, 20.0),
             t_start: 0.0,
             seed: 3,
             initial: None,
         },
-        &armsp_orpp::planner::factory(OrppAlgorithm::De, &cfg),
+        &armsp_orpp::planner::factory(OrppAlgorithm::De, cfg),
     )
     .unwrap()
 }
@@ -95,4 +105,41 @@ fn without_holds_the_vehicle_flies_into_it_and_the_contact_is_recorded() {
     assert!(off < 30.0 && boundary > 80.0, "{off} {boundary}");
     assert!(c.path_planned_at_s > 0.0 && c.replans_before > 0);
     assert!(leg.plans[1..].iter().any(|p| p.adopted && !p.eval.feasible));
+}
+
+/// A moving obstacle 120 m beyond the target, sensed at the start 900 m away: its boundary
+/// predicted for the arrival (grown by the random walk over ~6 minutes) covers the target, so
+/// no first plan is feasible; predicted two updates ahead it does not.
+fn fly_towards_a_distant_conflict(hold_horizon_s: f64) -> ExecutedLeg {
+    let cfg = OrppConfig {
+        hold_horizon_s,
+        ..OrppConfig::default()
+    };
+    fly_past(
+        &cfg,
+        (ObstacleKind::Moving, 40.0, Vec3::new(2620.0, 1000.0, 20.0)),
+        Vec3::new(1600.0, 1000.0, 20.0),
+    )
+}
+
+#[test]
+fn a_conflict_predicted_past_the_hold_horizon_is_flown_towards_and_resolved_on_the_way() {
+    let leg = fly_towards_a_distant_conflict(120.0);
+    let first = &leg.plans[0];
+    assert!(!first.eval.feasible && first.eval.violations.obstacle > 0.0);
+    assert!(first.adopted, "the first plan is flown");
+    assert!(leg.reached && leg.returned.is_none(), "{:?}", leg.reason);
+    assert_eq!(leg.collisions, 0, "{:?}", leg.contacts);
+    assert!(leg.true_violations.none(), "{:?}", leg.true_violations);
+    // The conflict cleared as the vehicle closed in (the boundary predicted for a nearer
+    // arrival is smaller): it never had to stop, and no path after the first was needed.
+    assert!(leg.holds.is_empty(), "{:?}", leg.holds);
+    assert!(leg.plans[1..].iter().all(|p| !p.adopted));
+}
+
+#[test]
+fn with_every_conflict_counted_at_once_the_same_leg_is_not_flown() {
+    let leg = fly_towards_a_distant_conflict(86_400.0);
+    assert!(!leg.reached && !leg.feasible && leg.plans.len() == 1);
+    assert!(!leg.plans[0].adopted);
 }
