@@ -15,6 +15,8 @@ count) and its `mission.json` is read:
 - collision: the leg, the obstacles within 2 radii of the flown track at its end, their kinds;
 - limit-broken: the leg and the limit (surge, sway, pitch, depth, current …) with its amount;
 - destination-cut-off / not-reached: the route reasons that removed edges;
+- exhausted (the endurance ran out in flight, the vehicle stopped where it was): the leg, the
+  time, the distance left to the leg's target, edges found blocked and legs turned back;
 - stopped (the vehicle stopped at a waypoint, its way home expected past its endurance): the
   waypoint, the time, the way home's expected time, the endurance, and how many edges had
   been found blocked.
@@ -180,6 +182,13 @@ def classify(m):
                            "home_s": None if f["home_s"] is None else round(f["home_s"]),
                            "endurance_s": round(f["endurance_s"]), "blocked_edges": len(blocked),
                            "returned_legs": sum(1 for l in m["legs"] if l["execution"].get("returned"))}
+    if kind == "exhausted":
+        f = m["summary"]["failure"]
+        blocked = [r for r in m["routes"] if r.get("cause", {}).get("kind", "").startswith("blocked")]
+        return "exhausted-in-flight", {"leg": "%d-%d" % tuple(f["leg"]), "t_s": round(f["t_s"]),
+                                       "to_target_m": round(f["to_target_m"]),
+                                       "blocked_edges": len(blocked),
+                                       "returned_legs": sum(1 for l in m["legs"] if l["execution"].get("returned"))}
     return kind or "unknown", cut_off(m)
 
 

@@ -159,6 +159,7 @@ fn main() {
         t_start: file.scenario.t0_s,
         seed: 1,
         initial: None,
+        deadline_s: None,
     };
     let leg = execute_leg(&world.world(), &file.orpp, request, &es).unwrap();
     let builtin = world.fly(&file.orpp, OrppAlgorithm::Pso, 1).unwrap();

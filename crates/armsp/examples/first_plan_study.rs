@@ -84,6 +84,7 @@ fn main() {
                     t_start: 600.0 * k as f64,
                     seed: 1000 * w as u64 + k as u64,
                     initial: None,
+                    deadline_s: None,
                 };
                 let plan = |local_first: bool| {
                     let cfg = armsp_orpp::OrppConfig {

@@ -209,6 +209,7 @@ fn main() {
                             t_start: t0,
                             seed,
                             initial: None,
+                            deadline_s: None,
                         },
                         &armsp_orpp::planner::factory(alg, &file.orpp),
                     )

@@ -4,7 +4,8 @@
 //!
 //! `cargo run --release -p armsp --features exact --example tar_study` (writes
 //! docs/tar_study.md and docs/figures/tar_*.png). `-- --polish R,I --stagnation W` runs it with
-//! other `tar.polish_rounds`, `tar.polish_idle` and `tar.stagnation_window`, and `--gap-seeds N`
+//! other `tar.polish_rounds`, `tar.polish_idle` and `tar.stagnation_window`, `--aco-stagnation W`
+//! with another `tar.aco_stagnation_window`, and `--gap-seeds N`
 //! draws the gap study's networks from seeds N … N + 19 instead of 1000 … 1019 (for a before /
 //! after comparison, or networks not looked at; the file is then written to
 //! `docs/generated/tar-study-<args>.md` and no figure is drawn).
@@ -33,6 +34,7 @@ fn base() -> TarConfig {
                 c.polish_idle = i.parse().unwrap();
             }
             "--stagnation" => c.stagnation_window = w[1].parse().unwrap(),
+            "--aco-stagnation" => c.aco_stagnation_window = w[1].parse().unwrap(),
             _ => {}
         }
     }

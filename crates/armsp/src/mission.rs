@@ -286,8 +286,8 @@ pub enum FailureCause {
     Collision,
     /// A limit was broken on the executed path.
     LimitBroken,
-    /// The vehicle stopped at a waypoint, in open water: no way to the destination was
-    /// expected to end within its endurance.
+    /// The vehicle stopped in open water: at a waypoint, no way to the destination being
+    /// expected to end within its endurance, or in flight, where the endurance ran out.
     Stopped,
     /// The mission ended elsewhere than at the destination, or the Synchron broke down.
     NotReached,
@@ -302,7 +302,7 @@ impl std::fmt::Display for FailureCause {
             FailureCause::Late => "reached the destination late",
             FailureCause::Collision => "collisions with obstacles",
             FailureCause::LimitBroken => "a limit broken on the executed path",
-            FailureCause::Stopped => "stopped in open water short of the endurance",
+            FailureCause::Stopped => "stopped in open water (endurance)",
             FailureCause::NotReached => "did not reach the destination",
         })
     }
@@ -344,6 +344,16 @@ pub enum MissionFailure {
         /// The endurance, seconds of mission time.
         endurance_s: f64,
     },
+    /// The endurance ran out in flight on leg `leg` at mission time `t_s`, `to_target_m` from
+    /// the leg's target: the vehicle stopped there, in open water.
+    Exhausted {
+        /// The leg's node ids.
+        leg: [i64; 2],
+        /// Mission time, seconds.
+        t_s: f64,
+        /// Distance left to the leg's target, metres.
+        to_target_m: f64,
+    },
     /// The executed legs did not end at the destination.
     NotReached,
     /// The destination was reached this long after the budget ran out, seconds.
@@ -373,7 +383,9 @@ impl MissionFailure {
             MissionFailure::Late { .. } => FailureCause::Late,
             MissionFailure::Collisions { .. } => FailureCause::Collision,
             MissionFailure::LimitsBroken { .. } => FailureCause::LimitBroken,
-            MissionFailure::Stopped { .. } => FailureCause::Stopped,
+            MissionFailure::Stopped { .. } | MissionFailure::Exhausted { .. } => {
+                FailureCause::Stopped
+            }
             MissionFailure::Looped
             | MissionFailure::MissingEdge { .. }
             | MissionFailure::NotReached => FailureCause::NotReached,
@@ -425,6 +437,15 @@ impl std::fmt::Display for MissionFailure {
             } => write!(
                 f,
                 "stopped at waypoint {at} at {t_s:.0} s: no way to the destination is left"
+            ),
+            MissionFailure::Exhausted {
+                leg: [a, b],
+                t_s,
+                to_target_m,
+            } => write!(
+                f,
+                "the endurance ran out at {t_s:.0} s on leg {a} – {b}, {to_target_m:.0} m from \
+                 waypoint {b}: stopped there"
             ),
             MissionFailure::NotReached => write!(f, "did not reach the destination"),
             MissionFailure::Late { by_s } => write!(
@@ -983,7 +1004,7 @@ impl<'a> Synchron<'a> {
     /// on.
     fn check_endurance(&mut self, i: usize) -> Option<Flow> {
         let net0 = Arc::clone(&self.net0);
-        let endurance = net0.budget_s * self.setup.mission.endurance_factor;
+        let endurance = self.endurance_s();
         // Expected times on the routing network (`t_ij` learned where learned), the waypoints
         // visited already without their durations.
         let net = self.routing_net();
@@ -1058,6 +1079,7 @@ impl<'a> Synchron<'a> {
             t_start: self.elapsed,
             seed: leg_seed,
             initial: preplan.as_ref().map(|p| p.2.clone()),
+            deadline_s: Some(self.endurance_s()),
         };
         let coupling = &setup.mission.coupling;
         // Look before the leap: the leg's planned path time (its first plan, made here, or the
@@ -1124,6 +1146,7 @@ impl<'a> Synchron<'a> {
                 t_start: t_next,
                 seed: s,
                 initial: None,
+                deadline_s: None,
             };
             armsp_orpp::plan_at(world, setup.orpp, &request, make)
                 .ok()
@@ -1144,6 +1167,17 @@ impl<'a> Synchron<'a> {
             self.learn(nk, t + net0.edge_task_time(nk));
         }
         let exec = exec?;
+        if exec.exhausted {
+            // The battery ran out in flight: the vehicle stopped where it was.
+            let (t_s, to_target_m) = (self.elapsed + exec.time_s, (b - exec_end(&exec, a)).norm());
+            self.book_leg_flown_part(i, j, exec, expected, preplanned);
+            self.failure = Some(MissionFailure::Exhausted {
+                leg: [net0.node(i).id, net0.node(j).id],
+                t_s,
+                to_target_m,
+            });
+            return Ok(Flow::Stop);
+        }
         // A waypoint made unreachable mid-leg (`Fault::TargetBlocked`) stays closed: every other
         // edge into it goes with the one this leg flew.
         let closed = exec.appeared.iter().any(|a| {
@@ -1261,13 +1295,30 @@ impl<'a> Synchron<'a> {
     }
 
     /// Books a leg the vehicle turned back from: its time, and its record (to = from).
+    /// The endurance, seconds of mission time: `mission.endurance_factor · T_budget`.
+    fn endurance_s(&self) -> f64 {
+        self.net0.budget_s * self.setup.mission.endurance_factor
+    }
+
     fn book_return(&mut self, i: usize, exec: ExecutedLeg, expected: f64, preplanned: bool) {
-        let id = self.net0.node(i).id;
+        self.book_leg_flown_part(i, i, exec, expected, preplanned);
+    }
+
+    /// Books the part of leg `i → j` that was flown, ending elsewhere than at `j` (back at `i`
+    /// after turning back, or where the endurance ran out): its time, no tasks.
+    fn book_leg_flown_part(
+        &mut self,
+        i: usize,
+        j: usize,
+        exec: ExecutedLeg,
+        expected: f64,
+        preplanned: bool,
+    ) {
         let t_start = self.elapsed;
         self.elapsed += exec.time_s;
         self.legs.push(LegRecord {
-            from: id,
-            to: id,
+            from: self.net0.node(i).id,
+            to: self.net0.node(j).id,
             t_start_s: t_start,
             path_time_s: exec.time_s,
             task_time_s: 0.0,
@@ -1677,4 +1728,12 @@ fn fastest_route(net: &Network, from: usize) -> Option<Vec<usize>> {
 
 fn blocked_leg() -> ExecutedLeg {
     ExecutedLeg::not_flown("edge marked blocked (mission.blocked_edges)")
+}
+
+/// Where an executed leg that began at `start` ended: its last sample (`start` when nothing
+/// was flown).
+fn exec_end(exec: &ExecutedLeg, start: armsp_environment::Vec3) -> armsp_environment::Vec3 {
+    exec.samples
+        .last()
+        .map_or(start, |s| armsp_environment::Vec3::new(s.x, s.y, s.z))
 }

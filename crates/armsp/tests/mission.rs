@@ -959,6 +959,35 @@ fn a_vehicle_that_cannot_get_home_within_its_endurance_stops_at_a_waypoint() {
 }
 
 #[test]
+fn a_vehicle_whose_battery_runs_out_in_flight_stops_where_it_is() {
+    // At a twentieth of its speed from 600 s on, the leg in flight outlasts the battery: the
+    // vehicle stops in the water at the endurance, not on at a speed it no longer has.
+    let drop = "[[mission.faults]]\nkind = \"speed-drop\"\nat_s = 600.0\nfactor = 0.05\n";
+    let log = fly_config(with_faults(drop));
+    ended_safely(&log);
+    let Some(MissionFailure::Exhausted {
+        leg,
+        t_s,
+        to_target_m,
+    }) = log.summary.failure.clone()
+    else {
+        panic!("{:?}", log.summary);
+    };
+    let endurance = 1.25 * log.summary.budget_s;
+    assert!((t_s - endurance).abs() < 1e-6, "{t_s}");
+    assert!((log.summary.route_time_s - endurance).abs() < 1e-6);
+    let last = log.legs.last().expect("legs were flown");
+    assert!(last.execution.exhausted && !last.execution.reached);
+    assert_eq!([last.from, last.to], leg);
+    // Its track ends at the endurance, short of the target by the distance reported.
+    let end = last.execution.samples.last().unwrap();
+    assert!((last.t_start_s + end.t - endurance).abs() < 1e-6);
+    assert!(to_target_m > 1.0, "{to_target_m}");
+    let message = log.summary.failure_message.clone().unwrap();
+    assert!(message.contains("the endurance ran out"), "{message}");
+}
+
+#[test]
 fn an_endurance_below_the_budget_is_refused() {
     let e = ArmspConfig::from_toml(&format!("{SMALL}\nendurance_factor = 0.9\n"), "test")
         .err()

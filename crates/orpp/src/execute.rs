@@ -130,6 +130,9 @@ pub struct ExecutedLeg {
     /// The retreat to the leg's start, if the vehicle turned back (the leg then ends at its
     /// start, not reached).
     pub returned: Option<Retreat>,
+    /// The leg ended at the request's deadline (the vehicle's endurance), where the vehicle
+    /// was then: not reached.
+    pub exhausted: bool,
     /// Obstacles that appeared during the leg by a fault (`Fault::ObstacleAhead`).
     pub appeared: Vec<Appeared>,
     /// CPU seconds spent planning.
@@ -285,6 +288,7 @@ impl ExecutedLeg {
             contacts: Vec::new(),
             holds: Vec::new(),
             returned: None,
+            exhausted: false,
             appeared: Vec::new(),
             cpu_s: 0.0,
             obstacles_start: Vec::new(),
@@ -424,6 +428,10 @@ pub struct LegRequest {
     /// A plan made earlier, followed if still feasible under what the vehicle senses at the
     /// start; otherwise it seeds the first plan.
     pub initial: Option<Vec<f64>>,
+    /// Mission time at which the vehicle stops wherever it is (its endurance: the battery is
+    /// spent), seconds; `None`: no limit. A leg still in flight then ends there, not reached
+    /// ([`ExecutedLeg::exhausted`]).
+    pub deadline_s: Option<f64>,
 }
 
 /// Plans the leg `start → target` as the vehicle would at mission time `t`, from what it
@@ -500,6 +508,7 @@ fn execute(
         t_start,
         seed,
         initial,
+        deadline_s,
     } = request;
     // The vehicle's own speed when the leg starts (a speed drop is known to it).
     let planning = world.faults.config_at(cfg, t_start);
@@ -608,6 +617,8 @@ fn execute(
         appeared: Vec::new(),
         retreat: None,
         holding: false,
+        deadline: deadline_s.unwrap_or(f64::INFINITY),
+        exhausted: false,
         last_contact: None,
         pieces: 0,
         path_estimates: estimates.clone(),
@@ -704,6 +715,10 @@ struct Flight<'w, 'f> {
     retreat: Option<Retreat>,
     /// Whether the vehicle holds station until the next update.
     holding: bool,
+    /// Mission time at which the vehicle stops (`LegRequest::deadline_s`; infinite: none).
+    deadline: f64,
+    /// Whether it stopped there.
+    exhausted: bool,
     /// The obstacle and piece number of the last piece flown inside a sphere.
     last_contact: Option<(usize, u64)>,
     /// Pieces flown so far.
@@ -723,13 +738,17 @@ struct Flight<'w, 'f> {
 
 impl Flight<'_, '_> {
     /// Follows the path in the true world until the next update of the field (returns `true`)
-    /// or to the end of the path (returns `false`).
+    /// or to the end of the path or the deadline (returns `false`; `exhausted` says which).
     fn follow(&mut self) -> bool {
         let period = self.world.current.config().update_period_s;
         let next_update = ((self.t / period).floor() + 1.0) * period;
+        let until = next_update.min(self.deadline);
+        if self.at_deadline() {
+            return false;
+        }
         if self.holding {
-            self.hold_until(next_update);
-            return true;
+            self.hold_until(until);
+            return !self.at_deadline();
         }
         let snap = self.world.true_current(self.t);
         while self.k + 1 < self.path.len() {
@@ -739,13 +758,19 @@ impl Flight<'_, '_> {
                 self.pos = b;
                 continue;
             }
-            if !self.fly_piece(&snap, b, next_update) {
+            if !self.fly_piece(&snap, b, until) {
                 self.continuing = true;
-                return true;
+                return !self.at_deadline();
             }
             self.k += 1;
         }
         false
+    }
+
+    /// Whether the vehicle has reached its deadline (and so stops where it is).
+    fn at_deadline(&mut self) -> bool {
+        self.exhausted = self.t >= self.deadline;
+        self.exhausted
     }
 
     /// Flies from the vehicle's position towards path point `b` in the field `snap`, up to
@@ -1308,22 +1333,33 @@ impl Flight<'_, '_> {
     fn finish(mut self, obstacles_start: Vec<ObstacleState>) -> ExecutedLeg {
         let t = self.t;
         self.set_hold(false, t, Vec::new(), "leg-end");
+        let exhausted = self.exhausted.then(|| {
+            format!(
+                "the endurance ran out at {:.0} s, {:.0} m from the target",
+                self.t,
+                (self.target - self.pos).norm()
+            )
+        });
         ExecutedLeg {
             feasible: true,
-            reason: self.retreat.as_ref().map(|r| {
-                format!(
-                    "turned back at {:.0} s: obstacle(s) {:?} blocked the way ({:.0} s held, \
+            reason: exhausted.or_else(|| {
+                self.retreat.as_ref().map(|r| {
+                    format!(
+                        "turned back at {:.0} s: obstacle(s) {:?} blocked the way ({:.0} s held, \
                      {:.0} s into a leg planned for {:.0} s)",
-                    r.at_s,
-                    r.blocking,
-                    // `0.0 +`: an empty sum is −0.
-                    0.0 + self.holds.iter().map(|h| h.to_s - h.from_s).sum::<f64>(),
-                    r.at_s - self.t_start,
-                    self.plans[0].eval.time_s
-                )
+                        r.at_s,
+                        r.blocking,
+                        // `0.0 +`: an empty sum is −0.
+                        0.0 + self.holds.iter().map(|h| h.to_s - h.from_s).sum::<f64>(),
+                        r.at_s - self.t_start,
+                        self.plans[0].eval.time_s
+                    )
+                })
             }),
             // A retreat ends at the leg's start: the target was not reached.
-            reached: self.retreat.is_none() && (self.pos - self.target).norm() < 1e-6,
+            reached: self.retreat.is_none()
+                && !self.exhausted
+                && (self.pos - self.target).norm() < 1e-6,
             samples: self.samples,
             planned_samples: Vec::new(),
             time_s: self.t - self.t_start,
@@ -1337,6 +1373,7 @@ impl Flight<'_, '_> {
             contacts: self.contacts,
             holds: self.holds,
             returned: self.retreat,
+            exhausted: self.exhausted,
             appeared: self
                 .appeared
                 .iter()

@@ -231,6 +231,7 @@ impl ScenarioWorld {
                 t_start: self.file.scenario.t0_s,
                 seed,
                 initial: None,
+                deadline_s: None,
             },
             &crate::planner::factory(alg, cfg),
         )

@@ -60,6 +60,7 @@ fn fly_past(cfg: &OrppConfig, obstacle: (ObstacleKind, f64, Vec3), start: Vec3) 
             t_start: 0.0,
             seed: 3,
             initial: None,
+            deadline_s: None,
         },
         &armsp_orpp::planner::factory(OrppAlgorithm::De, cfg),
     )
