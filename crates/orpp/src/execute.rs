@@ -1201,8 +1201,32 @@ impl Flight<'_, '_> {
             let (c, b) = e.predict(t);
             (pos - c).norm() < b
         });
+        let better_feasible = p.eval.feasible && (p.eval.cost < e_rest.cost || !e_rest.feasible);
+        let threatened: Vec<usize> =
+            if !better_feasible && e_rest.violations.obstacle > 0.0 && !inside_now {
+                threats_ahead(
+                    &sensed.estimates,
+                    &sensed.rest,
+                    t,
+                    e_rest.time_s,
+                    cfg.hold_horizon_s,
+                )
+            } else {
+                Vec::new()
+            };
+        let hold_point_safe = sensed.estimates.iter().all(|e| {
+            [t, t + 0.5 * period, t + period].iter().all(|&tau| {
+                let (c, b) = e.predict(tau);
+                (pos - c).norm() >= b
+            })
+        });
+        // Cornered: the path ahead enters a boundary within the horizon, and a predicted
+        // boundary reaches the vehicle's own position before the next update, so holding is no
+        // refuge. Then, as from inside a boundary, an escape may be taken; failing that the
+        // vehicle turns back at once (below) rather than fly on into the conflict.
+        let cornered = !threatened.is_empty() && !hold_point_safe && cfg.hold_max_s > 0.0;
         // (`hold_max_s = 0` restores the escape from outside as well: flying on, as before.)
-        let escape = (inside_now || cfg.hold_max_s == 0.0)
+        let escape = (inside_now || cornered || cfg.hold_max_s == 0.0)
             && !e_rest.feasible
             && p.eval.cost < e_rest.cost
             && Violations {
@@ -1210,24 +1234,8 @@ impl Flight<'_, '_> {
                 ..p.eval.violations
             }
             .none();
-        let adopt = (p.eval.feasible && (p.eval.cost < e_rest.cost || !e_rest.feasible)) || escape;
-        let threatened: Vec<usize> = if !adopt && e_rest.violations.obstacle > 0.0 && !inside_now {
-            threats_ahead(
-                &sensed.estimates,
-                &sensed.rest,
-                t,
-                e_rest.time_s,
-                cfg.hold_horizon_s,
-            )
-        } else {
-            Vec::new()
-        };
-        let hold_point_safe = sensed.estimates.iter().all(|e| {
-            [t, t + 0.5 * period, t + period].iter().all(|&tau| {
-                let (c, b) = e.predict(tau);
-                (pos - c).norm() >= b
-            })
-        });
+        let adopt = better_feasible || escape;
+        let threatened = if adopt { Vec::new() } else { threatened };
         // The way ahead is blocked at this update: the rest of the path enters a predicted
         // boundary and nothing was adopted. A leg gives up (turns back) when it is blocked and
         // either its holds have reached `hold_max_s` or it has overrun its first plan's time
@@ -1247,9 +1255,9 @@ impl Flight<'_, '_> {
             held_s + period <= cfg.hold_max_s && overrun_s + period <= cfg.hold_max_s;
         let want_hold = !threatened.is_empty() && cfg.hold_max_s > 0.0;
         let hold = want_hold && hold_point_safe && within_limit;
-        // Blocked as long as allowed: turn back to the leg's start (the Synchron then routes
-        // round the edge), if a path there is clear.
-        let give_up = blocked_now && !within_limit && self.retreat.is_none();
+        // Blocked as long as allowed, or cornered: turn back to the leg's start (the Synchron
+        // then routes round the edge), if a path there is clear.
+        let give_up = blocked_now && (!within_limit || cornered) && self.retreat.is_none();
         self.set_hold(
             hold,
             t,
