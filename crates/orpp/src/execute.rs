@@ -767,7 +767,8 @@ impl Flight<'_, '_> {
         false
     }
 
-    /// Whether the vehicle has reached its deadline (and so stops where it is).
+    /// Whether the vehicle has reached its deadline, recorded in `exhausted` (the leg then
+    /// ends where the vehicle is).
     fn at_deadline(&mut self) -> bool {
         self.exhausted = self.t >= self.deadline;
         self.exhausted
