@@ -555,11 +555,7 @@ fn execute(
     let provisional = !plan.eval.feasible
         && cfg.hold_max_s > 0.0
         && plan.eval.violations.obstacle > 0.0
-        && Violations {
-            obstacle: 0.0,
-            ..plan.eval.violations
-        }
-        .none()
+        && plan.eval.violations.none_but_obstacles()
         && threats_ahead(
             &estimates,
             &path,
@@ -765,6 +761,17 @@ impl Flight<'_, '_> {
             self.k += 1;
         }
         false
+    }
+
+    /// Seconds held on this leg up to mission time `t`, the hold in progress included.
+    fn held_s(&self, t: f64) -> f64 {
+        // `0.0 +`: an empty sum is −0.
+        0.0 + self.holds.iter().map(|h| h.to_s - h.from_s).sum::<f64>()
+            + if self.holding {
+                t - self.holds.last().map_or(t, |h| h.from_s)
+            } else {
+                0.0
+            }
     }
 
     /// Whether the vehicle has reached its deadline, recorded in `exhausted` (the leg then
@@ -1230,11 +1237,7 @@ impl Flight<'_, '_> {
         let escape = (inside_now || cornered || cfg.hold_max_s == 0.0)
             && !e_rest.feasible
             && p.eval.cost < e_rest.cost
-            && Violations {
-                obstacle: 0.0,
-                ..p.eval.violations
-            }
-            .none();
+            && p.eval.violations.none_but_obstacles();
         let adopt = better_feasible || escape;
         let threatened = if adopt { Vec::new() } else { threatened };
         // The way ahead is blocked at this update: the rest of the path enters a predicted
@@ -1245,12 +1248,7 @@ impl Flight<'_, '_> {
         // longer than a hold would last.
         let blocked_now =
             cfg.hold_max_s > 0.0 && !adopt && e_rest.violations.obstacle > 0.0 && !inside_now;
-        let held_s: f64 = self.holds.iter().map(|h| h.to_s - h.from_s).sum::<f64>()
-            + if self.holding {
-                t - self.holds.last().map_or(t, |h| h.from_s)
-            } else {
-                0.0
-            };
+        let held_s = self.held_s(t);
         let overrun_s = t - self.t_start - self.plans[0].eval.time_s;
         let within_limit =
             held_s + period <= cfg.hold_max_s && overrun_s + period <= cfg.hold_max_s;

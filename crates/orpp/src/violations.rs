@@ -48,6 +48,17 @@ impl Violations {
         self.named().iter().all(|(_, v)| *v <= Self::TOLERANCE)
     }
 
+    /// Whether every constraint but the obstacle term holds (a path that only enters predicted
+    /// obstacle boundaries).
+    #[inline]
+    pub fn none_but_obstacles(&self) -> bool {
+        Violations {
+            obstacle: 0.0,
+            ..*self
+        }
+        .none()
+    }
+
     /// Short names of the violated constraints, in a fixed order (coast first).
     pub fn violated(&self) -> Vec<&'static str> {
         self.named()
