@@ -587,7 +587,19 @@ fn orpp_reports_the_oracle_of_its_leg_when_asked() {
         flown >= oracle - bias.abs() - 1e-6,
         "flown {flown} s, oracle {oracle} ± {bias} s"
     );
-    // Without --oracle the field is there and null.
+    // Its path runs from the start to the target, in time, and ends at the oracle's time.
+    let path = r["oracle_path"].as_array().unwrap();
+    assert!(path.len() >= 2, "{} points", path.len());
+    let at = |p: &serde_json::Value| ["x", "y", "z", "t"].map(|k| p[k].as_f64().unwrap());
+    let (first, last) = (at(&path[0]), at(&path[path.len() - 1]));
+    assert!((first[0] - 1000.0).abs() < 1e-6 && (first[1] - 1000.0).abs() < 1e-6);
+    assert!((last[0] - 1900.0).abs() < 1e-6 && (last[1] - 1400.0).abs() < 1e-6);
+    assert!(
+        (last[3] - first[3] - oracle).abs() < 1e-6,
+        "{first:?} → {last:?}"
+    );
+    assert!(path.windows(2).all(|w| at(&w[1])[3] >= at(&w[0])[3]));
+    // Without --oracle the fields are there, null and empty.
     let out = ok(&cli(&[
         "orpp",
         "--config",
@@ -598,6 +610,7 @@ fn orpp_reports_the_oracle_of_its_leg_when_asked() {
     ]));
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!(v[0]["oracle_time_s"].is_null());
+    assert_eq!(v[0]["oracle_path"].as_array().map(Vec::len), Some(0));
     let text = ok(&cli(&[
         "orpp",
         "--config",

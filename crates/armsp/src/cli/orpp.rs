@@ -107,6 +107,15 @@ struct SampleOut {
     theta: f64,
 }
 
+/// A point of the oracle's path.
+#[derive(Serialize)]
+struct OraclePointOut {
+    t: f64,
+    x: f64,
+    y: f64,
+    z: f64,
+}
+
 #[derive(Serialize)]
 struct ResultOut {
     algorithm: String,
@@ -127,6 +136,9 @@ struct ResultOut {
     oracle_time_s: Option<f64>,
     /// How much the oracle's time changed when its grid was halved.
     oracle_bias_s: Option<f64>,
+    /// The oracle's path (positions with their mission times `t`), the same for every
+    /// algorithm; empty without `--oracle`.
+    oracle_path: Vec<OraclePointOut>,
     seed: u64,
     start: P3,
     target: P3,
@@ -227,6 +239,21 @@ fn run_in_pool(a: OrppArgs) -> anyhow::Result<()> {
             reference_time_s: reference,
             oracle_time_s: oracle.as_ref().map(|o| o.time_s),
             oracle_bias_s: oracle.as_ref().map(|o| o.bias_s),
+            oracle_path: oracle
+                .as_ref()
+                .map(|o| {
+                    o.path
+                        .path
+                        .iter()
+                        .map(|(p, t)| OraclePointOut {
+                            t: *t,
+                            x: p.x,
+                            y: p.y,
+                            z: p.z,
+                        })
+                        .collect()
+                })
+                .unwrap_or_default(),
             seed: a.seed,
             plans: l
                 .plans
@@ -337,7 +364,11 @@ fn run_in_pool(a: OrppArgs) -> anyhow::Result<()> {
     if let Some(dir) = outdir {
         dir.write("orpp.json", json.as_bytes())?;
         if dir.pictures() != Pictures::None {
-            let fig = plot(&world, &results, reference)?;
+            let oracle_line = oracle.as_ref().map(|o| OracleLine {
+                time_s: o.time_s,
+                points: o.path.path.iter().map(|(p, _)| *p).collect(),
+            });
+            let fig = plot(&world, &results, reference, oracle_line.as_ref())?;
             dir.figure("orpp", || fig)?;
         }
         let d = dir.commit()?;
@@ -383,11 +414,24 @@ pub(crate) fn reference_time(world: &ScenarioWorld) -> Option<f64> {
 /// Obstacles where they stand when the leg ends (those at its start are [`render::OBSTACLE`]).
 const OBSTACLE_END: Color = Color::rgb(140, 86, 75);
 
-/// The leg picture (thesis Figures 4.7, 4.9, 4.11 and 4.13).
+/// The oracle's path as the leg picture draws it.
+pub(crate) struct OracleLine {
+    /// The oracle's time, seconds.
+    pub time_s: f64,
+    /// Its positions, start to target.
+    pub points: Vec<armsp_environment::Vec3>,
+}
+
+/// The oracle's line in the leg picture.
+const ORACLE_INK: Color = Color::rgb(20, 20, 20);
+
+/// The leg picture (thesis Figures 4.7, 4.9, 4.11 and 4.13), with the oracle's path dotted in
+/// black when it was computed.
 pub(crate) fn plot(
     world: &ScenarioWorld,
     results: &[(OrppAlgorithm, ExecutedLeg)],
     reference: Option<f64>,
+    oracle: Option<&OracleLine>,
 ) -> anyhow::Result<Figure> {
     let spec = &world.file.scenario;
     let side = 640.0;
@@ -448,6 +492,14 @@ pub(crate) fn plot(
             .collect();
         render::draw_path(&mut fig, &view, &exec, Stroke::solid(c, 2.4));
     }
+    if let Some(o) = oracle {
+        render::draw_path(
+            &mut fig,
+            &view,
+            &o.points,
+            Stroke::dashed(ORACLE_INK, 1.6, 2.0),
+        );
+    }
     render::mark_start_destination(&mut fig, &view, world.start, world.target);
     render::scale_bar(&mut fig, &view);
     fig.text(
@@ -492,6 +544,30 @@ pub(crate) fn plot(
                     alg.name()
                 )
             },
+            9.0,
+            render::INK,
+            Anchor::Start,
+        );
+        ly += 15.0;
+    }
+    if let Some(o) = oracle {
+        fig.rect(
+            lx - 4.0,
+            ly - 11.0,
+            230.0,
+            15.0,
+            Some(Color::rgba(255, 255, 255, 200)),
+            None,
+        );
+        fig.line(
+            (lx, ly - 3.0),
+            (lx + 16.0, ly - 3.0),
+            Stroke::dashed(ORACLE_INK, 1.6, 2.0),
+        );
+        fig.text(
+            lx + 20.0,
+            ly,
+            format!("oracle (perfect foresight): {:.0} s", o.time_s),
             9.0,
             render::INK,
             Anchor::Start,

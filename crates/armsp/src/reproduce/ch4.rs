@@ -481,7 +481,7 @@ impl Ch4 {
             ));
             if let Some((world, flights)) = &self.pictures[s - 1] {
                 let reference = crate::cli::orpp_reference_time(world);
-                let fig = crate::cli::orpp_plot(world, flights, reference).map_err(|e| {
+                let fig = crate::cli::orpp_plot(world, flights, reference, None).map_err(|e| {
                     ArmspError::Output {
                         path: format!("{}.png", PICTURE_FIG[s - 1]),
                         message: e.to_string(),
