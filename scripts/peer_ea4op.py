@@ -2,11 +2,12 @@
 """EA4OP (op-solver) and `armsp tar` side by side on OPLib instances: score and CPU.
 
     python3 scripts/peer_ea4op.py --solver PATH/op-solver --published FILE.json \
-        [--seeds 3] [--algorithms aco,ga,bbo,pso] [--armsp target/release/armsp] INSTANCE...
+        [--seeds 3] [--algorithms aco,ga,bbo,pso] [--armsp target/release/armsp]
+        [--config FILE] INSTANCE...
 
 Every instance (an `.oplib` file) is solved by EA4OP (`op-solver opt --op-exact 0 --seed S`)
 and by each `armsp tar` algorithm (`--objective max-weight --threads 1 --seed S`), seeds
-1..SEEDS. EA4OP's score is read from the `stats.json` it writes (the last record, its final
+1..SEEDS (with `--config FILE`, its `[tar]` table). EA4OP's score is read from the `stats.json` it writes (the last record, its final
 population's best); its CPU is the process's user + system time. Ours is the run's own thread
 CPU (`cpu_s` of `--json`, the search without reading the file) and its score the route's
 weight. `--published` (optional) is a JSON object `{instance: {"ea4op_score": …}}`, such as
@@ -61,10 +62,11 @@ class Refused(Exception):
     """`armsp tar` refused the file (its message)."""
 
 
-def armsp_run(armsp, instance, algorithm, seed):
+def armsp_run(armsp, instance, algorithm, seed, config=None):
+    extra = ["--config", config] if config else []
     p = subprocess.run(
         [armsp, "tar", "--network", instance, "--objective", "max-weight", "--threads", "1",
-         "--algorithm", algorithm, "--seed", str(seed), "--json"],
+         "--algorithm", algorithm, "--seed", str(seed), "--json"] + extra,
         capture_output=True, text=True,
     )
     if p.returncode != 0:
@@ -84,6 +86,7 @@ def main():
     ap.add_argument("--published", help="JSON of published EA4OP scores")
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--algorithms", default="aco,ga,bbo,pso")
+    ap.add_argument("--config", help="a TOML file whose [tar] table sets our planner (armsp tar --config)")
     ap.add_argument("instances", nargs="+")
     a = ap.parse_args()
     published = json.load(open(a.published)) if a.published else {}
@@ -118,7 +121,8 @@ def main():
                 row += [f"failed ({ea_failed.split('(')[-1].rstrip(')')})", "—"]
             best_all, cpu_medians = float("-inf"), []
             try:
-                runs_by_alg = [[armsp_run(a.armsp, inst, alg, s) for s in seeds] for alg in algs]
+                runs_by_alg = [[armsp_run(a.armsp, inst, alg, s, a.config) for s in seeds]
+                               for alg in algs]
             except Refused as e:
                 refused += 1
                 print("| " + " | ".join(row + [f"refused: {e}"]) + " |", flush=True)
