@@ -422,6 +422,20 @@ pub(crate) struct OracleLine {
     pub points: Vec<armsp_environment::Vec3>,
 }
 
+/// One row of the leg picture's legend at `(x, y)`: a stroke's sample and its text.
+fn legend_row(fig: &mut Figure, (x, y): (f64, f64), stroke: Stroke, text: String) {
+    fig.rect(
+        x - 4.0,
+        y - 11.0,
+        230.0,
+        15.0,
+        Some(Color::rgba(255, 255, 255, 200)),
+        None,
+    );
+    fig.line((x, y - 3.0), (x + 16.0, y - 3.0), stroke);
+    fig.text(x + 20.0, y, text, 9.0, render::INK, Anchor::Start);
+}
+
 /// The oracle's line in the leg picture.
 const ORACLE_INK: Color = Color::rgb(20, 20, 20);
 
@@ -518,59 +532,30 @@ pub(crate) fn plot(
     let lx = view.left + 8.0;
     let mut ly = view.top + 16.0;
     for (i, (alg, leg)) in results.iter().enumerate() {
+        let text = if leg.feasible {
+            format!(
+                "{}: {:.0} s, {} re-plans",
+                alg.name(),
+                leg.time_s,
+                leg.replans
+            )
+        } else {
+            format!(
+                "{}: not flown (no feasible plan; panels: its plan)",
+                alg.name()
+            )
+        };
         let c = PALETTE[i % PALETTE.len()];
-        fig.rect(
-            lx - 4.0,
-            ly - 11.0,
-            230.0,
-            15.0,
-            Some(Color::rgba(255, 255, 255, 200)),
-            None,
-        );
-        fig.line((lx, ly - 3.0), (lx + 16.0, ly - 3.0), Stroke::solid(c, 3.0));
-        fig.text(
-            lx + 20.0,
-            ly,
-            if leg.feasible {
-                format!(
-                    "{}: {:.0} s, {} re-plans",
-                    alg.name(),
-                    leg.time_s,
-                    leg.replans
-                )
-            } else {
-                format!(
-                    "{}: not flown (no feasible plan; panels: its plan)",
-                    alg.name()
-                )
-            },
-            9.0,
-            render::INK,
-            Anchor::Start,
-        );
+        legend_row(&mut fig, (lx, ly), Stroke::solid(c, 3.0), text);
         ly += 15.0;
     }
     if let Some(o) = oracle {
-        fig.rect(
-            lx - 4.0,
-            ly - 11.0,
-            230.0,
-            15.0,
-            Some(Color::rgba(255, 255, 255, 200)),
-            None,
-        );
-        fig.line(
-            (lx, ly - 3.0),
-            (lx + 16.0, ly - 3.0),
+        let text = format!("oracle (perfect foresight): {:.0} s", o.time_s);
+        legend_row(
+            &mut fig,
+            (lx, ly),
             Stroke::dashed(ORACLE_INK, 1.6, 2.0),
-        );
-        fig.text(
-            lx + 20.0,
-            ly,
-            format!("oracle (perfect foresight): {:.0} s", o.time_s),
-            9.0,
-            render::INK,
-            Anchor::Start,
+            text,
         );
         ly += 15.0;
     }
