@@ -9,7 +9,9 @@ count) and its `mission.json` is read:
   against the expectation, re-plans, plans not adopted, the nearest obstacle to its end
   waypoint when it began), the reserve of the last route planned before the destination
   (route budget − route planned time), and how the lateness splits between that leg and the
-  rest; mechanism `detour-leg` when one leg's overrun exceeds the lateness plus the last
+  rest; mechanism `blocked-turned-back` when edges were found blocked and on at least one
+  leg the vehicle flew part of the way and turned back, `blocked-edges` when edges were
+  found blocked and no leg was turned back on, `detour-leg` when one leg's overrun exceeds the lateness plus the last
   reserve, `first-plan-detour` when that leg's first plan was already 1.5× its expectation,
   else `accumulated` (small overruns of several legs);
 - collision: the leg, the obstacles within 2 radii of the flown track at its end, their kinds;
@@ -86,7 +88,7 @@ def late(m):
     blocked = [r for r in m["routes"] if r.get("cause", {}).get("kind", "").startswith("blocked")]
     returned = sum(1 for l in legs if l["execution"].get("returned"))
     if blocked:
-        mech = "blocked-edges"
+        mech = "blocked-turned-back" if returned else "blocked-edges"
     elif worst > lateness + max(reserve, 0.0):
         mech = "first-plan-detour" if first_ratio > 1.5 else "detour-leg"
     else:
