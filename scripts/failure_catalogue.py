@@ -11,9 +11,9 @@ count) and its `mission.json` is read:
   (route budget − route planned time), and how the lateness splits between that leg and the
   rest; mechanism `blocked-turned-back` when edges were found blocked and on at least one
   leg the vehicle flew part of the way and turned back, `blocked-edges` when edges were
-  found blocked and no leg was turned back on, `detour-leg` when one leg's overrun exceeds the lateness plus the last
-  reserve, `first-plan-detour` when that leg's first plan was already 1.5× its expectation,
-  else `accumulated` (small overruns of several legs);
+  found blocked and no leg was turned back on, `detour-leg` when one leg's overrun exceeds
+  the lateness plus the last reserve, `first-plan-detour` when that leg's first plan was
+  already 1.5× its expectation, else `accumulated` (small overruns of several legs);
 - collision: the leg, the obstacles within 2 radii of the flown track at its end, their kinds;
 - limit-broken: the leg and the limit (surge, sway, pitch, depth, current …) with its amount;
 - destination-cut-off / not-reached: the route reasons that removed edges;

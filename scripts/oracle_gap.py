@@ -24,53 +24,58 @@ from concurrent.futures import ThreadPoolExecutor
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
-# (label, scenario, algorithm, edits): an edit replaces `key = …` inside `[table]`, or adds it.
+# (label, scenario, algorithm, edits): each edit sets `key = value` in `[table]`.
+NO_OBSTACLES = {("obstacles", "quasi_static"): "0", ("obstacles", "moving"): "0",
+                ("obstacles", "current_driven"): "0"}
+NO_RISK = {("orpp.penalty", "risk"): "0.0"}
 VARIANTS = [
     ("scenario 1 (scenario 3's leg, no obstacles)", 1, "de", {}),
     ("scenario 3 as shipped", 3, "de", {}),
     ("scenario 4 as shipped", 4, "bbo", {}),
     ("scenario 4 as shipped", 4, "de", {}),
-    ("scenario 4, risk weight 0", 4, "bbo", {("orpp.penalty", "risk"): "0.0"}),
-    ("scenario 4, risk weight 0", 4, "de", {("orpp.penalty", "risk"): "0.0"}),
-    ("scenario 4, no obstacles", 4, "bbo",
-     {("obstacles", "quasi_static"): "0", ("obstacles", "moving"): "0", ("obstacles", "current_driven"): "0"}),
-    ("scenario 4, no obstacles, risk weight 0", 4, "bbo",
-     {("obstacles", "quasi_static"): "0", ("obstacles", "moving"): "0", ("obstacles", "current_driven"): "0",
-      ("orpp.penalty", "risk"): "0.0"}),
+    ("scenario 4, risk weight 0", 4, "bbo", NO_RISK),
+    ("scenario 4, risk weight 0", 4, "de", NO_RISK),
+    ("scenario 4, no obstacles", 4, "bbo", NO_OBSTACLES),
+    ("scenario 4, no obstacles, risk weight 0", 4, "bbo", NO_OBSTACLES | NO_RISK),
     ("scenario 4, no obstacles, 9 control points", 4, "bbo",
-     {("obstacles", "quasi_static"): "0", ("obstacles", "moving"): "0", ("obstacles", "current_driven"): "0",
-      ("orpp", "control_points"): "9"}),
+     NO_OBSTACLES | {("orpp", "control_points"): "9"}),
     ("scenario 4, no obstacles, 11 control points", 4, "bbo",
-     {("obstacles", "quasi_static"): "0", ("obstacles", "moving"): "0", ("obstacles", "current_driven"): "0",
-      ("orpp", "control_points"): "11"}),
+     NO_OBSTACLES | {("orpp", "control_points"): "11"}),
 ]
 
 
 def edited(text, edits):
-    """`text` (a TOML file of `key = value` lines under `[table]` headers) with `edits` made."""
-    lines = text.splitlines()
-    done = set()
-    table = ""
-    out = []
-    for line in lines:
+    """`text` (a TOML file of `key = value` lines under `[table]` headers) with `edits` made:
+    a key the table has is replaced, one it lacks is added at its end, a table the file lacks
+    is added at the end of the file."""
+    tables = {}  # table → its lines, in the file's order ("" before the first header)
+    order = [""]
+    for line in text.splitlines():
         s = line.strip()
         if s.startswith("[") and s.endswith("]"):
-            # Keys of the table just left that it did not have yet go at its end.
-            out += [f"{k} = {v}" for (t, k), v in edits.items() if t == table and (t, k) not in done]
-            done |= {(t, k) for (t, k) in edits if t == table}
-            table = s.strip("[]").strip()
-        key = s.split("=")[0].strip() if "=" in s and not s.startswith("#") else None
-        if key is not None and (table, key) in edits:
-            out.append(f"{key} = {edits[(table, key)]}")
-            done.add((table, key))
+            order.append(s.strip("[]").strip())
+            tables[order[-1]] = [line]
             continue
-        out.append(line)
-    out += [f"{k} = {v}" for (t, k), v in edits.items() if t == table and (t, k) not in done]
-    done |= {(t, k) for (t, k) in edits if t == table}
-    # Tables the file does not have at all.
-    for t in sorted({t for (t, _) in edits} - {t for (t, _) in done}):
-        out.append(f"\n[{t}]")
-        out += [f"{k} = {v}" for (tt, k), v in edits.items() if tt == t]
+        tables.setdefault(order[-1], []).append(line)
+    for t in {t for t, _ in edits}:
+        if t not in tables:
+            order.append(t)
+            tables[t] = ["", f"[{t}]"]
+    out = []
+    for t in order:
+        lines = tables.get(t, [])
+        for (et, key), value in edits.items():
+            if et != t:
+                continue
+            at = [i for i, l in enumerate(lines)
+                  if not l.strip().startswith("#") and l.split("=")[0].strip() == key and "=" in l]
+            if at:
+                lines[at[0]] = f"{key} = {value}"
+            else:
+                # After the table's last non-blank line.
+                end = max((i for i, l in enumerate(lines) if l.strip()), default=-1) + 1
+                lines.insert(end, f"{key} = {value}")
+        out += lines
     return "\n".join(out) + "\n"
 
 

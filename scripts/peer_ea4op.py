@@ -7,8 +7,8 @@
 
 Every instance (an `.oplib` file) is solved by EA4OP (`op-solver opt --op-exact 0 --seed S`)
 and by each `armsp tar` algorithm (`--objective max-weight --threads 1 --seed S`), seeds
-1..SEEDS (with `--config FILE`, its `[tar]` table). EA4OP's score is read from the `stats.json` it writes (the last record, its final
-population's best); its CPU is the process's user + system time. Ours is the run's own thread
+1..SEEDS (with `--config FILE`, its `[tar]` table). EA4OP's score is read from the
+`stats.json` it writes (the last record, its final population's best); its CPU is the process's user + system time. Ours is the run's own thread
 CPU (`cpu_s` of `--json`, the search without reading the file) and its score the route's
 weight. `--published` (optional) is a JSON object `{instance: {"ea4op_score": …}}`, such as
 `../shared/data/benchmarks/oplib/ea4op_published.json`, for the published column.

@@ -7,6 +7,7 @@ use anyhow::Context as _;
 use serde::Serialize;
 
 use armsp_environment::builtin;
+use armsp_orpp::oracle::OraclePath;
 use armsp_orpp::scenario::{ScenarioFile, ScenarioWorld};
 use armsp_orpp::{ExecutedLeg, OrppAlgorithm, PathSample, Violations};
 use armsp_viz::plot::{LineChart, PALETTE, Region, Series};
@@ -108,7 +109,7 @@ struct SampleOut {
 }
 
 /// A point of the oracle's path.
-#[derive(Serialize)]
+#[derive(Clone, Copy, Serialize)]
 struct OraclePointOut {
     t: f64,
     x: f64,
@@ -213,6 +214,19 @@ fn run_in_pool(a: OrppArgs) -> anyhow::Result<()> {
     } else {
         None
     };
+    // The oracle's path as written for every algorithm's result.
+    let oracle_path: Vec<OraclePointOut> = oracle.as_ref().map_or_else(Vec::new, |o| {
+        o.path
+            .path
+            .iter()
+            .map(|(p, t)| OraclePointOut {
+                t: *t,
+                x: p.x,
+                y: p.y,
+                z: p.z,
+            })
+            .collect()
+    });
     let mut results = Vec::new();
     for alg in &algs {
         let leg = world
@@ -239,21 +253,7 @@ fn run_in_pool(a: OrppArgs) -> anyhow::Result<()> {
             reference_time_s: reference,
             oracle_time_s: oracle.as_ref().map(|o| o.time_s),
             oracle_bias_s: oracle.as_ref().map(|o| o.bias_s),
-            oracle_path: oracle
-                .as_ref()
-                .map(|o| {
-                    o.path
-                        .path
-                        .iter()
-                        .map(|(p, t)| OraclePointOut {
-                            t: *t,
-                            x: p.x,
-                            y: p.y,
-                            z: p.z,
-                        })
-                        .collect()
-                })
-                .unwrap_or_default(),
+            oracle_path: oracle_path.clone(),
             seed: a.seed,
             plans: l
                 .plans
@@ -364,11 +364,12 @@ fn run_in_pool(a: OrppArgs) -> anyhow::Result<()> {
     if let Some(dir) = outdir {
         dir.write("orpp.json", json.as_bytes())?;
         if dir.pictures() != Pictures::None {
-            let oracle_line = oracle.as_ref().map(|o| OracleLine {
-                time_s: o.time_s,
-                points: o.path.path.iter().map(|(p, _)| *p).collect(),
-            });
-            let fig = plot(&world, &results, reference, oracle_line.as_ref())?;
+            let fig = plot(
+                &world,
+                &results,
+                reference,
+                oracle.as_ref().map(|o| &o.path),
+            )?;
             dir.figure("orpp", || fig)?;
         }
         let d = dir.commit()?;
@@ -414,14 +415,6 @@ pub(crate) fn reference_time(world: &ScenarioWorld) -> Option<f64> {
 /// Obstacles where they stand when the leg ends (those at its start are [`render::OBSTACLE`]).
 const OBSTACLE_END: Color = Color::rgb(140, 86, 75);
 
-/// The oracle's path as the leg picture draws it.
-pub(crate) struct OracleLine {
-    /// The oracle's time, seconds.
-    pub time_s: f64,
-    /// Its positions, start to target.
-    pub points: Vec<armsp_environment::Vec3>,
-}
-
 /// One row of the leg picture's legend at `(x, y)`: a stroke's sample and its text.
 fn legend_row(fig: &mut Figure, (x, y): (f64, f64), stroke: Stroke, text: String) {
     fig.rect(
@@ -445,8 +438,9 @@ pub(crate) fn plot(
     world: &ScenarioWorld,
     results: &[(OrppAlgorithm, ExecutedLeg)],
     reference: Option<f64>,
-    oracle: Option<&OracleLine>,
+    oracle: Option<&OraclePath>,
 ) -> anyhow::Result<Figure> {
+    let oracle_stroke = Stroke::dashed(ORACLE_INK, 1.6, 2.0);
     let spec = &world.file.scenario;
     let side = 640.0;
     let view = MapView::new(&world.map, side, 20.0, 40.0);
@@ -507,12 +501,8 @@ pub(crate) fn plot(
         render::draw_path(&mut fig, &view, &exec, Stroke::solid(c, 2.4));
     }
     if let Some(o) = oracle {
-        render::draw_path(
-            &mut fig,
-            &view,
-            &o.points,
-            Stroke::dashed(ORACLE_INK, 1.6, 2.0),
-        );
+        let pts: Vec<armsp_environment::Vec3> = o.path.iter().map(|(p, _)| *p).collect();
+        render::draw_path(&mut fig, &view, &pts, oracle_stroke);
     }
     render::mark_start_destination(&mut fig, &view, world.start, world.target);
     render::scale_bar(&mut fig, &view);
@@ -551,12 +541,7 @@ pub(crate) fn plot(
     }
     if let Some(o) = oracle {
         let text = format!("oracle (perfect foresight): {:.0} s", o.time_s);
-        legend_row(
-            &mut fig,
-            (lx, ly),
-            Stroke::dashed(ORACLE_INK, 1.6, 2.0),
-            text,
-        );
+        legend_row(&mut fig, (lx, ly), oracle_stroke, text);
         ly += 15.0;
     }
     fig.rect(
