@@ -97,15 +97,84 @@ impl TarContext<'_> {
     /// unvisited waypoints, never using edge `blocked_edge`: the static shortest-path tree
     /// when its path avoids every visited waypoint, an A* search (static times as the
     /// heuristic) otherwise.
-    pub(crate) fn remaining_public(
+    /// Whether the destination can be reached from `v` (its task done, at time `t`) through
+    /// unvisited waypoints, never over edge `blocked_edge`, by `budget`: the answer of
+    /// `t + remaining(v, blocked_edge) <= budget` without finding the fastest way. The A*
+    /// search of [`remaining`](Self::remaining) stops as soon as it pops a waypoint whose
+    /// static shortest-path tree path avoids every visited waypoint, `v` and the blocked edge
+    /// (a way within `budget` exists), or one whose lower bound `g + h` already exceeds it
+    /// (none does: the static times are a consistent heuristic).
+    pub(crate) fn reaches_within(
         &self,
         v: usize,
         blocked_edge: Option<usize>,
+        t: f64,
+        budget: f64,
         s: &mut Scratch,
-    ) -> f64 {
-        self.remaining(v, blocked_edge, s)
+    ) -> bool {
+        let d = self.destination;
+        if v == d {
+            return t <= budget;
+        }
+        // The static tree path from `u` avoids the visited waypoints, `v` (after the first
+        // hop) and the blocked edge.
+        let clean = |u: usize, s: &Scratch| {
+            if !self.dist_static[u].is_finite() {
+                return false;
+            }
+            let mut u = u;
+            while u != d {
+                let (w, k) = self.next_hop[u];
+                if Some(k) == blocked_edge || (w != d && (s.visited[w] || w == v)) {
+                    return false;
+                }
+                u = w;
+            }
+            true
+        };
+        if clean(v, s) {
+            return t + self.dist_static[v] <= budget;
+        }
+        s.generation = s.generation.wrapping_add(1);
+        if s.generation == 0 {
+            s.stamp.iter_mut().for_each(|x| *x = 0);
+            s.generation = 1;
+        }
+        let gen_ = s.generation;
+        s.heap.clear();
+        s.g[v] = 0.0;
+        s.stamp[v] = gen_;
+        s.heap.push(Item(self.dist_static[v], v));
+        while let Some(Item(f, u)) = s.heap.pop() {
+            if t + f > budget {
+                return false;
+            }
+            if u == d {
+                return true;
+            }
+            if u != v && clean(u, s) {
+                return true;
+            }
+            let gu = s.g[u];
+            for &(w, k) in &self.adjacency[u] {
+                if Some(k) == blocked_edge || (w != d && (s.visited[w] || w == v)) {
+                    continue;
+                }
+                let ng = gu + self.edge_time[k] + self.node_time[w];
+                if s.stamp[w] != gen_ || ng < s.g[w] {
+                    s.stamp[w] = gen_;
+                    s.g[w] = ng;
+                    let h = self.dist_static[w];
+                    if h.is_finite() {
+                        s.heap.push(Item(ng + h, w));
+                    }
+                }
+            }
+        }
+        false
     }
 
+    #[cfg(test)]
     fn remaining(&self, v: usize, blocked_edge: Option<usize>, s: &mut Scratch) -> f64 {
         let d = self.destination;
         if v == d {
@@ -240,7 +309,7 @@ impl TarContext<'_> {
                         } else {
                             None
                         };
-                        if t_new + self.remaining(w, blocked, s) <= budget {
+                        if self.reaches_within(w, blocked, t_new, budget, s) {
                             chosen = Some((w, k));
                             break;
                         }
@@ -296,5 +365,93 @@ impl TarContext<'_> {
             x[v] = 100.0 - i as f64;
         }
         x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use super::*;
+    use crate::objective::Objective;
+    use armsp_environment::network::{Network, NetworkFile};
+
+    /// A 6 × 5 grid of waypoints 100 m apart joined to their 4 neighbours, every second
+    /// waypoint with a 20 s task: start at one corner, destination at the opposite one.
+    fn grid() -> Network {
+        let (w, h) = (6, 5);
+        let mut nodes = Vec::new();
+        let mut edges = Vec::new();
+        for j in 0..h {
+            for i in 0..w {
+                let id = j * w + i;
+                let task = if id % 2 == 0 {
+                    r#", "task": {"value": 1, "duration_s": 20}"#
+                } else {
+                    ""
+                };
+                nodes.push(format!(
+                    r#"{{"id": {id}, "x": {}, "y": {}{task}}}"#,
+                    100 * i,
+                    100 * j
+                ));
+                if i + 1 < w {
+                    edges.push(format!(r#"{{"from": {id}, "to": {}}}"#, id + 1));
+                }
+                if j + 1 < h {
+                    edges.push(format!(r#"{{"from": {id}, "to": {}}}"#, id + w));
+                }
+            }
+        }
+        let json = format!(
+            r#"{{"speed_mps": 1, "budget_s": 100000, "start": 0, "destination": {}, "nodes": [{}], "edges": [{}]}}"#,
+            w * h - 1,
+            nodes.join(","),
+            edges.join(",")
+        );
+        let file: NetworkFile = serde_json::from_str(&json).unwrap();
+        Network::from_file(&file).unwrap()
+    }
+
+    /// The bounded search answers exactly what comparing the fastest completion with the
+    /// budget answers, over 3000 random visited sets, start waypoints, blocked edges and
+    /// budgets — among them budgets equal to the fastest completion, and just below it.
+    #[test]
+    fn reaching_within_the_budget_is_the_fastest_completion_compared() {
+        let net = grid();
+        let ctx = TarContext::new(&net, Objective::default(), Decoder::BudgetAware, false);
+        let mut seed: u64 = 11;
+        let mut next = |k: usize| {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            ((seed >> 33) as usize) % k
+        };
+        let mut s = Scratch::default();
+        let (mut reached, mut not) = (0, 0);
+        for _ in 0..3000 {
+            s.reset(ctx.n);
+            for v in 0..ctx.n {
+                if v != ctx.destination && next(3) == 0 {
+                    s.visited[v] = true;
+                }
+            }
+            let v = next(ctx.n);
+            let blocked = (next(2) == 0).then(|| next(ctx.edge_time.len()));
+            let t = 10.0 * next(50) as f64;
+            let fastest = ctx.remaining(v, blocked, &mut s);
+            // No way at all (walled in by visited waypoints): any finite budget.
+            let f = if fastest.is_finite() { fastest } else { 1e9 };
+            for budget in [t + f, t + f - 1e-9, t + f * 0.9, t + 2000.0 * next(4) as f64] {
+                let want = t + fastest <= budget;
+                assert_eq!(
+                    ctx.reaches_within(v, blocked, t, budget, &mut s),
+                    want,
+                    "from {v}, blocked {blocked:?}, t {t}, budget {budget}, fastest {fastest}"
+                );
+                if want { reached += 1 } else { not += 1 }
+            }
+        }
+        assert!(reached > 1000 && not > 1000, "{reached} reached, {not} not");
     }
 }

@@ -221,6 +221,6 @@ impl TarContext<'_> {
         } else {
             None
         };
-        t_new + self.remaining_public(w, blocked, s) <= self.budget * (1.0 + 1e-12)
+        self.reaches_within(w, blocked, t_new, self.budget * (1.0 + 1e-12), s)
     }
 }
