@@ -160,6 +160,7 @@ fn main() {
         seed: 1,
         initial: None,
         deadline_s: None,
+        way_round: false,
     };
     let leg = execute_leg(&world.world(), &file.orpp, request, &es).unwrap();
     let builtin = world.fly(&file.orpp, OrppAlgorithm::Pso, 1).unwrap();

@@ -85,6 +85,7 @@ fn main() {
                     seed: 1000 * w as u64 + k as u64,
                     initial: None,
                     deadline_s: None,
+                    way_round: false,
                 };
                 let plan = |local_first: bool| {
                     let cfg = armsp_orpp::OrppConfig {

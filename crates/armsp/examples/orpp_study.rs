@@ -210,6 +210,7 @@ fn main() {
                             seed,
                             initial: None,
                             deadline_s: None,
+                            way_round: false,
                         },
                         &armsp_orpp::planner::factory(alg, &file.orpp),
                     )

@@ -913,6 +913,25 @@ impl<'a> Synchron<'a> {
         )
     }
 
+    /// Whether leg `from → to` over edge `k` has a way round: `to` is not the destination
+    /// (a way round leads into it again, past whatever sits on it) and the destination can be
+    /// reached from `from` without `k` (nor the edges found blocked). Only then may the leg turn
+    /// back at once from obstacles expected to stay across it (`LegRequest::way_round`).
+    fn way_round(&self, from: usize, to: usize, k: usize) -> bool {
+        if to == self.net0.destination {
+            return false;
+        }
+        let removed = [&self.removed[..], &[k]].concat();
+        route_home(
+            &self.routing_net(),
+            from,
+            &self.traversed,
+            &removed,
+            &self.visited,
+        )
+        .is_some()
+    }
+
     /// The fraction of the budget the TAR keeps in reserve: `mission.reserve_fraction`, or,
     /// with `mission.reserve_from_overrun`, `1 − 1/ρ` when larger, `ρ` the 90th percentile
     /// (nearest rank) of the flown legs' actual / expected times.
@@ -1080,6 +1099,7 @@ impl<'a> Synchron<'a> {
             seed: leg_seed,
             initial: preplan.as_ref().map(|p| p.2.clone()),
             deadline_s: Some(self.endurance_s()),
+            way_round: self.way_round(i, j, k),
         };
         let coupling = &setup.mission.coupling;
         // Look before the leap: the leg's planned path time (its first plan, made here, or the
@@ -1147,6 +1167,7 @@ impl<'a> Synchron<'a> {
                 seed: s,
                 initial: None,
                 deadline_s: None,
+                way_round: false,
             };
             armsp_orpp::plan_at(world, setup.orpp, &request, make)
                 .ok()

@@ -1329,8 +1329,11 @@ fn a_waypoint_made_unreachable_mid_leg_is_left_and_never_visited_again() {
     );
     assert_eq!(log.faults[0].leg, Some(0));
     // The obstacle appeared on the first leg's target at the update after 90 s, and the
-    // vehicle did not reach it: it held, turned back, and the leg is booked as the way back
-    // to its start.
+    // vehicle did not reach it: it turned back, and the leg is booked as the way back to its
+    // start. A quasi-static obstacle on the way stays there, and the mission has a way round
+    // (the target is not the destination), so it turned back at the first update that found
+    // the way blocked (once the obstacle was in sonar range), without a hold (docs/MODEL.md
+    // "Holding off an obstacle").
     let leg = &log.legs[0];
     assert_eq!((leg.from, leg.to), (first.from, first.from));
     let a = &leg.execution.appeared;
@@ -1346,6 +1349,17 @@ fn a_waypoint_made_unreachable_mid_leg_is_left_and_never_visited_again() {
         leg.execution.reason
     );
     assert_eq!(leg.execution.collisions, 0);
+    assert!(leg.execution.holds.is_empty(), "{:?}", leg.execution.holds);
+    let blocked = leg
+        .execution
+        .plans
+        .iter()
+        .find(|p| !p.adopted && p.eval.violations.obstacle > 0.0)
+        .expect("a blocked update");
+    assert_eq!(
+        leg.execution.returned.as_ref().unwrap().at_s,
+        leg.t_start_s + blocked.t_s
+    );
     // The waypoint is closed: no later leg goes there, and the mission re-routed.
     assert!(
         log.legs[1..].iter().all(|l| l.to != first.to),

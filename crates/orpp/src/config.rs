@@ -248,6 +248,11 @@ pub struct OrppConfig {
     /// makes the vehicle hold (docs/MODEL.md "Holding off an obstacle"): one further ahead is
     /// flown towards and looked at again at the next updates.
     pub hold_horizon_s: f64,
+    /// A leg whose way is blocked by obstacles expected to stay across it past the holds left
+    /// (docs/MODEL.md "Holding off an obstacle") turns back at once, when the Synchron has a
+    /// way round its edge ([`LegRequest::way_round`](crate::LegRequest::way_round)); `false`:
+    /// it flies on and holds until `hold_max_s`, as before.
+    pub turn_back_early: bool,
     /// Iterations of a re-plan (warm-started).
     pub replan_iterations: usize,
     /// `preset = "mission"`: a path that new information made infeasible is first repaired by
@@ -327,6 +332,7 @@ impl Default for OrppConfig {
             replan_threshold: 0.02,
             hold_max_s: 300.0,
             hold_horizon_s: 120.0,
+            turn_back_early: true,
             repair_first: true,
             replan_iterations: 20,
             reference_cell_m: 20.0,

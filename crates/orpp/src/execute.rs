@@ -432,6 +432,11 @@ pub struct LegRequest {
     /// spent), seconds; `None`: no limit. A leg still in flight then ends there, not reached
     /// ([`ExecutedLeg::exhausted`]).
     pub deadline_s: Option<f64>,
+    /// Whether the destination can be reached without this leg's edge (the Synchron knows its
+    /// network): only then does a leg blocked by obstacles expected to stay turn back at once
+    /// (`OrppConfig::turn_back_early`). `false` (a leg alone): it flies on and holds as long
+    /// as allowed.
+    pub way_round: bool,
 }
 
 /// Plans the leg `start → target` as the vehicle would at mission time `t`, from what it
@@ -509,6 +514,7 @@ fn execute(
         seed,
         initial,
         deadline_s,
+        way_round,
     } = request;
     // The vehicle's own speed when the leg starts (a speed drop is known to it).
     let planning = world.faults.config_at(cfg, t_start);
@@ -615,6 +621,7 @@ fn execute(
         holding: false,
         deadline: deadline_s.unwrap_or(f64::INFINITY),
         exhausted: false,
+        way_round,
         last_contact: None,
         pieces: 0,
         path_estimates: estimates.clone(),
@@ -715,6 +722,8 @@ struct Flight<'w, 'f> {
     deadline: f64,
     /// Whether it stopped there.
     exhausted: bool,
+    /// `LegRequest::way_round`.
+    way_round: bool,
     /// The obstacle and piece number of the last piece flown inside a sphere.
     last_contact: Option<(usize, u64)>,
     /// Pieces flown so far.
@@ -1253,23 +1262,33 @@ impl Flight<'_, '_> {
         let within_limit =
             held_s + period <= cfg.hold_max_s && overrun_s + period <= cfg.hold_max_s;
         let want_hold = !threatened.is_empty() && cfg.hold_max_s > 0.0;
-        let hold = want_hold && hold_point_safe && within_limit;
-        // Blocked as long as allowed, or cornered: turn back to the leg's start (the Synchron
-        // then routes round the edge), if a path there is clear.
-        let give_up = blocked_now && (!within_limit || cornered) && self.retreat.is_none();
-        self.set_hold(
-            hold,
-            t,
-            threatened.clone(),
-            if !want_hold {
-                "clear"
-            } else if !hold_point_safe {
-                "unsafe"
-            } else {
-                "limit"
-            },
-        );
         let new_path = leg.points(&p.x);
+        // Blocked by obstacles that sit across the way and are expected to stay there past the
+        // holds left (quasi-static ones, or a random walk that must wander further than it
+        // spreads in that time): neither flying on nor holding will get through, so the vehicle
+        // turns back at once when the Synchron has a way round the edge (docs/MODEL.md
+        // "Holding off an obstacle").
+        let staying =
+            if blocked_now && within_limit && !cornered && self.way_round && cfg.turn_back_early {
+                let allowance = cfg.hold_max_s - held_s.max(overrun_s);
+                let stay = |path: &[Vec3], time_s: f64| {
+                    expected_stay(&sensed.estimates, path, t, time_s, allowance, period)
+                };
+                match (
+                    stay(&sensed.rest, e_rest.time_s),
+                    stay(&new_path, p.eval.time_s),
+                ) {
+                    (Stay::Beyond(across), Stay::Beyond(_)) => Some(across),
+                    _ => None,
+                }
+            } else {
+                None
+            };
+        // Blocked as long as allowed, cornered, or by obstacles that stay: turn back to the
+        // leg's start (the Synchron then routes round the edge), if a path there is clear.
+        let give_up = blocked_now
+            && (!within_limit || cornered || staying.is_some())
+            && self.retreat.is_none();
         self.plans.push(PlanRecord::searched(
             t - self.t_start,
             kind,
@@ -1281,8 +1300,37 @@ impl Flight<'_, '_> {
         if adopt {
             self.adopt(new_path, &sensed.estimates, t);
         } else if give_up {
-            self.turn_back(&sensed, sensed_field, threatened)?;
+            // The obstacles it gives way to: those threatening within the horizon, else those
+            // expected to stay across the path, else every one the rest of the path meets.
+            let blocking = match (&staying, threatened.is_empty()) {
+                (_, false) => threatened.clone(),
+                (Some(across), true) => across.clone(),
+                (None, true) => threats_ahead(
+                    &sensed.estimates,
+                    &sensed.rest,
+                    t,
+                    e_rest.time_s,
+                    f64::INFINITY,
+                ),
+            };
+            self.turn_back(&sensed, sensed_field, blocking)?;
         }
+        // A vehicle that could not turn back holds where it may.
+        let hold = want_hold && hold_point_safe && within_limit && self.retreat.is_none();
+        self.set_hold(
+            hold,
+            t,
+            threatened,
+            if !want_hold {
+                "clear"
+            } else if !hold_point_safe {
+                "unsafe"
+            } else if staying.is_some() {
+                "staying"
+            } else {
+                "limit"
+            },
+        );
         Ok(())
     }
 
@@ -1443,6 +1491,81 @@ fn threats_ahead(
         .collect()
 }
 
+/// How long sensed obstacles are expected to stay across a path: the answer of
+/// [`expected_stay`].
+#[derive(Debug, Clone, PartialEq)]
+enum Stay {
+    /// No obstacle's boundary at its sensing uncertainty (`r + 2σ`, σ not grown) reaches the
+    /// path at the time of passage: the conflict comes from the prediction's growing
+    /// uncertainty alone, and may vanish as the vehicle closes in.
+    Uncertain,
+    /// The obstacles across the path are expected to have left it after a hold of this many
+    /// seconds.
+    Clears(f64),
+    /// Not within the allowance examined: the obstacles across the path, by id.
+    Beyond(Vec<usize>),
+}
+
+/// How long the obstacles that sit across `rest` (flown from `t` at its evaluated pace
+/// `rest_time_s`, spread along it by length) are expected to stay there, looked at for holds
+/// of 0, `step_s`, 2 `step_s`, … up to `allowance_s` (issue #9, docs/MODEL.md "Holding off an
+/// obstacle"). An obstacle sits across the path by its penetration `p`: the most its boundary at
+/// sensing (`r + 2σ₀`, about the centre predicted for the moment of passage) reaches over the
+/// path. After a hold `D` it has left when its predicted motion has taken it off (`p ≤ 0`), or
+/// when its random walk (diffusion `d`, m/√s per axis) spreads as far as it must move,
+/// `d √D ≥ p`. A quasi-static obstacle (no drift, no diffusion) never leaves.
+fn expected_stay(
+    estimates: &[ObstacleEstimate],
+    rest: &[Vec3],
+    t: f64,
+    rest_time_s: f64,
+    allowance_s: f64,
+    step_s: f64,
+) -> Stay {
+    let length: f64 = rest.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+    if length <= 0.0 || !rest_time_s.is_finite() || step_s <= 0.0 {
+        return Stay::Uncertain;
+    }
+    let s_per_m = rest_time_s / length;
+    let mut at = 0.0;
+    let segments: Vec<(Vec3, Vec3, f64)> = rest
+        .windows(2)
+        .map(|w| {
+            let len = (w[1] - w[0]).norm();
+            let mid_t = t + (at + 0.5 * len) * s_per_m;
+            at += len;
+            (w[0], w[1], mid_t)
+        })
+        .collect();
+    let penetration = |e: &ObstacleEstimate, delay: f64| {
+        segments
+            .iter()
+            .map(|&(a, b, tau)| {
+                e.radius_m + 2.0 * e.sigma_m - seg_point_distance(a, b, e.centre_at(tau + delay))
+            })
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let across: Vec<&ObstacleEstimate> = estimates
+        .iter()
+        .filter(|e| penetration(e, 0.0) > 0.0)
+        .collect();
+    if across.is_empty() {
+        return Stay::Uncertain;
+    }
+    let mut delay = 0.0;
+    while delay <= allowance_s {
+        let left = across.iter().all(|e| {
+            let p = penetration(e, delay);
+            p <= 0.0 || e.sigma_diffusion * delay.sqrt() >= p
+        });
+        if left {
+            return Stay::Clears(delay);
+        }
+        delay += step_s;
+    }
+    Stay::Beyond(across.iter().map(|e| e.id).collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1476,6 +1599,56 @@ mod tests {
         assert_eq!(threats_ahead(&both, &rest, 100.0, 500.0, 320.0), vec![0]);
         assert!(threats_ahead(&both, &rest, 100.0, 500.0, 120.0).is_empty());
         assert!(threats_ahead(&both, &rest, 100.0, f64::NAN, 1e4).is_empty());
+    }
+
+    /// How long obstacles stay across a straight 1000 m path flown in 500 s from t = 100 s:
+    /// a quasi-static one for ever; a random walk (1.83 m/√s) that reaches 10 m over the path
+    /// leaves after (10 / 1.83)² ≈ 30 s, held 60 s at the update step; one that reaches 40 m
+    /// over it needs ≈ 478 s, past a 300 s allowance; one 55 m off the path conflicts only
+    /// through its growing uncertainty; one crossing at 1 m/s has moved off after 60 s.
+    #[test]
+    fn an_obstacle_stays_until_its_motion_or_its_walk_takes_it_off_the_path() {
+        use armsp_environment::obstacles::ObstacleKind;
+        let rest: Vec<Vec3> = (0..=100)
+            .map(|i| Vec3::new(10.0 * f64::from(i), 0.0, 20.0))
+            .collect();
+        let estimate = |kind, off_m: f64, velocity: Vec3, diffusion: f64| ObstacleEstimate {
+            id: 7,
+            kind,
+            centre: Vec3::new(800.0, off_m, 20.0),
+            velocity,
+            radius_m: 40.0,
+            sigma_m: 5.0,
+            sigma_growth_mps: 0.0,
+            sigma_diffusion: diffusion,
+            sensed_at_s: 100.0,
+            velocity_until_s: None,
+        };
+        let stay = |e: ObstacleEstimate| expected_stay(&[e], &rest, 100.0, 500.0, 300.0, 60.0);
+        let still = Vec3::zeros();
+        assert_eq!(
+            stay(estimate(ObstacleKind::QuasiStatic, 0.0, still, 0.0)),
+            Stay::Beyond(vec![7])
+        );
+        // Boundary 50 m: 40 m off reaches 10 m over the path, 10 m off reaches 40 m over it.
+        let walk = |off| estimate(ObstacleKind::Moving, off, still, 1.83);
+        assert_eq!(stay(walk(40.0)), Stay::Clears(60.0));
+        assert_eq!(stay(walk(-10.0)), Stay::Beyond(vec![7]));
+        assert_eq!(stay(walk(55.0)), Stay::Uncertain);
+        // Crossing at 1 m/s: 27 m from the path at its closest to the vehicle's passage, 80 m
+        // after a 60 s hold.
+        let crossing = estimate(
+            ObstacleKind::CurrentDriven,
+            -370.0,
+            Vec3::new(0.0, 1.0, 0.0),
+            0.0,
+        );
+        assert_eq!(stay(crossing), Stay::Clears(60.0));
+        // No allowance left: only an obstacle off the path already counts as gone.
+        assert_eq!(
+            expected_stay(&[walk(40.0)], &rest, 100.0, 500.0, 0.0, 60.0),
+            Stay::Beyond(vec![7])
+        );
     }
 
     fn leg(feasible: bool, collisions: usize, reached: bool, v: Violations) -> ExecutedLeg {

@@ -232,6 +232,7 @@ impl ScenarioWorld {
                 seed,
                 initial: None,
                 deadline_s: None,
+                way_round: false,
             },
             &crate::planner::factory(alg, cfg),
         )

@@ -10,6 +10,11 @@ use armsp_environment::obstacles::{ObstacleConfig, ObstacleField, ObstacleKind};
 use armsp_orpp::{ExecutedLeg, Faults, LegRequest, OrppAlgorithm, OrppConfig, World, execute_leg};
 
 fn fly(hold_max_s: f64) -> ExecutedLeg {
+    fly_on_target(hold_max_s, false)
+}
+
+/// The leg of [`fly`], `way_round` telling it whether the mission could go round its edge.
+fn fly_on_target(hold_max_s: f64, way_round: bool) -> ExecutedLeg {
     // A quasi-static obstacle of radius 80 m whose centre is 30 m from the target; the start
     // is out of sonar range, so the first plan is the straight leg.
     let cfg = OrppConfig {
@@ -24,13 +29,30 @@ fn fly(hold_max_s: f64) -> ExecutedLeg {
             Vec3::new(2530.0, 1000.0, 20.0),
         ),
         Vec3::new(300.0, 1000.0, 20.0),
+        way_round,
     )
 }
 
 /// Flies from `start` to (2500, 1000, 20) in still water past one obstacle that stays where
-/// it is placed.
-fn fly_past(cfg: &OrppConfig, obstacle: (ObstacleKind, f64, Vec3), start: Vec3) -> ExecutedLeg {
+/// it is placed, on open water.
+fn fly_past(
+    cfg: &OrppConfig,
+    obstacle: (ObstacleKind, f64, Vec3),
+    start: Vec3,
+    way_round: bool,
+) -> ExecutedLeg {
     let map = TerrainMap::from_values(300, 200, 10.0, vec![1.0; 300 * 200]).unwrap();
+    fly_past_on(&map, cfg, obstacle, start, way_round)
+}
+
+/// [`fly_past`] on `map`.
+fn fly_past_on(
+    map: &TerrainMap,
+    cfg: &OrppConfig,
+    obstacle: (ObstacleKind, f64, Vec3),
+    start: Vec3,
+    way_round: bool,
+) -> ExecutedLeg {
     let mask = map.coast_mask(0.0);
     let still = CurrentConfig {
         vortices: 0,
@@ -45,7 +67,7 @@ fn fly_past(cfg: &OrppConfig, obstacle: (ObstacleKind, f64, Vec3), start: Vec3) 
     )
     .unwrap();
     let world = World {
-        map: &map,
+        map,
         mask: &mask,
         current: &current,
         obstacles: &obstacles,
@@ -61,6 +83,7 @@ fn fly_past(cfg: &OrppConfig, obstacle: (ObstacleKind, f64, Vec3), start: Vec3) 
             seed: 3,
             initial: None,
             deadline_s: None,
+            way_round,
         },
         &armsp_orpp::planner::factory(OrppAlgorithm::De, cfg),
     )
@@ -88,6 +111,65 @@ fn the_vehicle_holds_off_an_obstacle_on_its_target_then_turns_back() {
         .map(|s| (Vec3::new(s.x, s.y, s.z) - Vec3::new(2530.0, 1000.0, 20.0)).norm())
         .fold(f64::INFINITY, f64::min);
     assert!(closest > 80.0, "closest approach {closest} m");
+}
+
+/// A quasi-static obstacle of radius 150 m that fills a 300 m wide channel 600 m before the
+/// target (sensed 400 m into the leg): it never leaves. When the mission has a way round, the
+/// vehicle turns back as soon as it finds it across the way (no hold, long before the leg's
+/// time is overrun) rather than fly on and hold in vain; without one it flies on and holds.
+#[test]
+fn an_obstacle_that_stays_across_the_way_turns_the_vehicle_back_at_once() {
+    let mut v = vec![0.0f32; 300 * 200];
+    for row in 85..115 {
+        v[row * 300..(row + 1) * 300].fill(1.0);
+    }
+    let channel = TerrainMap::from_values(300, 200, 10.0, v).unwrap();
+    let fly = |way_round| {
+        fly_past_on(
+            &channel,
+            &OrppConfig::default(),
+            (
+                ObstacleKind::QuasiStatic,
+                150.0,
+                Vec3::new(1900.0, 1000.0, 20.0),
+            ),
+            Vec3::new(300.0, 1000.0, 20.0),
+            way_round,
+        )
+    };
+    let (held, leg) = (fly(false), fly(true));
+    for l in [&held, &leg] {
+        assert_eq!(l.collisions, 0, "{:?}", l.contacts);
+        assert!(l.plans[0].eval.feasible, "the first plan is clear");
+        assert!(l.returned.as_ref().is_some_and(|b| b.blocking == vec![0]));
+    }
+    assert!(!held.holds.is_empty(), "without a way round it holds");
+    assert!(leg.holds.is_empty(), "{:?}", leg.holds);
+    // It turned back at the first update that found the way blocked.
+    let blocked = leg.plans[1..]
+        .iter()
+        .find(|p| !p.adopted && p.eval.violations.obstacle > 0.0)
+        .unwrap();
+    let back = leg.returned.as_ref().unwrap();
+    assert!(
+        (back.at_s - blocked.t_s).abs() < 1e-9,
+        "{} {}",
+        back.at_s,
+        blocked.t_s
+    );
+    let held_back = held.returned.as_ref().unwrap();
+    assert!(
+        back.at_s + 300.0 < held_back.at_s,
+        "{} {}",
+        back.at_s,
+        held_back.at_s
+    );
+    assert!(
+        leg.time_s + 300.0 < held.time_s,
+        "{} {}",
+        leg.time_s,
+        held.time_s
+    );
 }
 
 #[test]
@@ -120,6 +202,7 @@ fn fly_towards_a_distant_conflict(hold_horizon_s: f64) -> ExecutedLeg {
         &cfg,
         (ObstacleKind::Moving, 40.0, Vec3::new(2620.0, 1000.0, 20.0)),
         Vec3::new(1600.0, 1000.0, 20.0),
+        true,
     )
 }
 

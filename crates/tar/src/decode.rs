@@ -442,7 +442,12 @@ mod tests {
             let fastest = ctx.remaining(v, blocked, &mut s);
             // No way at all (walled in by visited waypoints): any finite budget.
             let f = if fastest.is_finite() { fastest } else { 1e9 };
-            for budget in [t + f, t + f - 1e-9, t + f * 0.9, t + 2000.0 * next(4) as f64] {
+            for budget in [
+                t + f,
+                t + f - 1e-9,
+                t + f * 0.9,
+                t + 2000.0 * next(4) as f64,
+            ] {
                 let want = t + fastest <= budget;
                 assert_eq!(
                     ctx.reaches_within(v, blocked, t, budget, &mut s),
