@@ -97,6 +97,42 @@ impl TarContext<'_> {
     /// unvisited waypoints, never using edge `blocked_edge`: the static shortest-path tree
     /// when its path avoids every visited waypoint, an A* search (static times as the
     /// heuristic) otherwise.
+    /// Starts an A* search from `v` (static times as the heuristic): a fresh generation of
+    /// stamps, `v` alone on the heap at `g = 0`; returns the generation.
+    fn start_search(&self, v: usize, s: &mut Scratch) -> u32 {
+        s.generation = s.generation.wrapping_add(1);
+        if s.generation == 0 {
+            s.stamp.iter_mut().for_each(|x| *x = 0);
+            s.generation = 1;
+        }
+        s.heap.clear();
+        s.g[v] = 0.0;
+        s.stamp[v] = s.generation;
+        s.heap.push(Item(self.dist_static[v], v));
+        s.generation
+    }
+
+    /// Relaxes the edges out of `u` (popped at `s.g[u]`) of the search from `v` started in
+    /// generation `gen_`: never over `blocked_edge`, never into a visited waypoint (the
+    /// destination excepted) or back into `v`.
+    fn expand(&self, u: usize, v: usize, blocked_edge: Option<usize>, gen_: u32, s: &mut Scratch) {
+        let (d, gu) = (self.destination, s.g[u]);
+        for &(w, k) in &self.adjacency[u] {
+            if Some(k) == blocked_edge || (w != d && (s.visited[w] || w == v)) {
+                continue;
+            }
+            let ng = gu + self.edge_time[k] + self.node_time[w];
+            if s.stamp[w] != gen_ || ng < s.g[w] {
+                s.stamp[w] = gen_;
+                s.g[w] = ng;
+                let h = self.dist_static[w];
+                if h.is_finite() {
+                    s.heap.push(Item(ng + h, w));
+                }
+            }
+        }
+    }
+
     /// Whether the destination can be reached from `v` (its task done, at time `t`) through
     /// unvisited waypoints, never over edge `blocked_edge`, by `budget`: the answer of
     /// `t + remaining(v, blocked_edge) <= budget` without finding the fastest way. The A*
@@ -135,16 +171,7 @@ impl TarContext<'_> {
         if clean(v, s) {
             return t + self.dist_static[v] <= budget;
         }
-        s.generation = s.generation.wrapping_add(1);
-        if s.generation == 0 {
-            s.stamp.iter_mut().for_each(|x| *x = 0);
-            s.generation = 1;
-        }
-        let gen_ = s.generation;
-        s.heap.clear();
-        s.g[v] = 0.0;
-        s.stamp[v] = gen_;
-        s.heap.push(Item(self.dist_static[v], v));
+        let gen_ = self.start_search(v, s);
         while let Some(Item(f, u)) = s.heap.pop() {
             if t + f > budget {
                 return false;
@@ -155,21 +182,7 @@ impl TarContext<'_> {
             if u != v && clean(u, s) {
                 return true;
             }
-            let gu = s.g[u];
-            for &(w, k) in &self.adjacency[u] {
-                if Some(k) == blocked_edge || (w != d && (s.visited[w] || w == v)) {
-                    continue;
-                }
-                let ng = gu + self.edge_time[k] + self.node_time[w];
-                if s.stamp[w] != gen_ || ng < s.g[w] {
-                    s.stamp[w] = gen_;
-                    s.g[w] = ng;
-                    let h = self.dist_static[w];
-                    if h.is_finite() {
-                        s.heap.push(Item(ng + h, w));
-                    }
-                }
-            }
+            self.expand(u, v, blocked_edge, gen_, s);
         }
         false
     }
@@ -193,35 +206,13 @@ impl TarContext<'_> {
         if clean {
             return self.dist_static[v];
         }
-        s.generation = s.generation.wrapping_add(1);
-        if s.generation == 0 {
-            s.stamp.iter_mut().for_each(|x| *x = 0);
-            s.generation = 1;
-        }
-        let gen_ = s.generation;
-        s.heap.clear();
-        s.g[v] = 0.0;
-        s.stamp[v] = gen_;
-        s.heap.push(Item(self.dist_static[v], v));
+        let gen_ = self.start_search(v, s);
         while let Some(Item(_, u)) = s.heap.pop() {
             let gu = s.g[u];
             if u == d {
                 return gu;
             }
-            for &(w, k) in &self.adjacency[u] {
-                if Some(k) == blocked_edge || (w != d && (s.visited[w] || w == v)) {
-                    continue;
-                }
-                let ng = gu + self.edge_time[k] + self.node_time[w];
-                if s.stamp[w] != gen_ || ng < s.g[w] {
-                    s.stamp[w] = gen_;
-                    s.g[w] = ng;
-                    let h = self.dist_static[w];
-                    if h.is_finite() {
-                        s.heap.push(Item(ng + h, w));
-                    }
-                }
-            }
+            self.expand(u, v, blocked_edge, gen_, s);
         }
         f64::INFINITY
     }
