@@ -72,6 +72,11 @@ pub struct MissionConfig {
     /// the edge and routes again from the waypoint (SPEC 5-2's feedback from the ORPP to the
     /// TAR; issue #9's late arrivals; docs/MODEL.md "Looking before the leap").
     pub look_ahead: bool,
+    /// A leg turned back from obstacles of which one covered its target waypoint closes that
+    /// waypoint (every edge into it), unless it is the destination: the route round the edge
+    /// then leaves the waypoint out instead of meeting the obstacle again on another edge into
+    /// it (docs/MODEL.md "Holding off an obstacle").
+    pub close_covered_target: bool,
     /// Compute each flown leg's oracle (`oracle_time_s` of the leg records): the minimum time
     /// in the true world with perfect foresight, at the oracle's default 40 m grid (a few
     /// seconds of CPU per leg, so off by default).
@@ -145,6 +150,7 @@ impl Default for MissionConfig {
             reserve_min_s: 300.0,
             endurance_factor: 1.25,
             look_ahead: true,
+            close_covered_target: true,
             oracle: false,
             faults: Vec::new(),
             coupling: Coupling::default(),
@@ -1206,7 +1212,10 @@ impl<'a> Synchron<'a> {
                 .and_then(|f| setup.mission.faults.get(f))
                 .is_some_and(|f| matches!(f, armsp_orpp::Fault::TargetBlocked { .. }))
         });
-        if closed {
+        let covered = setup.mission.close_covered_target
+            && j != net0.destination
+            && exec.returned.as_ref().is_some_and(|r| r.target_covered);
+        if closed || covered {
             for &(_, e) in net0.neighbours(j) {
                 if e != k && !self.removed.contains(&e) {
                     self.removed.push(e);

@@ -184,8 +184,10 @@ pub struct Hold {
     /// The obstacles whose predicted boundaries the path ahead entered when it began.
     pub obstacles: Vec<usize>,
     /// How it ended: `clear` (a path was adopted or the old one became feasible), `limit`
-    /// (`orpp.hold_max_s` reached: the vehicle flew on), `unsafe` (an obstacle's boundary
-    /// reached the hold point), or `leg-end` (the leg ended while holding).
+    /// (`orpp.hold_max_s` reached: the vehicle flew on or turned back), `unsafe` (an
+    /// obstacle's boundary reached the hold point), `staying` (the obstacles across the way are
+    /// expected to outstay the holds left: the vehicle turned back, `orpp.turn_back_early`), or
+    /// `leg-end` (the leg ended while holding).
     pub ended: &'static str,
 }
 
@@ -197,6 +199,10 @@ pub struct Retreat {
     pub at_s: f64,
     /// The obstacles whose predicted boundaries blocked the way.
     pub blocking: Vec<usize>,
+    /// Whether one of them covered the leg's target when the vehicle turned back (its boundary
+    /// at sensing, `r + 2σ₀`, about its centre predicted for then): going round the edge into
+    /// the same waypoint meets it again.
+    pub target_covered: bool,
 }
 
 /// An obstacle that appeared during a leg by a fault.
@@ -1378,7 +1384,16 @@ impl Flight<'_, '_> {
             sensed_field,
         ));
         if p.eval.feasible {
-            self.retreat = Some(Retreat { at_s: t, blocking });
+            let target = self.target;
+            let target_covered = sensed.estimates.iter().any(|e| {
+                blocking.contains(&e.id)
+                    && (target - e.centre_at(t)).norm() < e.radius_m + 2.0 * e.sigma_m
+            });
+            self.retreat = Some(Retreat {
+                at_s: t,
+                blocking,
+                target_covered,
+            });
             self.target = home;
             self.adopt(path, &sensed.estimates, t);
         }

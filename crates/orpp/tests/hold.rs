@@ -100,6 +100,7 @@ fn the_vehicle_holds_off_an_obstacle_on_its_target_then_turns_back() {
     assert!(leg.holds.iter().all(|h| h.obstacles == vec![0]));
     let back = leg.returned.as_ref().expect("it turned back");
     assert_eq!(back.blocking, vec![0]);
+    assert!(back.target_covered, "the obstacle sits on the target");
     assert!(!leg.reached);
     assert!(leg.reason.as_deref().unwrap().contains("turned back"));
     // It ended where the leg began, and never came inside the obstacle's sphere.
@@ -144,6 +145,10 @@ fn an_obstacle_that_stays_across_the_way_turns_the_vehicle_back_at_once() {
         assert!(l.returned.as_ref().is_some_and(|b| b.blocking == vec![0]));
     }
     assert!(!held.holds.is_empty(), "without a way round it holds");
+    assert!(
+        !leg.returned.as_ref().unwrap().target_covered,
+        "600 m short of the target"
+    );
     assert!(leg.holds.is_empty(), "{:?}", leg.holds);
     // It turned back at the first update that found the way blocked.
     let blocked = leg.plans[1..]
