@@ -438,10 +438,11 @@ pub struct LegRequest {
     /// spent), seconds; `None`: no limit. A leg still in flight then ends there, not reached
     /// ([`ExecutedLeg::exhausted`]).
     pub deadline_s: Option<f64>,
-    /// Whether the destination can be reached without this leg's edge (the Synchron knows its
-    /// network): only then does a leg blocked by obstacles expected to stay turn back at once
-    /// (`OrppConfig::turn_back_early`). `false` (a leg alone): it flies on and holds as long
-    /// as allowed.
+    /// Whether the mission has a way round this leg's edge (the Synchron, which knows its
+    /// network, says so when the destination can be reached without the edge and the target is
+    /// not the destination): only then does a leg blocked by obstacles expected to stay turn
+    /// back at once (`OrppConfig::turn_back_early`). `false` (a leg alone): it flies on and
+    /// holds as long as allowed.
     pub way_round: bool,
 }
 
@@ -1478,22 +1479,10 @@ fn threats_ahead(
     rest_time_s: f64,
     horizon_s: f64,
 ) -> Vec<usize> {
-    let length: f64 = rest.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
-    if length <= 0.0 || !rest_time_s.is_finite() {
-        return Vec::new();
-    }
-    let s_per_m = rest_time_s / length;
-    let mut at = 0.0;
-    let mut ahead = Vec::with_capacity(rest.len());
-    for w in rest.windows(2) {
-        let len = (w[1] - w[0]).norm();
-        let mid_t = t + (at + 0.5 * len) * s_per_m;
-        at += len;
-        if mid_t - t > horizon_s {
-            break;
-        }
-        ahead.push((w[0], w[1], mid_t));
-    }
+    let ahead: Vec<(Vec3, Vec3, f64)> = timed_segments(rest, t, rest_time_s)
+        .into_iter()
+        .take_while(|&(_, _, mid_t)| mid_t - t <= horizon_s)
+        .collect();
     estimates
         .iter()
         .filter(|e| {
@@ -1503,6 +1492,25 @@ fn threats_ahead(
             })
         })
         .map(|e| e.id)
+        .collect()
+}
+
+/// The segments of `rest`, flown from `t` in `rest_time_s` (spread along it by length), each
+/// with the mission time at its middle; none when the path has no length or no finite time.
+fn timed_segments(rest: &[Vec3], t: f64, rest_time_s: f64) -> Vec<(Vec3, Vec3, f64)> {
+    let length: f64 = rest.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+    if length <= 0.0 || !rest_time_s.is_finite() {
+        return Vec::new();
+    }
+    let s_per_m = rest_time_s / length;
+    let mut at = 0.0;
+    rest.windows(2)
+        .map(|w| {
+            let len = (w[1] - w[0]).norm();
+            let mid_t = t + (at + 0.5 * len) * s_per_m;
+            at += len;
+            (w[0], w[1], mid_t)
+        })
         .collect()
 }
 
@@ -1537,21 +1545,10 @@ fn expected_stay(
     allowance_s: f64,
     step_s: f64,
 ) -> Stay {
-    let length: f64 = rest.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
-    if length <= 0.0 || !rest_time_s.is_finite() || step_s <= 0.0 {
+    let segments = timed_segments(rest, t, rest_time_s);
+    if segments.is_empty() || step_s <= 0.0 {
         return Stay::Uncertain;
     }
-    let s_per_m = rest_time_s / length;
-    let mut at = 0.0;
-    let segments: Vec<(Vec3, Vec3, f64)> = rest
-        .windows(2)
-        .map(|w| {
-            let len = (w[1] - w[0]).norm();
-            let mid_t = t + (at + 0.5 * len) * s_per_m;
-            at += len;
-            (w[0], w[1], mid_t)
-        })
-        .collect();
     let penetration = |e: &ObstacleEstimate, delay: f64| {
         segments
             .iter()
