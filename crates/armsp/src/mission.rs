@@ -924,18 +924,27 @@ impl<'a> Synchron<'a> {
     /// reached from `from` without `k` (nor the edges found blocked). Only then may the leg turn
     /// back at once from obstacles expected to stay across it (`LegRequest::way_round`).
     fn way_round(&self, from: usize, to: usize, k: usize) -> bool {
-        if to == self.net0.destination {
+        let net0 = &*self.net0;
+        if to == net0.destination {
             return false;
         }
-        let removed = [&self.removed[..], &[k]].concat();
-        route_home(
-            &self.routing_net(),
-            from,
-            &self.traversed,
-            &removed,
-            &self.visited,
-        )
-        .is_some()
+        // Reachability is all that is asked (the way home of `home_from` may use traversed
+        // edges too): a search over the edges neither blocked nor `k`.
+        let mut seen = vec![false; net0.node_count()];
+        let mut stack = vec![from];
+        seen[from] = true;
+        while let Some(u) = stack.pop() {
+            if u == net0.destination {
+                return true;
+            }
+            for &(v, e) in net0.neighbours(u) {
+                if e != k && !seen[v] && !self.removed.contains(&e) {
+                    seen[v] = true;
+                    stack.push(v);
+                }
+            }
+        }
+        false
     }
 
     /// The fraction of the budget the TAR keeps in reserve: `mission.reserve_fraction`, or,
@@ -1205,8 +1214,9 @@ impl<'a> Synchron<'a> {
             });
             return Ok(Flow::Stop);
         }
-        // A waypoint made unreachable mid-leg (`Fault::TargetBlocked`) stays closed: every other
-        // edge into it goes with the one this leg flew.
+        // A waypoint made unreachable mid-leg (`Fault::TargetBlocked`), or one a leg turned back
+        // from with an obstacle on it (`mission.close_covered_target`), stays closed: every
+        // other edge into it goes with the one this leg flew.
         let closed = exec.appeared.iter().any(|a| {
             a.id.checked_sub(armsp_orpp::execute::APPEARED_ID0)
                 .and_then(|f| setup.mission.faults.get(f))

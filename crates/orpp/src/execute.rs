@@ -1281,11 +1281,12 @@ impl Flight<'_, '_> {
                 let stay = |path: &[Vec3], time_s: f64| {
                     expected_stay(&sensed.estimates, path, t, time_s, allowance, period)
                 };
-                match (
-                    stay(&sensed.rest, e_rest.time_s),
-                    stay(&new_path, p.eval.time_s),
-                ) {
-                    (Stay::Beyond(across), Stay::Beyond(_)) => Some(across),
+                match stay(&sensed.rest, e_rest.time_s) {
+                    Stay::Beyond(across)
+                        if matches!(stay(&new_path, p.eval.time_s), Stay::Beyond(_)) =>
+                    {
+                        Some(across)
+                    }
                     _ => None,
                 }
             } else {

@@ -93,10 +93,6 @@ impl Scratch {
 }
 
 impl TarContext<'_> {
-    /// Shortest time from `v` (its task done) to the destination (task done) through
-    /// unvisited waypoints, never using edge `blocked_edge`: the static shortest-path tree
-    /// when its path avoids every visited waypoint, an A* search (static times as the
-    /// heuristic) otherwise.
     /// Starts an A* search from `v` (static times as the heuristic): a fresh generation of
     /// stamps, `v` alone on the heap at `g = 0`; returns the generation.
     fn start_search(&self, v: usize, s: &mut Scratch) -> u32 {
@@ -187,6 +183,11 @@ impl TarContext<'_> {
         false
     }
 
+    /// Shortest time from `v` (its task done) to the destination (task done) through
+    /// unvisited waypoints, never using edge `blocked_edge`: the static shortest-path tree
+    /// when its path avoids every visited waypoint, an A* search (static times as the
+    /// heuristic) otherwise. The reference [`reaches_within`](Self::reaches_within) is tested
+    /// against.
     #[cfg(test)]
     fn remaining(&self, v: usize, blocked_edge: Option<usize>, s: &mut Scratch) -> f64 {
         let d = self.destination;
@@ -411,13 +412,9 @@ mod tests {
     fn reaching_within_the_budget_is_the_fastest_completion_compared() {
         let net = grid();
         let ctx = TarContext::new(&net, Objective::default(), Decoder::BudgetAware, false);
-        let mut seed: u64 = 11;
-        let mut next = |k: usize| {
-            seed = seed
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            ((seed >> 33) as usize) % k
-        };
+        use rand::RngExt as _;
+        let mut rng = armsp_metaheur::rng::seeded(11);
+        let mut next = |k: usize| rng.random_range(0..k);
         let mut s = Scratch::default();
         let (mut reached, mut not) = (0, 0);
         for _ in 0..3000 {
