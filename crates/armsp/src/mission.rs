@@ -77,6 +77,24 @@ pub struct MissionConfig {
     /// then leaves the waypoint out instead of meeting the obstacle again on another edge into
     /// it (docs/MODEL.md "Holding off an obstacle").
     pub close_covered_target: bool,
+    /// A threatened leg keeps a way home: before a leg is flown, when an obstacle the sonar
+    /// reports is predicted within `contingency_margin_m` of it while it is flown, the
+    /// Synchron asks whether the vehicle would still be home by the end of the budget were
+    /// the leg found blocked — flown out and back for `contingency_turn_back` of its expected
+    /// time, then the fastest way home without its edge. When it would not, the TAR plans
+    /// again from the waypoint within a budget cut by the shortfall, and the first route
+    /// whose first leg keeps a way home (else the fastest way home, when its first leg does)
+    /// replaces the route; when none does, the route stays (issue #9's late arrivals:
+    /// obstacles found across the way near the end; docs/MODEL.md "A way home for a
+    /// threatened leg"). Off by default: over 3000 chapter-5 worlds it did not lower the late
+    /// arrivals (16 → 18) and cost 1.9 % of the weight.
+    pub contingency: bool,
+    /// What a threatened leg found blocked costs in the contingency check, as a multiple of
+    /// its expected time (2: flown all the way and back; 1: halfway and back).
+    pub contingency_turn_back: f64,
+    /// How near a sensed obstacle's predicted boundary must come to a leg's straight line
+    /// for the contingency check to count the leg threatened, metres.
+    pub contingency_margin_m: f64,
     /// Compute each flown leg's oracle (`oracle_time_s` of the leg records): the minimum time
     /// in the true world with perfect foresight, at the oracle's default 40 m grid (a few
     /// seconds of CPU per leg, so off by default).
@@ -151,6 +169,9 @@ impl Default for MissionConfig {
             endurance_factor: 1.25,
             look_ahead: true,
             close_covered_target: true,
+            contingency: false,
+            contingency_turn_back: 2.0,
+            contingency_margin_m: 100.0,
             oracle: false,
             faults: Vec::new(),
             coupling: Coupling::default(),
@@ -180,6 +201,22 @@ impl MissionConfig {
             return Err(ArmspError::Config(format!(
                 "mission.reserve_min_s = {} (allowed: [0, 86400] s)",
                 self.reserve_min_s
+            )));
+        }
+        if !(self.contingency_turn_back.is_finite()
+            && (0.0..=10.0).contains(&self.contingency_turn_back))
+        {
+            return Err(ArmspError::Config(format!(
+                "mission.contingency_turn_back = {} (allowed: [0, 10])",
+                self.contingency_turn_back
+            )));
+        }
+        if !(self.contingency_margin_m.is_finite()
+            && (0.0..=10_000.0).contains(&self.contingency_margin_m))
+        {
+            return Err(ArmspError::Config(format!(
+                "mission.contingency_margin_m = {} (allowed: [0, 10000] m)",
+                self.contingency_margin_m
             )));
         }
         if !(self.endurance_factor.is_finite() && (1.0..=10.0).contains(&self.endurance_factor)) {
@@ -662,6 +699,17 @@ pub enum RouteReason {
     },
     /// No task route fits the remaining budget: the fastest route to the destination.
     OverBudget,
+    /// Were the next leg, threatened by an obstacle, found blocked, the vehicle would no
+    /// longer be home by the end of the budget (`mission.contingency`): a route that keeps a
+    /// way home.
+    Contingency {
+        /// The leg's node ids.
+        from: i64,
+        /// The leg's node ids.
+        to: i64,
+        /// By how much the vehicle would then be late, seconds.
+        late_s: f64,
+    },
     /// The route in force was expected to end past the endurance: a task route within what
     /// is left of the budget, or (none fitting) the fastest route to the destination.
     Endurance {
@@ -706,6 +754,10 @@ impl std::fmt::Display for RouteReason {
                 "blocked edge {from} – {to} and no task route fits: fastest way to the destination"
             ),
             RouteReason::OverBudget => write!(f, "over budget: fastest route to the destination"),
+            RouteReason::Contingency { from, to, late_s } => write!(
+                f,
+                "were edge {from} – {to} found blocked, the way home would be {late_s:.0} s late"
+            ),
             RouteReason::Endurance {
                 expected_end_s,
                 endurance_s,
@@ -759,6 +811,8 @@ struct Synchron<'a> {
     learned: Vec<(usize, f64)>,
     /// Look-ahead re-routes at the waypoint the vehicle stands at: `(legs flown, count)`.
     look_aheads: (usize, usize),
+    /// The legs flown when the last contingency check re-planned (one per waypoint).
+    contingency_at: Option<usize>,
     routes: Vec<RouteRecord>,
     legs: Vec<LegRecord>,
     weight: f64,
@@ -817,6 +871,7 @@ impl<'a> Synchron<'a> {
             preplan: None,
             learned: Vec::new(),
             look_aheads: (0, 0),
+            contingency_at: None,
             routes: Vec::new(),
             legs: Vec::new(),
             weight: net0.node_weight(net0.start),
@@ -1023,6 +1078,9 @@ impl<'a> Synchron<'a> {
                 Some(Flow::Continue) => continue,
                 None => {}
             }
+            if let Some(Flow::Continue) = self.check_contingency(i) {
+                continue;
+            }
             if let Flow::Stop = self.fly_leg(i, j, k)? {
                 return Ok(());
             }
@@ -1085,6 +1143,119 @@ impl<'a> Synchron<'a> {
                 Some(Flow::Stop)
             }
         }
+    }
+
+    /// How late the vehicle would be home were `route`'s first leg found blocked, when an
+    /// obstacle the sonar reports from here is predicted within `mission.contingency_margin_m`
+    /// of the leg while it is flown ([`armsp_orpp::leg_threats`]): the leg flown out and back
+    /// for `mission.contingency_turn_back` of its expected time, then the fastest way home over
+    /// the edges neither it nor found blocked (negative: the margin). `None` when the leg is
+    /// not threatened, or has no way home without its edge (a bridge: no route keeps one).
+    /// Times are the routing network's expectations, the tasks done left out.
+    fn commit_late(&self, route: &[usize]) -> Option<f64> {
+        let [i, j, ..] = route[..] else { return None };
+        let net = self.routing_net().with_node_tasks_done(&self.visited);
+        let k = net.edge_between(i, j)?;
+        let leg = expected_leg_s(&net, k, j);
+        let from = net.node(i).position;
+        let threats = armsp_orpp::leg_threats(
+            &self.world.obstacles.sense(&from, self.elapsed),
+            from,
+            net.node(j).position,
+            self.elapsed,
+            leg,
+            self.setup.mission.contingency_margin_m,
+        );
+        if threats.is_empty() {
+            return None;
+        }
+        let home =
+            net.fastest_time_between(i, net.destination, |e| e != k && !self.removed.contains(&e));
+        let left = net.budget_s - self.elapsed;
+        home.is_finite()
+            .then_some(self.setup.mission.contingency_turn_back * leg + home - left)
+    }
+
+    /// The contingency check at waypoint `i` (`mission.contingency`): when the route's first
+    /// leg is threatened and, found blocked, would leave the vehicle late home
+    /// ([`commit_late`](Self::commit_late)), a task route is planned from `i` without that
+    /// leg's edge (and without the next one's when it is threatened too, at most
+    /// [`CONTINGENCY_TRIES`] edges), then the fastest way home without them is tried; the
+    /// first that is expected to end within the budget less the reserve and whose first leg
+    /// keeps a way home replaces the route, and when none does the route stays. The edges are left out of that re-plan only. `Some(Continue)` when the route was
+    /// replaced, `None` when the leg is to be flown (checked once per waypoint).
+    fn check_contingency(&mut self, i: usize) -> Option<Flow> {
+        if !self.setup.mission.contingency
+            || self.heading_home
+            || self.contingency_at == Some(self.legs.len())
+        {
+            return None;
+        }
+        let late = self.commit_late(&self.route[self.pos_in_route..])?;
+        if late <= 0.0 {
+            return None;
+        }
+        self.contingency_at = Some(self.legs.len());
+        let net0 = Arc::clone(&self.net0);
+        let j = self.route[self.pos_in_route + 1];
+        let why = RouteReason::Contingency {
+            from: net0.node(i).id,
+            to: net0.node(j).id,
+            late_s: late,
+        };
+        let remaining = net0.budget_s - self.elapsed;
+        // A way without the leg must keep the reserve: it is taken for a block that may not
+        // come, at the price of a way that is surely longer.
+        let fits = remaining * (1.0 - self.reserve_of(remaining));
+        let kept = self.removed.len();
+        let mut avoid = net0.edge_between(i, j);
+        let mut found = None;
+        for _ in 0..CONTINGENCY_TRIES {
+            let Some(k) = avoid else { break };
+            self.removed.push(k);
+            self.mission_replans += 1;
+            let Ok((r, within)) = self.task_route_from(i) else {
+                break;
+            };
+            if r.metrics.time_s > fits {
+                break;
+            }
+            match self.commit_late(&r.route) {
+                Some(l) if l > 0.0 => avoid = net0.edge_between(r.route[0], r.route[1]),
+                _ => {
+                    found = Some(task_record(
+                        &net0,
+                        self.elapsed,
+                        why.clone(),
+                        (&r, within),
+                        remaining,
+                    ))
+                    .map(|rec| (rec, r.route, false));
+                    break;
+                }
+            }
+        }
+        if found.is_none() {
+            let todo = self.routing_net().with_node_tasks_done(&self.visited);
+            found = self
+                .home_from(i)
+                .filter(|home| {
+                    route_expected_s(&todo, home) <= fits
+                        && !self.commit_late(home).is_some_and(|l| l > 0.0)
+                })
+                .map(|home| {
+                    let rec = home_record(&self.routing_net(), self.elapsed, why, &home, remaining);
+                    (rec, home, true)
+                });
+        }
+        self.removed.truncate(kept);
+        let (rec, route, home) = found?;
+        if home {
+            self.mission_replans += 1;
+            self.heading_home = true;
+        }
+        self.adopt(rec, route);
+        Some(Flow::Continue)
     }
 
     /// Flies leg `i → j` (edge `k`) while planning the next one for the expected arrival time,
@@ -1738,6 +1909,10 @@ fn route_expected_s(net: &Network, route: &[usize]) -> f64 {
 fn expected_leg_s(net: &Network, k: usize, j: usize) -> f64 {
     net.edge(k).time_s + net.node_time(j)
 }
+
+/// At most this many edges left out at one waypoint for a route whose first leg keeps a way
+/// home ([`Synchron::check_contingency`]).
+const CONTINGENCY_TRIES: usize = 3;
 
 /// At most this many look-ahead re-routes at one waypoint ([`Synchron::look_ahead`]); the
 /// leg is then flown.

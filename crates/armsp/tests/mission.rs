@@ -278,6 +278,10 @@ fn a_waypoint_cut_off_by_blocked_edges_heads_home_over_traversed_ones() {
     assert!(!blocked.is_empty());
     let mut c2 = c;
     c2.mission.blocked_edges = blocked.clone();
+    // The last edge tried out of x has an obstacle near it, and found blocked it would leave
+    // the way home late: the contingency check would take the way home before trying it
+    // (`Contingency`). Off, the edge is tried and found blocked like the others.
+    c2.mission.contingency = false;
     let p2 = runner::prepare(c2, None).unwrap();
     let log = runner::fly(&p2).unwrap();
     let causes: Vec<&RouteReason> = log.routes.iter().map(|r| &r.cause).collect();
@@ -1418,4 +1422,64 @@ fn the_5_2_coupling_makes_computation_mission_time() {
         .expect("NaN refused")
         .to_string();
     assert!(e.contains("mission.coupling.orpp_eval_s"), "{e}");
+}
+
+/// Chapter-5 world `seed` flown by TAR PSO and ORPP DE, with or without the contingency check.
+fn chapter5_world(seed: u64, contingency: bool) -> armsp::mission::MissionLog {
+    let mut c = ArmspConfig::from_toml(
+        include_str!("../../../configs/chapter5-montecarlo.toml"),
+        "chapter5",
+    )
+    .unwrap();
+    c.seed = seed;
+    c.mission.tar = "pso".into();
+    c.mission.orpp = "de".into();
+    c.mission.contingency = contingency;
+    fly_config(c)
+}
+
+#[test]
+fn a_threatened_leg_whose_blocking_would_make_the_mission_late_is_left_out() {
+    // A world of the 10 000-mission hunt (docs/reliability.md): at 8103 s the route in force
+    // goes 22 → 19 → 25 → 3 with 2697 s left. Without the check the vehicle sets out on
+    // 22 → 19, finds it blocked by the obstacle sonar had reported near it, turns back and
+    // arrives late.
+    let off = chapter5_world(8_515_334_084_791_242_475, false);
+    assert_eq!(
+        off.summary.failure.as_ref().map(MissionFailure::cause),
+        Some(FailureCause::Late),
+        "{:?}",
+        off.summary
+    );
+    let turned = off
+        .legs
+        .iter()
+        .find(|l| l.from == 22 && l.to == 22)
+        .expect("a leg turned back at waypoint 22");
+    assert!(turned.execution.returned.is_some());
+    // With it, the threatened leg 22 → 19, found blocked, would leave the way home late: the
+    // route leaves it out, and the mission arrives in time.
+    let on = chapter5_world(8_515_334_084_791_242_475, true);
+    assert!(on.summary.failure.is_none(), "{:?}", on.summary);
+    let at = on
+        .routes
+        .iter()
+        .position(|r| {
+            matches!(r.cause, RouteReason::Contingency { from: 22, to: 19, late_s } if late_s > 0.0)
+        })
+        .expect("a contingency route at waypoint 22");
+    assert_eq!(on.routes[at].route.first(), Some(&22));
+    assert_ne!(on.routes[at].route.get(1), Some(&19));
+    let t = on.routes[at].t_s;
+    assert!(
+        on.legs
+            .iter()
+            .filter(|l| l.t_start_s >= t)
+            .all(|l| (l.from, l.to) != (22, 19)),
+        "{:?}",
+        on.legs.iter().map(|l| (l.from, l.to)).collect::<Vec<_>>()
+    );
+    assert!(on.summary.residual_time_s > 0.0);
+    // The route the check kept: the same weight collected.
+    assert!((on.summary.weight - off.summary.weight).abs() < 1.0);
 }

@@ -1496,6 +1496,37 @@ fn threats_ahead(
         .collect()
 }
 
+/// The sensed obstacles (`estimates`, e.g. what the sonar reports from `from` at `t_s`) whose
+/// predicted boundary (`r + 2σ`, σ grown after sensing) comes within `margin_m` of the
+/// straight leg `from → to` at some time of the window `[t_s, t_s + duration_s]` (predicted at
+/// most every 30 s): the obstacles that may block the leg before it is flown (the Synchron's
+/// contingency check, docs/MODEL.md "A way home for a threatened leg").
+pub fn leg_threats(
+    estimates: &[ObstacleEstimate],
+    from: Vec3,
+    to: Vec3,
+    t_s: f64,
+    duration_s: f64,
+    margin_m: f64,
+) -> Vec<usize> {
+    let duration = if duration_s.is_finite() {
+        duration_s.max(0.0)
+    } else {
+        0.0
+    };
+    let steps = (duration / 30.0).ceil().clamp(1.0, 1000.0) as u32;
+    estimates
+        .iter()
+        .filter(|e| {
+            (0..=steps).any(|q| {
+                let (c, r) = e.predict(t_s + duration * f64::from(q) / f64::from(steps));
+                seg_point_distance(from, to, c) - r < margin_m
+            })
+        })
+        .map(|e| e.id)
+        .collect()
+}
+
 /// The segments of `rest`, flown from `t` in `rest_time_s` (spread along it by length), each
 /// with the mission time at its middle; none when the path has no length or no finite time.
 fn timed_segments(rest: &[Vec3], t: f64, rest_time_s: f64) -> Vec<(Vec3, Vec3, f64)> {
@@ -1612,6 +1643,38 @@ mod tests {
         assert_eq!(threats_ahead(&both, &rest, 100.0, 500.0, 320.0), vec![0]);
         assert!(threats_ahead(&both, &rest, 100.0, 500.0, 120.0).is_empty());
         assert!(threats_ahead(&both, &rest, 100.0, f64::NAN, 1e4).is_empty());
+    }
+
+    /// Obstacles near a straight 1000 m leg flown in 500 s from t = 100 s: one whose boundary
+    /// is 100 m off the leg threatens it within a 120 m margin, not within 80 m; one 300 m off
+    /// moving towards the leg at 1 m/s reaches it within the window; one 400 m behind the
+    /// leg's start, still, does not.
+    #[test]
+    fn a_leg_is_threatened_by_an_obstacle_predicted_near_it_while_it_is_flown() {
+        use armsp_environment::obstacles::ObstacleKind;
+        let estimate = |id, centre: Vec3, velocity: Vec3| ObstacleEstimate {
+            id,
+            kind: ObstacleKind::CurrentDriven,
+            centre,
+            velocity,
+            radius_m: 40.0,
+            sigma_m: 5.0,
+            sigma_growth_mps: 0.0,
+            sigma_diffusion: 0.0,
+            sensed_at_s: 100.0,
+            velocity_until_s: None,
+        };
+        let (a, b) = (Vec3::new(0.0, 0.0, 20.0), Vec3::new(1000.0, 0.0, 20.0));
+        let still = Vec3::zeros();
+        let near = estimate(1, Vec3::new(500.0, 150.0, 20.0), still);
+        let closing = estimate(2, Vec3::new(700.0, -300.0, 20.0), Vec3::new(0.0, 1.0, 0.0));
+        let behind = estimate(3, Vec3::new(-450.0, 0.0, 20.0), still);
+        let all = [near, closing, behind];
+        assert_eq!(leg_threats(&all, a, b, 100.0, 500.0, 120.0), vec![1, 2]);
+        assert_eq!(leg_threats(&all, a, b, 100.0, 500.0, 80.0), vec![2]);
+        // Over a 100 s window the closing one is still 200 m off the leg.
+        assert!(leg_threats(&all, a, b, 100.0, 100.0, 80.0).is_empty());
+        assert_eq!(leg_threats(&[near], a, b, 100.0, f64::NAN, 120.0), vec![1]);
     }
 
     /// How long obstacles stay across a straight 1000 m path flown in 500 s from t = 100 s:

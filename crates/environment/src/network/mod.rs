@@ -640,6 +640,40 @@ impl Network {
         dist
     }
 
+    /// The fastest time from `from` to `to` over the edges `usable(k)` allows (Dijkstra),
+    /// counting the edge times and the durations of the nodes entered (`to`'s included,
+    /// `from`'s not); `INFINITY` when no such way exists.
+    pub fn fastest_time_between(
+        &self,
+        from: usize,
+        to: usize,
+        usable: impl Fn(usize) -> bool,
+    ) -> f64 {
+        let mut dist = vec![f64::INFINITY; self.nodes.len()];
+        let mut heap = BinaryHeap::new();
+        dist[from] = 0.0;
+        heap.push(HeapItem(0.0, from));
+        while let Some(HeapItem(d, u)) = heap.pop() {
+            if u == to {
+                return d;
+            }
+            if d > dist[u] {
+                continue;
+            }
+            for &(v, k) in &self.adjacency[u] {
+                if !usable(k) {
+                    continue;
+                }
+                let nd = d + self.edges[k].time_s + self.node_time(v);
+                if nd < dist[v] {
+                    dist[v] = nd;
+                    heap.push(HeapItem(nd, v));
+                }
+            }
+        }
+        f64::INFINITY
+    }
+
     /// Shortest route time from start to destination (node durations of start and
     /// destination included), `INFINITY` when they are not connected. For a closed tour this
     /// is 0 (the tour that never leaves).

@@ -67,6 +67,19 @@ fn shortest_times_include_node_durations() {
 }
 
 #[test]
+fn fastest_time_between_goes_round_an_unusable_edge() {
+    let net = Network::from_file(&tiny_file()).unwrap();
+    let direct = net.edge_between(0, 2).unwrap();
+    // Direct 350 s; without it through node 1: 250 + 10 + 270 s; from node 1 back to 0 the
+    // start's duration (none) counts, node 1's does not.
+    assert!((net.fastest_time_between(0, 2, |_| true) - 350.0).abs() < 1e-9);
+    assert!((net.fastest_time_between(0, 2, |k| k != direct) - 530.0).abs() < 1e-9);
+    assert!((net.fastest_time_between(1, 0, |_| true) - 250.0).abs() < 1e-9);
+    assert_eq!(net.fastest_time_between(0, 0, |_| false), 0.0);
+    assert!(net.fastest_time_between(0, 2, |_| false).is_infinite());
+}
+
+#[test]
 fn round_trips_json_and_toml() {
     let net = Network::from_file(&tiny_file()).unwrap();
     let back: NetworkFile = serde_json::from_str(&net.to_json()).unwrap();
