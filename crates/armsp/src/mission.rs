@@ -1223,14 +1223,9 @@ impl<'a> Synchron<'a> {
             match self.commit_late(&r.route) {
                 Some(l) if l > 0.0 => avoid = net0.edge_between(r.route[0], r.route[1]),
                 _ => {
-                    found = Some(task_record(
-                        &net0,
-                        self.elapsed,
-                        why.clone(),
-                        (&r, within),
-                        remaining,
-                    ))
-                    .map(|rec| (rec, r.route, false));
+                    let rec =
+                        task_record(&net0, self.elapsed, why.clone(), (&r, within), remaining);
+                    found = Some((rec, r.route, false));
                     break;
                 }
             }
