@@ -82,9 +82,10 @@ pub struct MissionConfig {
     /// Synchron asks whether the vehicle would still be home by the end of the budget were
     /// the leg found blocked — flown out and back for `contingency_turn_back` of its expected
     /// time, then the fastest way home without its edge. When it would not, the TAR plans
-    /// again from the waypoint within a budget cut by the shortfall, and the first route
-    /// whose first leg keeps a way home (else the fastest way home, when its first leg does)
-    /// replaces the route; when none does, the route stays (issue #9's late arrivals:
+    /// again from the waypoint without the leg's edge, and the first route that fits the
+    /// budget less the reserve and whose first leg keeps a way home (else the fastest way home
+    /// without the edge, when it does) replaces the route; when none does, the route stays
+    /// (issue #9's late arrivals:
     /// obstacles found across the way near the end; docs/MODEL.md "A way home for a
     /// threatened leg"). Off by default: over 3000 chapter-5 worlds it did not lower the late
     /// arrivals (16 → 18) and cost 1.9 % of the weight.
@@ -984,22 +985,16 @@ impl<'a> Synchron<'a> {
             return false;
         }
         // Reachability is all that is asked (the way home of `home_from` may use traversed
-        // edges too): a search over the edges neither blocked nor `k`.
-        let mut seen = vec![false; net0.node_count()];
-        let mut stack = vec![from];
-        seen[from] = true;
-        while let Some(u) = stack.pop() {
-            if u == net0.destination {
-                return true;
-            }
-            for &(v, e) in net0.neighbours(u) {
-                if e != k && !seen[v] && !self.removed.contains(&e) {
-                    seen[v] = true;
-                    stack.push(v);
-                }
-            }
-        }
-        false
+        // edges too).
+        self.home_time_without(net0, from, k).is_finite()
+    }
+
+    /// The fastest time home from `from` on `net` over the edges neither `k` nor found
+    /// blocked (traversed ones allowed), `INFINITY` when there is none.
+    fn home_time_without(&self, net: &Network, from: usize, k: usize) -> f64 {
+        net.fastest_time_between(from, net.destination, |e| {
+            e != k && !self.removed.contains(&e)
+        })
     }
 
     /// The fraction of the budget the TAR keeps in reserve: `mission.reserve_fraction`, or,
@@ -1169,8 +1164,7 @@ impl<'a> Synchron<'a> {
         if threats.is_empty() {
             return None;
         }
-        let home =
-            net.fastest_time_between(i, net.destination, |e| e != k && !self.removed.contains(&e));
+        let home = self.home_time_without(&net, i, k);
         let left = net.budget_s - self.elapsed;
         home.is_finite()
             .then_some(self.setup.mission.contingency_turn_back * leg + home - left)
@@ -1182,8 +1176,9 @@ impl<'a> Synchron<'a> {
     /// leg's edge (and without the next one's when it is threatened too, at most
     /// [`CONTINGENCY_TRIES`] edges), then the fastest way home without them is tried; the
     /// first that is expected to end within the budget less the reserve and whose first leg
-    /// keeps a way home replaces the route, and when none does the route stays. The edges are left out of that re-plan only. `Some(Continue)` when the route was
-    /// replaced, `None` when the leg is to be flown (checked once per waypoint).
+    /// keeps a way home replaces the route, and when none does the route stays. The edges are
+    /// left out of that re-plan only. `Some(Continue)` when the route was replaced, `None`
+    /// when the leg is to be flown (checked once per waypoint).
     fn check_contingency(&mut self, i: usize) -> Option<Flow> {
         if !self.setup.mission.contingency
             || self.heading_home
@@ -1231,7 +1226,8 @@ impl<'a> Synchron<'a> {
             }
         }
         if found.is_none() {
-            let todo = self.routing_net().with_node_tasks_done(&self.visited);
+            let net = self.routing_net();
+            let todo = net.clone().with_node_tasks_done(&self.visited);
             found = self
                 .home_from(i)
                 .filter(|home| {
@@ -1239,7 +1235,7 @@ impl<'a> Synchron<'a> {
                         && !self.commit_late(home).is_some_and(|l| l > 0.0)
                 })
                 .map(|home| {
-                    let rec = home_record(&self.routing_net(), self.elapsed, why, &home, remaining);
+                    let rec = home_record(&net, self.elapsed, why, &home, remaining);
                     (rec, home, true)
                 });
         }
