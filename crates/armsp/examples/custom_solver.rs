@@ -7,6 +7,10 @@
 //! termination, the convergence history) comes from the [`Context`] the `Executor` hands it;
 //! the solver may also stop itself (`Solver::converged`) when its step has collapsed.
 //!
+//! A constructive solver of one's own runs on the same executor: a greedy randomised
+//! construction (GRASP's first phase) over any [`Construction`], here the TAR's routes built
+//! waypoint by waypoint, beside the built-in ant colony.
+//!
 //! `cargo run --release -p armsp --example custom_solver`
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stdout)]
 
@@ -14,7 +18,8 @@ use armsp::ArmspConfig;
 use armsp::mission::{MissionSetup, Solvers, run_mission};
 use armsp_metaheur::population::{initial_points, ranking, standard_normal};
 use armsp_metaheur::testfns::{TestFn, TestProblem};
-use armsp_metaheur::{Context, Executor, MetaheurError, Solver, Termination};
+use armsp_metaheur::aco::{Ant, Construction};
+use armsp_metaheur::{Constructive, Context, Executor, MetaheurError, Solver, Termination};
 use armsp_orpp::scenario::{ScenarioFile, ScenarioWorld};
 use armsp_orpp::{LegRequest, OrppAlgorithm, execute_leg};
 use armsp_tar::{Algorithm, Planner};
@@ -113,6 +118,68 @@ impl Solver for OnePlusLambda {
     }
 }
 
+/// Greedy randomised construction: each of `ants` per iteration extends its partial solution
+/// with a component drawn uniformly from the `rcl` candidates of highest heuristic (the
+/// restricted candidate list), until complete or stuck.
+struct Grasp {
+    ants: usize,
+    rcl: usize,
+    costs: Vec<f64>,
+}
+
+impl<C: Construction> Solver<Constructive<C>> for Grasp {
+    fn name(&self) -> &str {
+        "grasp"
+    }
+    fn validate(&self, _components: usize) -> Result<(), MetaheurError> {
+        if self.ants == 0 || self.rcl == 0 {
+            return Err(MetaheurError::param("grasp", "0", "ants and rcl ≥ 1"));
+        }
+        Ok(())
+    }
+    fn init(&mut self, ctx: &mut Context<'_, Constructive<C>>) {
+        self.step(ctx);
+    }
+    fn step(&mut self, ctx: &mut Context<'_, Constructive<C>>) {
+        let problem = ctx.problem();
+        let n = ctx.evals_left().map_or(self.ants, |left| left.min(self.ants));
+        let mut ants = Vec::with_capacity(n);
+        for rng in &mut ctx.fork(n) {
+            let (mut state, first) = problem.start();
+            let mut trail = vec![first];
+            let mut cands = Vec::new();
+            while !problem.is_complete(&state) {
+                cands.clear();
+                problem.candidates(&state, &mut cands);
+                cands.sort_by(|a, b| b.heuristic.total_cmp(&a.heuristic));
+                // The first pick of the list that the problem's final check accepts.
+                cands.truncate(self.rcl);
+                let mut pick = None;
+                while !cands.is_empty() {
+                    let k = armsp_metaheur::population::index(rng, cands.len());
+                    let c = cands.swap_remove(k).component;
+                    if problem.accept(&state, c) {
+                        pick = Some(c);
+                        break;
+                    }
+                }
+                let Some(c) = pick else { break };
+                problem.extend(&mut state, c);
+                trail.push(c);
+            }
+            ants.push(Ant {
+                solution: problem.finish(state),
+                trail,
+            });
+        }
+        self.costs = vec![0.0; ants.len()];
+        ctx.evaluate(&mut ants, &mut self.costs);
+    }
+    fn population_costs(&self) -> &[f64] {
+        &self.costs
+    }
+}
+
 fn main() {
     // 1. metaheur alone: 10-D Rastrigin, 20 000 evaluations.
     let rastrigin = TestProblem::new(TestFn::Rastrigin, 10).unwrap();
@@ -144,6 +211,17 @@ fn main() {
         pso.metrics.weight,
         pso.metrics.time_s,
         net.budget_s
+    );
+    let grasp = Grasp {
+        ants: 70,
+        rcl: 3,
+        costs: Vec::new(),
+    };
+    let g = planner.plan_constructive("grasp", grasp, 1).unwrap();
+    let aco = planner.plan(Algorithm::Aco, 1).unwrap();
+    println!(
+        "TAR: GRASP route cost {:.4} (weight {:.1}, {} evaluations); built-in ACO {:.4} (weight {:.1}, {} evaluations)",
+        g.cost, g.metrics.weight, g.evals, aco.cost, aco.metrics.weight, aco.evals
     );
 
     // 3. The ORPP: scenario 1's leg planned, flown and re-planned with ES solvers; the factory

@@ -2,17 +2,47 @@
 //!
 //! A [`Construction`] problem supplies the construction steps — the components that may follow
 //! a partial solution and their heuristic desirability η, how a component extends the partial
-//! solution, and how a complete one is finished and costed. The framework owns the pheromone
-//! matrix τ over pairs of components, the exponents α and β (decayed each iteration),
-//! evaporation and deposit.
-
-use std::time::Instant;
+//! solution, how a partial solution becomes a solution, and how that is costed. [`Aco`] is a
+//! [`Solver`] over such a problem ([`Executor::construction`](crate::Executor::construction)):
+//! it owns the pheromone matrix τ over pairs of components, the exponents α and β (decayed
+//! each iteration), evaporation and deposit; the [`Executor`](crate::Executor) owns the run —
+//! termination, the evaluation budget, warm starts, observers and the result — as for every
+//! other solver.
+//!
+//! ```
+//! use armsp_metaheur::aco::{Aco, AcoConfig, Ant, Candidate, Construction};
+//! use armsp_metaheur::{Executor, Termination};
+//! /// Pick 3 of the numbers 0..6, each once; the cost is their sum.
+//! struct Three;
+//! impl Construction for Three {
+//!     type State = Vec<usize>;
+//!     type Solution = Vec<usize>;
+//!     fn components(&self) -> usize { 7 }
+//!     fn start(&self) -> (Vec<usize>, usize) { (Vec::new(), 6) }
+//!     fn candidates(&self, s: &Vec<usize>, out: &mut Vec<Candidate>) {
+//!         out.extend((0..6).filter(|c| !s.contains(c))
+//!             .map(|c| Candidate { component: c, heuristic: 1.0 / (1.0 + c as f64) }));
+//!     }
+//!     fn extend(&self, s: &mut Vec<usize>, c: usize) { s.push(c) }
+//!     fn is_complete(&self, s: &Vec<usize>) -> bool { s.len() == 3 }
+//!     fn finish(&self, s: Vec<usize>) -> Vec<usize> { s }
+//!     fn evaluate(&self, ant: &mut Ant<Vec<usize>>) -> f64 {
+//!         ant.solution.iter().sum::<usize>() as f64
+//!     }
+//! }
+//! let run = Executor::construction(&Three, Aco::new(AcoConfig { ants: 10, ..Default::default() }))
+//!     .termination(Termination::iterations(20))
+//!     .seed(1)
+//!     .run()?;
+//! assert_eq!(run.best_cost, 3.0); // 0 + 1 + 2
+//! # Ok::<(), armsp_metaheur::MetaheurError>(())
+//! ```
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{MetaheurError, check_population, check_range};
-use crate::executor::{IterRecord, StopReason, Termination};
-use crate::rng::{self, Rng};
+use crate::executor::{Constructive, Context, Solver};
+use crate::rng::Rng;
 
 /// A component that may extend a partial solution, with its heuristic desirability η > 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -23,16 +53,15 @@ pub struct Candidate {
     pub heuristic: f64,
 }
 
-/// A finished ant: its solution, cost and the component trail to reinforce.
+/// A point of a constructive run: a solution and the trail of components the pheromone
+/// reinforces for it.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Finished<S> {
+pub struct Ant<S> {
     /// The solution.
     pub solution: S,
-    /// Its cost (lower is better; non-finite counts as worst).
-    pub cost: f64,
-    /// Components to reinforce, in order; `None` reinforces the trail the ant walked (return
-    /// `Some` when finishing changed the solution, e.g. after a local improvement).
-    pub trail: Option<Vec<usize>>,
+    /// Components to reinforce, in order: the trail the ant walked, unless
+    /// [`Construction::evaluate`] changed the solution and rewrote it.
+    pub trail: Vec<usize>,
 }
 
 /// A problem solved by constructing solutions component by component.
@@ -40,7 +69,7 @@ pub trait Construction: Sync {
     /// A partial solution.
     type State: Clone + Send;
     /// A complete solution.
-    type Solution: Clone + Send;
+    type Solution: Clone + Send + PartialEq;
 
     /// Number of components (the pheromone matrix is `components × components`).
     fn components(&self) -> usize;
@@ -53,7 +82,13 @@ pub trait Construction: Sync {
     /// Whether the partial solution is complete.
     fn is_complete(&self, state: &Self::State) -> bool;
     /// Turns a partial solution (complete, or stuck without candidates) into a solution.
-    fn finish(&self, state: Self::State, trail: &[usize]) -> Finished<Self::Solution>;
+    fn finish(&self, state: Self::State) -> Self::Solution;
+    /// The cost of an ant's solution (lower is better; non-finite counts as worst) — the
+    /// run's evaluation, counted and budgeted by the [`Executor`](crate::Executor). It may
+    /// improve the solution (a local search, written back as a continuous problem's
+    /// [`cost_mut`](crate::Problem::cost_mut) is), and should then set `ant.trail` to the
+    /// components of the improved one. It must be deterministic in the ant.
+    fn evaluate(&self, ant: &mut Ant<Self::Solution>) -> f64;
     /// Whether τ(a, b) and τ(b, a) are one value (undirected problems).
     fn symmetric(&self) -> bool {
         true
@@ -137,38 +172,33 @@ impl AcoConfig {
     }
 }
 
-/// The outcome of an ACO run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct AcoResult<S> {
-    /// Best solution found.
-    pub best: S,
-    /// Its cost.
-    pub best_cost: f64,
-    /// Ants constructed (each is one evaluation).
-    pub evals: usize,
-    /// Iterations after the first colony.
-    pub iterations: usize,
-    /// Why the run stopped.
-    pub stop: StopReason,
-    /// Best and mean cost per iteration.
-    pub history: Vec<IterRecord>,
-    /// Wall time, seconds.
-    pub wall_s: f64,
-    /// CPU time of the calling thread, seconds.
-    pub cpu_s: f64,
-}
-
-/// The ACO framework.
+/// The ant colony: a [`Solver`] over any [`Construction`]. Each iteration builds
+/// [`AcoConfig::ants`] ants (fewer when the evaluation budget runs out; in parallel when the
+/// run is), each picking its next component with probability ∝ τ^α η^β (3-6); the run
+/// evaluates them, then τ evaporates and the iteration's best ant — and with
+/// [`AcoConfig::elitist`] the best so far — deposit on their trails (3-7). Warm starts are
+/// evaluated before the first colony and count as ants found earlier: the best of them is the
+/// elitist deposit's until an ant does better.
 #[derive(Debug, Clone, Default)]
 pub struct Aco {
     /// Parameters.
     pub config: AcoConfig,
-    /// Construct ants in parallel (results do not depend on the thread count).
-    pub parallel: bool,
+    state: Option<Colony>,
+}
+
+/// What the colony carries from one iteration to the next.
+#[derive(Debug, Clone)]
+struct Colony {
+    tau: Pheromone,
+    alpha: f64,
+    beta: f64,
+    /// The last colony's costs.
+    costs: Vec<f64>,
 }
 
 /// The pheromone matrix. Most pairs are never reinforced and share one "background" value,
 /// so τ^α is computed once for all of them and separately only for the reinforced pairs.
+#[derive(Debug, Clone)]
 struct Pheromone {
     n: usize,
     tau: Vec<f64>,
@@ -235,12 +265,13 @@ impl Pheromone {
     }
 }
 
+/// One ant's walk (3-6), finished into a solution (not yet evaluated).
 fn construct<P: Construction>(
     problem: &P,
     tau: &Pheromone,
     beta: f64,
     rng: &mut Rng,
-) -> (Finished<P::Solution>, Vec<usize>) {
+) -> Ant<P::Solution> {
     let (mut state, first) = problem.start();
     let mut trail = vec![first];
     let mut cands = Vec::new();
@@ -274,165 +305,134 @@ fn construct<P: Construction>(
         problem.extend(&mut state, c);
         trail.push(c);
     }
-    let f = problem.finish(state, &trail);
-    let mut f = f;
-    if !f.cost.is_finite() {
-        f.cost = f64::INFINITY;
+    Ant {
+        solution: problem.finish(state),
+        trail,
     }
-    (f, trail)
 }
 
 impl Aco {
-    /// An ACO with these parameters, ants constructed in parallel when the `parallel`
-    /// feature is on.
+    /// An ACO with these parameters.
     pub fn new(config: AcoConfig) -> Self {
         Aco {
             config,
-            parallel: cfg!(feature = "parallel"),
+            state: None,
         }
     }
 
-    /// Runs the colony on `problem`.
-    pub fn run<P: Construction>(
-        &self,
-        problem: &P,
-        termination: &Termination,
-        seed: u64,
-    ) -> Result<AcoResult<P::Solution>, MetaheurError> {
+    /// Builds one colony from `ctx`'s streams, lets the run evaluate it, and updates τ (3-7).
+    fn colony<C: Construction>(&mut self, ctx: &mut Context<'_, Constructive<C>>) {
+        let Some(col) = self.state.as_mut() else {
+            return;
+        };
         let c = &self.config;
-        c.validate()?;
-        if termination.max_iterations.is_none()
-            && termination.max_evals.is_none()
-            && termination.max_time.is_none()
-        {
-            return Err(MetaheurError::Termination(
-                "set max_iterations, max_evals or max_time".into(),
-            ));
+        let problem = ctx.problem();
+        let ants = ctx.evals_left().map_or(c.ants, |left| c.ants.min(left));
+        let mut streams = ctx.fork(ants);
+        col.tau.refresh(col.alpha);
+        let mut built = build(problem, &col.tau, col.beta, &mut streams, ctx.parallel());
+        let mut costs = vec![0.0; built.len()];
+        ctx.evaluate(&mut built, &mut costs);
+        // The iteration's best: the first of the least cost.
+        let mut it_best: Option<usize> = None;
+        for (k, cost) in costs.iter().enumerate() {
+            if it_best.is_none_or(|b| *cost < costs[b]) {
+                it_best = Some(k);
+            }
         }
-        let n = problem.components();
-        let started = Instant::now();
-        let cpu0 = cpu_time::ThreadTime::try_now().ok();
-        let mut master = rng::seeded(seed);
-        let mut tau = Pheromone::new(n, c.tau0);
-        let (mut alpha, mut beta) = (c.alpha, c.beta);
-        let mut best: Option<(P::Solution, f64, Vec<usize>)> = None;
-        let mut evals = 0usize;
-        let mut history = Vec::new();
-        let mut iteration = 0usize;
-        let stop = loop {
-            // Ants of this colony (fewer when the evaluation budget runs out).
-            let ants = match termination.max_evals {
-                Some(m) => c.ants.min(m.saturating_sub(evals)),
-                None => c.ants,
-            };
-            let mut streams = rng::fork(&mut master, ants);
-            tau.refresh(alpha);
-            let colony: Vec<(Finished<P::Solution>, Vec<usize>)> =
-                self.build(problem, &tau, beta, &mut streams);
-            evals += colony.len();
-            let mut it_best: Option<usize> = None;
-            for (k, (f, _)) in colony.iter().enumerate() {
-                if it_best.is_none_or(|b| f.cost < colony[b].0.cost) {
-                    it_best = Some(k);
+        if let Some(k) = it_best {
+            col.tau
+                .evaporate_and_clamp(1.0 - c.evaporation, c.tau_min, c.tau_max);
+            deposit(
+                &mut col.tau,
+                &built[k].trail,
+                c.deposit,
+                problem.symmetric(),
+            );
+            if c.elitist {
+                if let Some((b, _)) = ctx.best_point() {
+                    deposit(&mut col.tau, &b.trail, c.deposit, problem.symmetric());
                 }
             }
-            if let Some(k) = it_best {
-                let (f, walked) = &colony[k];
-                if best.as_ref().is_none_or(|b| f.cost < b.1) {
-                    best = Some((
-                        f.solution.clone(),
-                        f.cost,
-                        f.trail.clone().unwrap_or_else(|| walked.clone()),
-                    ));
-                }
-                // (3-7): evaporate, then the best ants deposit.
-                tau.evaporate_and_clamp(1.0 - c.evaporation, c.tau_min, c.tau_max);
-                let trail = f.trail.clone().unwrap_or_else(|| walked.clone());
-                self.deposit(&mut tau, &trail, problem.symmetric());
-                if c.elitist {
-                    if let Some((_, _, bt)) = &best {
-                        self.deposit(&mut tau, bt, problem.symmetric());
-                    }
-                }
-                tau.clamp(c.tau_min, c.tau_max);
-            }
-            let finite: Vec<f64> = colony
-                .iter()
-                .map(|(f, _)| f.cost)
-                .filter(|v| v.is_finite())
-                .collect();
-            let mean = if finite.is_empty() {
-                f64::INFINITY
-            } else {
-                finite.iter().sum::<f64>() / finite.len() as f64
-            };
-            history.push(IterRecord {
-                iteration,
-                evals,
-                best: best.as_ref().map_or(f64::INFINITY, |b| b.1),
-                mean,
-            });
-            alpha *= c.exponent_decay;
-            beta *= c.exponent_decay;
-            let bests: Vec<f64> = history.iter().map(|r| r.best).collect();
-            if let Some(stop) =
-                termination.check(iteration, evals, ants == 0, started.elapsed(), &bests)
-            {
-                break stop;
-            }
-            iteration += 1;
-        };
-        let Some((solution, cost, _)) = best else {
-            return Err(MetaheurError::Termination(
-                "the budget allowed no ant at all".into(),
-            ));
-        };
-        let cpu_s = match (cpu0, cpu_time::ThreadTime::try_now().ok()) {
-            (Some(a), Some(b)) => b.duration_since(a).as_secs_f64(),
-            _ => 0.0,
-        };
-        Ok(AcoResult {
-            best: solution,
-            best_cost: cost,
-            evals,
-            iterations: iteration,
-            stop,
-            history,
-            wall_s: started.elapsed().as_secs_f64(),
-            cpu_s,
-        })
+            col.tau.clamp(c.tau_min, c.tau_max);
+        }
+        col.alpha *= c.exponent_decay;
+        col.beta *= c.exponent_decay;
+        col.costs = costs;
+    }
+}
+
+impl<C: Construction> Solver<Constructive<C>> for Aco {
+    fn name(&self) -> &str {
+        "aco"
     }
 
-    fn build<P: Construction>(
-        &self,
-        problem: &P,
-        tau: &Pheromone,
-        beta: f64,
-        streams: &mut [Rng],
-    ) -> Vec<(Finished<P::Solution>, Vec<usize>)> {
-        #[cfg(feature = "parallel")]
-        if self.parallel && streams.len() > 1 {
-            use rayon::prelude::*;
-            return streams
-                .par_iter_mut()
-                .map(|r| construct(problem, tau, beta, r))
-                .collect();
+    fn validate(&self, _components: usize) -> Result<(), MetaheurError> {
+        self.config.validate()
+    }
+
+    /// The warm starts (evaluated), then the first colony.
+    fn init(&mut self, ctx: &mut Context<'_, Constructive<C>>) {
+        let c = &self.config;
+        self.state = Some(Colony {
+            tau: Pheromone::new(ctx.problem().components(), c.tau0),
+            alpha: c.alpha,
+            beta: c.beta,
+            costs: Vec::new(),
+        });
+        let mut warm = ctx.warm_start().to_vec();
+        if !warm.is_empty() {
+            let mut costs = vec![0.0; warm.len()];
+            ctx.evaluate(&mut warm, &mut costs);
         }
-        streams
-            .iter_mut()
+        if ctx.evals_left() != Some(0) {
+            self.colony(ctx);
+        }
+    }
+
+    fn step(&mut self, ctx: &mut Context<'_, Constructive<C>>) {
+        self.colony(ctx);
+    }
+
+    fn population_costs(&self) -> &[f64] {
+        self.state.as_ref().map_or(&[], |c| &c.costs)
+    }
+}
+
+/// The ants of one colony, one per stream, built in parallel when `parallel` (and the
+/// `parallel` feature) is on; the result does not depend on the thread count.
+fn build<P: Construction>(
+    problem: &P,
+    tau: &Pheromone,
+    beta: f64,
+    streams: &mut [Rng],
+    parallel: bool,
+) -> Vec<Ant<P::Solution>> {
+    #[cfg(feature = "parallel")]
+    if parallel && streams.len() > 1 {
+        use rayon::prelude::*;
+        return streams
+            .par_iter_mut()
             .map(|r| construct(problem, tau, beta, r))
-            .collect()
+            .collect();
     }
+    let _ = parallel;
+    streams
+        .iter_mut()
+        .map(|r| construct(problem, tau, beta, r))
+        .collect()
+}
 
-    fn deposit(&self, tau: &mut Pheromone, trail: &[usize], symmetric: bool) {
-        let n = tau.n;
-        for w in trail.windows(2) {
-            let (a, b) = (w[0], w[1]);
-            if a < n && b < n {
-                tau.add(a * n + b, self.config.deposit);
-                if symmetric && a != b {
-                    tau.add(b * n + a, self.config.deposit);
-                }
+/// Adds `amount` on every pair of consecutive components of `trail` (both ways when
+/// `symmetric`).
+fn deposit(tau: &mut Pheromone, trail: &[usize], amount: f64, symmetric: bool) {
+    let n = tau.n;
+    for w in trail.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        if a < n && b < n {
+            tau.add(a * n + b, amount);
+            if symmetric && a != b {
+                tau.add(b * n + a, amount);
             }
         }
     }

@@ -4,14 +4,104 @@
 //! A [`Solver`] is `init` + `step` over its own explicit state; everything a solver needs from
 //! the run comes through the [`Context`]. Swapping PSO for DE is changing the value passed to
 //! [`Executor::new`].
+//!
+//! A run searches a [`Space`]: [`Continuous`] (a [`Problem`]'s box, points `Vec<f64>`: every
+//! population solver, and the default of every type here) or [`Constructive`] (a
+//! [`Construction`], points [`Ant`]s: the ant colony, [`Executor::construction`]). Both get
+//! the same termination, evaluation budget, warm starts, observers, history and result.
 
+use std::marker::PhantomData;
 use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
+use crate::aco::{Ant, Construction};
 use crate::error::MetaheurError;
 use crate::problem::{Bounds, Problem};
 use crate::rng::{self, Rng};
+
+/// The kind of space a run searches: the problem its solvers see ([`Context::problem`]) and
+/// the points they evaluate.
+pub trait Space {
+    /// A point of the space, as solvers hold and the run evaluates it.
+    type Point: Clone + Send + PartialEq;
+    /// The problem solvers see.
+    type Problem<'p>: ?Sized + Sync + 'p
+    where
+        Self: 'p;
+    /// The dimension a solver is checked against ([`Solver::validate`]).
+    fn dim(problem: &Self::Problem<'_>) -> usize;
+    /// Why `x` cannot seed a run ([`Executor::warm_start`]), if it cannot.
+    fn check_start(problem: &Self::Problem<'_>, x: &Self::Point) -> Result<(), String>;
+    /// Costs of `xs` into `out`; with `below`, each cost need only be exact when it is at or
+    /// below its bound ([`Context::evaluate_below`]). May move points to improved ones.
+    fn evaluate(
+        problem: &Self::Problem<'_>,
+        xs: &mut [Self::Point],
+        below: Option<&[f64]>,
+        out: &mut [f64],
+    );
+}
+
+/// Continuous search: points are `Vec<f64>` in a [`Problem`]'s bounds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Continuous;
+
+impl Space for Continuous {
+    type Point = Vec<f64>;
+    type Problem<'p> = dyn Problem + 'p;
+    fn dim(problem: &(dyn Problem + '_)) -> usize {
+        problem.bounds().dim()
+    }
+    fn check_start(problem: &(dyn Problem + '_), x: &Vec<f64>) -> Result<(), String> {
+        let dim = problem.bounds().dim();
+        if x.len() != dim {
+            return Err(format!("has {} values, the problem {dim}", x.len()));
+        }
+        if !problem.bounds().contains(x) {
+            return Err("lies outside the bounds".into());
+        }
+        Ok(())
+    }
+    fn evaluate(
+        problem: &(dyn Problem + '_),
+        xs: &mut [Vec<f64>],
+        below: Option<&[f64]>,
+        out: &mut [f64],
+    ) {
+        match below {
+            Some(b) => problem.cost_batch_below(xs, b, out),
+            None => problem.cost_batch(xs, out),
+        }
+    }
+}
+
+/// Constructive search over a [`Construction`] `C`: points are [`Ant`]s, solutions built
+/// component by component with the trail that built them.
+pub struct Constructive<C>(PhantomData<fn() -> C>);
+
+impl<C: Construction> Space for Constructive<C> {
+    type Point = Ant<C::Solution>;
+    type Problem<'p>
+        = C
+    where
+        Self: 'p;
+    fn dim(problem: &C) -> usize {
+        problem.components()
+    }
+    fn check_start(problem: &C, x: &Ant<C::Solution>) -> Result<(), String> {
+        let n = problem.components();
+        match x.trail.iter().find(|&&c| c >= n) {
+            Some(c) => Err(format!("its trail has component {c}, the problem {n}")),
+            None => Ok(()),
+        }
+    }
+    fn evaluate(problem: &C, xs: &mut [Ant<C::Solution>], _below: Option<&[f64]>, out: &mut [f64]) {
+        for (x, o) in xs.iter_mut().zip(out.iter_mut()) {
+            *o = problem.evaluate(x);
+        }
+    }
+}
 
 /// Stop when the best cost has stopped improving: after at least `window` iterations, the run
 /// ends when the best cost improved by no more than `rel_tol` (relative to its magnitude, at
@@ -245,13 +335,14 @@ impl<F: FnMut(&IterRecord)> Observer for F {
     }
 }
 
-/// The outcome of a run.
+/// The outcome of a run, its points of type `X` (`Vec<f64>` for a continuous run, an [`Ant`]
+/// for a constructive one).
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RunResult {
+pub struct RunResult<X = Vec<f64>> {
     /// Name of the solver.
     pub solver: String,
     /// Best point found.
-    pub best_x: Vec<f64>,
+    pub best_x: X,
     /// Its cost.
     pub best_cost: f64,
     /// Evaluations made.
@@ -269,34 +360,34 @@ pub struct RunResult {
     /// The best distinct points evaluated, cheapest first, with their costs — at most the
     /// number asked for with [`Executor::keep_best`] (empty otherwise). Only exact costs are
     /// ranked: a bounded evaluation that passed its bound is left out.
-    pub elite: Vec<(Vec<f64>, f64)>,
+    pub elite: Vec<(X, f64)>,
 }
 
-/// What a solver sees of the run.
-pub struct Context<'a> {
-    problem: &'a dyn Problem,
+/// What a solver sees of the run over a space `K` ([`Continuous`] unless said).
+pub struct Context<'a, K: Space + 'a = Continuous> {
+    problem: &'a K::Problem<'a>,
     rng: Rng,
-    warm_start: &'a [Vec<f64>],
-    termination: &'a Termination,
+    warm_start: Vec<K::Point>,
+    termination: Termination,
     parallel: bool,
     evals: usize,
     iteration: usize,
     exhausted: bool,
-    best_x: Vec<f64>,
+    best: Option<K::Point>,
     best_cost: f64,
     started: Instant,
-    elite: Elite,
+    elite: Elite<K::Point>,
     spread: Option<f64>,
 }
 
 /// The `k` cheapest distinct points evaluated so far, cheapest first.
-struct Elite {
+struct Elite<X> {
     k: usize,
-    items: Vec<(Vec<f64>, f64)>,
+    items: Vec<(X, f64)>,
 }
 
-impl Elite {
-    fn offer(&mut self, x: &[f64], c: f64) {
+impl<X: Clone + PartialEq> Elite<X> {
+    fn offer(&mut self, x: &X, c: f64) {
         if self.k == 0 || !c.is_finite() {
             return;
         }
@@ -313,12 +404,12 @@ impl Elite {
         {
             return;
         }
-        self.items.insert(at, (x.to_vec(), c));
+        self.items.insert(at, (x.clone(), c));
         self.items.truncate(self.k);
     }
 }
 
-impl<'a> Context<'a> {
+impl Context<'_> {
     /// The problem's bounds.
     pub fn bounds(&self) -> &Bounds {
         self.problem.bounds()
@@ -326,6 +417,22 @@ impl<'a> Context<'a> {
     /// The problem's dimension.
     pub fn dim(&self) -> usize {
         self.problem.bounds().dim()
+    }
+    /// Best point and cost so far (empty and `INFINITY` before any evaluation).
+    pub fn best(&self) -> (&[f64], f64) {
+        (self.best.as_deref().unwrap_or(&[]), self.best_cost)
+    }
+}
+
+impl<'a, K: Space + 'a> Context<'a, K> {
+    /// The problem the run is over.
+    pub fn problem(&self) -> &'a K::Problem<'a> {
+        self.problem
+    }
+    /// Whether the run evaluates in parallel ([`Executor::parallel`]); a solver that does
+    /// work of its own per individual (an ant's construction) may follow it.
+    pub fn parallel(&self) -> bool {
+        self.parallel
     }
     /// The master random stream; use [`fork`](Self::fork) for per-individual streams.
     pub fn rng(&mut self) -> &mut Rng {
@@ -336,8 +443,8 @@ impl<'a> Context<'a> {
         rng::fork(&mut self.rng, n)
     }
     /// Solutions to seed the initial population with.
-    pub fn warm_start(&self) -> &[Vec<f64>] {
-        self.warm_start
+    pub fn warm_start(&self) -> &[K::Point] {
+        &self.warm_start
     }
     /// How far around the warm starts the rest of the initial population is drawn, as a
     /// fraction of each bound's width (`None`: uniformly over the bounds).
@@ -352,9 +459,9 @@ impl<'a> Context<'a> {
     pub fn evals(&self) -> usize {
         self.evals
     }
-    /// Best point and cost so far (`INFINITY` before any evaluation).
-    pub fn best(&self) -> (&[f64], f64) {
-        (&self.best_x, self.best_cost)
+    /// Best point and its cost so far (`None` before any evaluation).
+    pub fn best_point(&self) -> Option<(&K::Point, f64)> {
+        self.best.as_ref().map(|x| (x, self.best_cost))
     }
     /// Evaluations left, if limited.
     pub fn evals_left(&self) -> Option<usize> {
@@ -365,7 +472,7 @@ impl<'a> Context<'a> {
     /// Fraction of the run done in `[0, 1]`: the largest of iterations, evaluations and time
     /// used relative to their limits. Schedules (inertia, damping) follow it.
     pub fn progress(&self) -> f64 {
-        let t = self.termination;
+        let t = &self.termination;
         let mut p: f64 = 0.0;
         if let Some(m) = t.max_iterations {
             p = p.max(self.iteration as f64 / m.max(1) as f64);
@@ -383,7 +490,7 @@ impl<'a> Context<'a> {
     /// ([`Problem::cost_mut`]). Non-finite costs become `INFINITY`. When the evaluation budget
     /// runs out part-way, the remaining points get `INFINITY` without being evaluated, and the
     /// run stops after this iteration.
-    pub fn evaluate(&mut self, xs: &mut [Vec<f64>], costs: &mut [f64]) {
+    pub fn evaluate(&mut self, xs: &mut [K::Point], costs: &mut [f64]) {
         self.evaluate_inner(xs, None, costs);
     }
 
@@ -392,12 +499,12 @@ impl<'a> Context<'a> {
     /// value `> bounds[i]`. Counted, budgeted and tracked for the best like
     /// [`evaluate`](Self::evaluate); a point beyond its bound costs more than its bound, which
     /// is never below the best so far when the bound is a cost already evaluated.
-    pub fn evaluate_below(&mut self, xs: &mut [Vec<f64>], bounds: &[f64], costs: &mut [f64]) {
+    pub fn evaluate_below(&mut self, xs: &mut [K::Point], bounds: &[f64], costs: &mut [f64]) {
         assert_eq!(xs.len(), bounds.len(), "one bound per point");
         self.evaluate_inner(xs, Some(bounds), costs);
     }
 
-    fn evaluate_inner(&mut self, xs: &mut [Vec<f64>], bounds: Option<&[f64]>, costs: &mut [f64]) {
+    fn evaluate_inner(&mut self, xs: &mut [K::Point], bounds: Option<&[f64]>, costs: &mut [f64]) {
         assert_eq!(xs.len(), costs.len(), "one cost slot per point");
         let n = match self.evals_left() {
             Some(left) => left.min(xs.len()),
@@ -417,9 +524,12 @@ impl<'a> Context<'a> {
             }
         }
         for (i, (x, c)) in xs[..n].iter().zip(&costs[..n]).enumerate() {
-            if *c < self.best_cost || self.best_x.is_empty() {
+            if *c < self.best_cost || self.best.is_none() {
                 self.best_cost = *c;
-                self.best_x.clone_from(x);
+                match &mut self.best {
+                    Some(b) => b.clone_from(x),
+                    None => self.best = Some(x.clone()),
+                }
             }
             if bounds.is_none_or(|b| *c <= b[i]) {
                 self.elite.offer(x, *c);
@@ -431,19 +541,16 @@ impl<'a> Context<'a> {
     }
 
     /// Evaluates one point (counted like any other).
-    pub fn evaluate_one(&mut self, x: &mut Vec<f64>) -> f64 {
+    pub fn evaluate_one(&mut self, x: &mut K::Point) -> f64 {
         let mut c = [0.0];
-        let mut batch = [std::mem::take(x)];
-        self.evaluate(&mut batch, &mut c);
-        *x = std::mem::take(&mut batch[0]);
+        self.evaluate(std::slice::from_mut(x), &mut c);
         c[0]
     }
 
-    fn batch(&self, xs: &mut [Vec<f64>], bounds: Option<&[f64]>, out: &mut [f64]) {
-        let eval = |x: &mut [Vec<f64>], b: Option<&[f64]>, o: &mut [f64]| match b {
-            Some(b) => self.problem.cost_batch_below(x, b, o),
-            None => self.problem.cost_batch(x, o),
-        };
+    fn batch(&self, xs: &mut [K::Point], bounds: Option<&[f64]>, out: &mut [f64]) {
+        let problem = self.problem;
+        let eval =
+            |x: &mut [K::Point], b: Option<&[f64]>, o: &mut [f64]| K::evaluate(problem, x, b, o);
         #[cfg(feature = "parallel")]
         if self.parallel && xs.len() > 1 {
             use rayon::prelude::*;
@@ -468,16 +575,17 @@ impl<'a> Context<'a> {
     }
 }
 
-/// A population-based optimiser over a [`Context`].
-pub trait Solver {
+/// An optimiser over a [`Context`] of a space `K` ([`Continuous`] unless said: the population
+/// solvers; the ant colony is a `Solver<Constructive<C>>`).
+pub trait Solver<K: Space = Continuous> {
     /// Short name, e.g. `"pso"`.
     fn name(&self) -> &str;
     /// Checks the solver's parameters for a problem of dimension `dim`.
     fn validate(&self, dim: usize) -> Result<(), MetaheurError>;
     /// Creates and evaluates the initial population (warm starts included).
-    fn init(&mut self, ctx: &mut Context<'_>);
+    fn init(&mut self, ctx: &mut Context<'_, K>);
     /// One iteration.
-    fn step(&mut self, ctx: &mut Context<'_>);
+    fn step(&mut self, ctx: &mut Context<'_, K>);
     /// Costs of the current population (for the mean in the history).
     fn population_costs(&self) -> &[f64];
     /// Whether the solver has nothing left to search (its step size collapsed, its population
@@ -489,17 +597,17 @@ pub trait Solver {
     }
 }
 
-impl<S: Solver + ?Sized> Solver for Box<S> {
+impl<K: Space, S: Solver<K> + ?Sized> Solver<K> for Box<S> {
     fn name(&self) -> &str {
         (**self).name()
     }
     fn validate(&self, dim: usize) -> Result<(), MetaheurError> {
         (**self).validate(dim)
     }
-    fn init(&mut self, ctx: &mut Context<'_>) {
+    fn init(&mut self, ctx: &mut Context<'_, K>) {
         (**self).init(ctx)
     }
-    fn step(&mut self, ctx: &mut Context<'_>) {
+    fn step(&mut self, ctx: &mut Context<'_, K>) {
         (**self).step(ctx)
     }
     fn population_costs(&self) -> &[f64] {
@@ -510,13 +618,14 @@ impl<S: Solver + ?Sized> Solver for Box<S> {
     }
 }
 
-/// Runs a solver on a problem.
-pub struct Executor<'a, S: Solver> {
-    problem: &'a dyn Problem,
+/// Runs a solver on a problem: [`new`](Executor::new) for a continuous one,
+/// [`construction`](Executor::construction) for a constructive one.
+pub struct Executor<'a, S, K: Space + 'a = Continuous> {
+    problem: &'a K::Problem<'a>,
     solver: S,
     termination: Termination,
     seed: u64,
-    warm_start: Vec<Vec<f64>>,
+    warm_start: Vec<K::Point>,
     parallel: bool,
     observers: Vec<Box<dyn Observer + 'a>>,
     keep_best: usize,
@@ -524,9 +633,23 @@ pub struct Executor<'a, S: Solver> {
 }
 
 impl<'a, S: Solver> Executor<'a, S> {
-    /// A run of `solver` on `problem` with the default termination (100 iterations), seed 0,
-    /// parallel evaluation when the `parallel` feature is on.
+    /// A run of `solver` on the continuous `problem` with the default termination (100
+    /// iterations), seed 0, parallel evaluation when the `parallel` feature is on.
     pub fn new(problem: &'a dyn Problem, solver: S) -> Self {
+        Executor::over(problem, solver)
+    }
+}
+
+impl<'a, C: Construction + 'a, S: Solver<Constructive<C>>> Executor<'a, S, Constructive<C>> {
+    /// A run of `solver` (the ant colony, [`Aco`](crate::Aco), or one of a user's own) on the
+    /// construction `problem`, with the defaults of [`new`](Executor::new).
+    pub fn construction(problem: &'a C, solver: S) -> Self {
+        Executor::over(problem, solver)
+    }
+}
+
+impl<'a, K: Space + 'a, S: Solver<K>> Executor<'a, S, K> {
+    fn over(problem: &'a K::Problem<'a>, solver: S) -> Self {
         Executor {
             problem,
             solver,
@@ -564,7 +687,7 @@ impl<'a, S: Solver> Executor<'a, S> {
         self
     }
     /// Seeds the initial population with these solutions.
-    pub fn warm_start(mut self, xs: Vec<Vec<f64>>) -> Self {
+    pub fn warm_start(mut self, xs: Vec<K::Point>) -> Self {
         self.warm_start = xs;
         self
     }
@@ -580,9 +703,8 @@ impl<'a, S: Solver> Executor<'a, S> {
     }
 
     /// Runs to termination.
-    pub fn run(mut self) -> Result<RunResult, MetaheurError> {
-        let bounds = self.problem.bounds();
-        let dim = bounds.dim();
+    pub fn run(mut self) -> Result<RunResult<K::Point>, MetaheurError> {
+        let dim = K::dim(self.problem);
         self.termination.validate()?;
         self.solver.validate(dim)?;
         if let Some(f) = self.spread {
@@ -591,30 +713,20 @@ impl<'a, S: Solver> Executor<'a, S> {
             }
         }
         for (i, w) in self.warm_start.iter().enumerate() {
-            if w.len() != dim {
-                return Err(MetaheurError::WarmStart {
-                    index: i,
-                    message: format!("has {} values, the problem {dim}", w.len()),
-                });
-            }
-            if !bounds.contains(w) {
-                return Err(MetaheurError::WarmStart {
-                    index: i,
-                    message: "lies outside the bounds".into(),
-                });
-            }
+            K::check_start(self.problem, w)
+                .map_err(|message| MetaheurError::WarmStart { index: i, message })?;
         }
         let cpu0 = cpu_time::ThreadTime::try_now().ok();
         let mut ctx = Context {
             problem: self.problem,
             rng: rng::seeded(self.seed),
-            warm_start: &self.warm_start,
-            termination: &self.termination,
+            warm_start: std::mem::take(&mut self.warm_start),
+            termination: self.termination.clone(),
             parallel: self.parallel,
             evals: 0,
             iteration: 0,
             exhausted: false,
-            best_x: Vec::new(),
+            best: None,
             best_cost: f64::INFINITY,
             started: Instant::now(),
             elite: Elite {
@@ -625,7 +737,7 @@ impl<'a, S: Solver> Executor<'a, S> {
         };
         let mut history = Vec::new();
         self.solver.init(&mut ctx);
-        let record = |ctx: &Context<'_>, costs: &[f64]| {
+        let record = |ctx: &Context<'_, K>, costs: &[f64]| {
             let finite: Vec<f64> = costs.iter().copied().filter(|c| c.is_finite()).collect();
             let mean = if finite.is_empty() {
                 f64::INFINITY
@@ -671,9 +783,15 @@ impl<'a, S: Solver> Executor<'a, S> {
             (Some(a), Some(b)) => b.duration_since(a).as_secs_f64(),
             _ => 0.0,
         };
+        let Some(best_x) = ctx.best else {
+            return Err(MetaheurError::Termination(format!(
+                "{} evaluated nothing before it stopped ({stop:?})",
+                self.solver.name()
+            )));
+        };
         Ok(RunResult {
             solver: self.solver.name().to_string(),
-            best_x: ctx.best_x,
+            best_x,
             best_cost: ctx.best_cost,
             evals: ctx.evals,
             iterations: ctx.iteration,

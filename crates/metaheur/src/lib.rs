@@ -40,12 +40,13 @@ pub mod pso;
 pub mod rng;
 pub mod testfns;
 
-pub use aco::{Aco, AcoConfig, Candidate, Construction, Finished};
+pub use aco::{Aco, AcoConfig, Ant, Candidate, Construction};
 pub use bbo::{Bbo, BboConfig};
 pub use de::{De, DeConfig, DonorScheme};
 pub use error::MetaheurError;
 pub use executor::{
-    Context, Executor, IterRecord, Observer, RunResult, Solver, Stagnation, StopReason, Termination,
+    Constructive, Context, Continuous, Executor, IterRecord, Observer, RunResult, Solver, Space,
+    Stagnation, StopReason, Termination,
 };
 pub use fa::{Fa, FaConfig};
 pub use ga::{Ga, GaConfig, MutationOp};

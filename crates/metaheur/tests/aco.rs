@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use armsp_metaheur::aco::*;
-use armsp_metaheur::{StopReason, Termination};
+use armsp_metaheur::{Constructive, Executor, StopReason, Termination};
 
 struct Circle {
     pts: Vec<(f64, f64)>,
@@ -61,26 +61,43 @@ impl Construction for Circle {
     fn is_complete(&self, s: &Vec<usize>) -> bool {
         s.len() == self.pts.len()
     }
-    fn finish(&self, s: Vec<usize>, _trail: &[usize]) -> Finished<Vec<usize>> {
+    fn finish(&self, s: Vec<usize>) -> Vec<usize> {
+        s
+    }
+    fn evaluate(&self, ant: &mut Ant<Vec<usize>>) -> f64 {
+        let s = &ant.solution;
         let len: f64 = s.windows(2).map(|w| self.d(w[0], w[1])).sum::<f64>()
             + self.d(*s.last().unwrap(), s[0]);
         self.finished.lock().unwrap().push(len);
-        Finished {
-            solution: s,
-            cost: len,
-            trail: None,
-        }
+        len
     }
+}
+
+fn colony(
+    p: &Circle,
+    config: AcoConfig,
+    t: Termination,
+    seed: u64,
+) -> Executor<'_, Aco, Constructive<Circle>> {
+    Executor::construction(p, Aco::new(config))
+        .termination(t)
+        .seed(seed)
 }
 
 #[test]
 fn finds_the_polygon() {
     let p = Circle::new(10);
-    let r = Aco::new(AcoConfig {
-        ants: 30,
-        ..Default::default()
-    })
-    .run(&p, &Termination::iterations(60), 1)
+    let r = colony(
+        &p,
+        AcoConfig {
+            ants: 30,
+            ..Default::default()
+        },
+        Termination::iterations(60),
+        1,
+    )
+    .parallel(false)
+    .run()
     .unwrap();
     assert!(
         (r.best_cost - p.optimum()).abs() < 1e-9,
@@ -111,13 +128,18 @@ fn deterministic_across_thread_counts_and_budget_exact() {
             .build()
             .unwrap()
             .install(|| {
-                Aco::new(AcoConfig::default())
-                    .run(&p, &Termination::iterations(20).with_max_evals(1000), 9)
-                    .unwrap()
+                colony(
+                    &p,
+                    AcoConfig::default(),
+                    Termination::iterations(20).with_max_evals(1000),
+                    9,
+                )
+                .run()
+                .unwrap()
             })
     };
     let (a, b) = (run(1), run(3));
-    assert_eq!(a.best, b.best);
+    assert_eq!(a.best_x, b.best_x);
     assert_eq!(a.history, b.history);
     assert_eq!(a.evals, 1000);
     assert_eq!(a.stop, StopReason::Evaluations);
@@ -126,14 +148,166 @@ fn deterministic_across_thread_counts_and_budget_exact() {
 #[test]
 fn invalid_evaporation_is_rejected() {
     let p = Circle::new(5);
-    let e = Aco::new(AcoConfig {
-        evaporation: 1.8,
-        ..Default::default()
-    })
-    .run(&p, &Termination::iterations(5), 0)
+    let e = colony(
+        &p,
+        AcoConfig {
+            evaporation: 1.8,
+            ..Default::default()
+        },
+        Termination::iterations(5),
+        0,
+    )
+    .run()
     .unwrap_err();
     assert!(
         e.to_string().contains("aco.evaporation") && e.to_string().contains("(0, 1]"),
         "{e}"
+    );
+}
+
+/// The polygon as an ant: the points in angular order, the trail that walked it.
+fn polygon(p: &Circle) -> Ant<Vec<usize>> {
+    let mut order: Vec<usize> = (0..p.pts.len()).collect();
+    order.sort_by(|&a, &b| {
+        let ang = |i: usize| {
+            p.pts[i]
+                .1
+                .atan2(p.pts[i].0)
+                .rem_euclid(std::f64::consts::TAU)
+        };
+        ang(a).total_cmp(&ang(b))
+    });
+    let at = order.iter().position(|&i| i == 0).unwrap();
+    order.rotate_left(at);
+    Ant {
+        trail: order.clone(),
+        solution: order,
+    }
+}
+
+#[test]
+fn the_colony_gets_what_the_executor_gives_every_solver() {
+    let p = Circle::new(12);
+    // Observers see every record of the history; the elite holds distinct ants, cheapest
+    // first; the stagnation stop ends the run.
+    let mut seen = Vec::new();
+    let r = colony(
+        &p,
+        AcoConfig {
+            ants: 20,
+            ..Default::default()
+        },
+        Termination::iterations(500).with_stagnation(armsp_metaheur::Stagnation::new(15, 0.0)),
+        4,
+    )
+    .keep_best(4)
+    .observe(|rec: &armsp_metaheur::IterRecord| seen.push(*rec))
+    .run()
+    .unwrap();
+    assert_eq!(r.stop, StopReason::Stagnation);
+    assert!(r.iterations < 500);
+    assert_eq!(seen, r.history);
+    assert_eq!(r.elite.len(), 4);
+    assert_eq!(r.elite[0].1, r.best_cost);
+    assert!(
+        r.elite
+            .windows(2)
+            .all(|w| w[0].1 <= w[1].1 && w[0].0 != w[1].0)
+    );
+    assert_eq!(r.solver, "aco");
+
+    // A warm start is evaluated before the first colony: the optimum given, the best after
+    // the initial colony is the optimum and the run counted it.
+    let opt = polygon(&p);
+    let w = colony(&p, AcoConfig::default(), Termination::iterations(3), 4)
+        .warm_start(vec![opt.clone()])
+        .run()
+        .unwrap();
+    assert!((w.history[0].best - p.optimum()).abs() < 1e-9);
+    assert_eq!(w.history[0].evals, AcoConfig::default().ants + 1);
+    // A warm start naming a component the problem does not have is refused.
+    let bad = Ant {
+        solution: vec![0, 99],
+        trail: vec![0, 99],
+    };
+    let e = colony(&p, AcoConfig::default(), Termination::iterations(3), 4)
+        .warm_start(vec![bad])
+        .run()
+        .unwrap_err();
+    assert!(e.to_string().contains("99"), "{e}");
+}
+
+/// A constructive solver of one's own on the same executor: each ant picks uniformly among
+/// the candidates (no pheromone, no heuristic).
+#[derive(Default)]
+struct RandomWalks {
+    costs: Vec<f64>,
+}
+
+impl<C: Construction> armsp_metaheur::Solver<Constructive<C>> for RandomWalks {
+    fn name(&self) -> &str {
+        "random-walks"
+    }
+    fn validate(&self, _dim: usize) -> Result<(), armsp_metaheur::MetaheurError> {
+        Ok(())
+    }
+    fn init(&mut self, ctx: &mut armsp_metaheur::Context<'_, Constructive<C>>) {
+        self.step(ctx);
+    }
+    fn step(&mut self, ctx: &mut armsp_metaheur::Context<'_, Constructive<C>>) {
+        let problem = ctx.problem();
+        let n = ctx.evals_left().map_or(8, |l| l.min(8));
+        let mut ants = Vec::new();
+        for rng in &mut ctx.fork(n) {
+            let (mut state, first) = problem.start();
+            let mut trail = vec![first];
+            let mut cands = Vec::new();
+            while !problem.is_complete(&state) {
+                cands.clear();
+                problem.candidates(&state, &mut cands);
+                if cands.is_empty() {
+                    break;
+                }
+                let c = cands[armsp_metaheur::population::index(rng, cands.len())].component;
+                problem.extend(&mut state, c);
+                trail.push(c);
+            }
+            ants.push(Ant {
+                solution: problem.finish(state),
+                trail,
+            });
+        }
+        self.costs = vec![0.0; ants.len()];
+        ctx.evaluate(&mut ants, &mut self.costs);
+    }
+    fn population_costs(&self) -> &[f64] {
+        &self.costs
+    }
+}
+
+#[test]
+fn a_constructive_solver_of_ones_own_runs_on_the_executor() {
+    let p = Circle::new(10);
+    let r = Executor::construction(&p, RandomWalks::default())
+        .termination(Termination::evaluations(100))
+        .seed(2)
+        .parallel(false)
+        .run()
+        .unwrap();
+    assert_eq!(r.evals, 100);
+    assert_eq!(r.stop, StopReason::Evaluations);
+    assert_eq!(p.finished.lock().unwrap().len(), 100);
+    // Every tour visits each point once; the colony does better than random walks.
+    let mut v = r.best_x.solution.clone();
+    v.sort();
+    assert_eq!(v, (0..10).collect::<Vec<_>>());
+    let aco = colony(&p, AcoConfig::default(), Termination::evaluations(100), 2)
+        .run()
+        .unwrap();
+    assert!(
+        aco.best_cost < r.best_cost,
+        "{} vs {}",
+        aco.best_cost,
+        r.best_cost
     );
 }

@@ -206,30 +206,29 @@ impl<'a> TarContext<'a> {
         self.objective.cost(t, w, self.budget, &self.scale)
     }
 
+    /// A decoded route's time, weight and cost as it is, without the improvement step; a
+    /// route that never reached the destination costs the dead end's cost.
+    pub fn costed(&self, d: Decoded) -> Evaluated {
+        let (t, w) = self.time_weight(&d.route);
+        Evaluated {
+            cost: if d.complete {
+                self.cost_of(t, w)
+            } else {
+                self.objective.dead_end_cost(&self.scale)
+            },
+            route: d.route,
+            time_s: t,
+            weight: w,
+            complete: d.complete,
+            improved: false,
+        }
+    }
+
     /// Evaluates a decoded route: improvement (memoised — the result depends on the route
     /// only, so the memo never changes a result) and cost.
     pub fn evaluate_route(&self, d: Decoded) -> Evaluated {
-        if !d.complete {
-            let (t, w) = self.time_weight(&d.route);
-            return Evaluated {
-                route: d.route,
-                time_s: t,
-                weight: w,
-                cost: self.objective.dead_end_cost(&self.scale),
-                complete: false,
-                improved: false,
-            };
-        }
-        if !self.improve {
-            let (t, w) = self.time_weight(&d.route);
-            return Evaluated {
-                cost: self.cost_of(t, w),
-                route: d.route,
-                time_s: t,
-                weight: w,
-                complete: true,
-                improved: false,
-            };
+        if !d.complete || !self.improve {
+            return self.costed(d);
         }
         let key: Vec<u32> = d.route.iter().map(|&v| v as u32).collect();
         if let Ok(m) = self.memo.lock() {

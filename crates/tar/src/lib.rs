@@ -5,9 +5,11 @@
 //! - [`route`]: the feasibility rules of §3.2.1 and a route's time, weight and tasks;
 //! - [`decode`]: priority vectors to routes, as the thesis does or budget-aware;
 //! - [`objective`]: the thesis's cost (3-5) and max-weight orienteering;
-//! - [`Planner`]: ACO, GA, BBO and PSO (and DE) through `metaheur` — or any solver implementing
-//!   [`armsp_metaheur::Solver`] — with an optional route-improvement step, and (feature `exact`) a
-//!   MILP reference that proves the max-weight optimum;
+//! - [`Planner`]: ACO, GA, BBO and PSO (and DE) through `metaheur`'s one executor — or any
+//!   solver implementing [`armsp_metaheur::Solver`], on priority vectors
+//!   ([`Planner::plan_with`]) or on routes built by ants ([`Planner::plan_constructive`]) —
+//!   with an optional route-improvement step, and (feature `exact`) a MILP reference that
+//!   proves the max-weight optimum;
 //! - [`reroute_network`]: the sub-problem the Synchron re-plans.
 //!
 //! ```

@@ -1,8 +1,8 @@
 //! The TAR planner: configuration, the built-in algorithms, any user solver, re-routing.
 
 use armsp_metaheur::{
-    Aco, AcoConfig, Bbo, BboConfig, De, DeConfig, Executor, Ga, GaConfig, IterRecord, MutationOp,
-    Pso, PsoConfig, Solver, Stagnation, Termination,
+    Aco, AcoConfig, Bbo, BboConfig, Constructive, De, DeConfig, Executor, Ga, GaConfig, IterRecord,
+    MutationOp, Pso, PsoConfig, Solver, Stagnation, Termination,
 };
 use serde::{Deserialize, Serialize};
 
@@ -420,27 +420,60 @@ impl<'a> Planner<'a> {
         self.finish(name, best, seed, stats)
     }
 
-    /// Runs the ant colony.
+    /// Runs the ant colony (on the same [`Executor`] as every other solver, with the
+    /// colony's own stagnation window `tar.aco_stagnation_window`).
     pub fn plan_aco(&self, seed: u64) -> Result<TarResult, TarError> {
+        self.plan_constructive_with(
+            "aco",
+            Aco::new(self.config.aco.clone()),
+            seed,
+            self.config.aco_stagnation_window,
+        )
+    }
+
+    /// Runs any constructive `metaheur` solver — a user's own included — on routes built
+    /// waypoint by waypoint by [`AntProblem`] (the decoder's feasibility mask, the route
+    /// improvement as its evaluation), then the polish, as [`plan_with`](Self::plan_with)
+    /// does for continuous solvers; the termination is the same (`tar.stagnation_window`).
+    pub fn plan_constructive<S>(
+        &self,
+        name: &str,
+        solver: S,
+        seed: u64,
+    ) -> Result<TarResult, TarError>
+    where
+        S: for<'c, 'n> Solver<Constructive<AntProblem<'c, 'n>>>,
+    {
+        self.plan_constructive_with(name, solver, seed, self.config.stagnation_window)
+    }
+
+    fn plan_constructive_with<S>(
+        &self,
+        name: &str,
+        solver: S,
+        seed: u64,
+        window: usize,
+    ) -> Result<TarResult, TarError>
+    where
+        S: for<'c, 'n> Solver<Constructive<AntProblem<'c, 'n>>>,
+    {
         let ctx = self.context();
         let problem = AntProblem::new(&ctx);
-        let aco = Aco {
-            config: self.config.aco.clone(),
-            parallel: self.config.parallel,
-        };
-        let r = aco.run(
-            &problem,
-            &self.termination(self.config.aco_stagnation_window),
-            seed,
-        )?;
+        let run = Executor::construction(&problem, solver)
+            .termination(self.termination(window))
+            .seed(seed)
+            .parallel(self.config.parallel)
+            .run()?;
+        // The best ant's route is already improved: its cost as it is.
+        let best = ctx.costed(run.best_x.solution);
         let mut stats = RunStats {
-            cpu_s: r.cpu_s,
-            wall_s: r.wall_s,
-            evals: r.evals,
-            history: r.history,
+            cpu_s: run.cpu_s,
+            wall_s: run.wall_s,
+            evals: run.evals,
+            history: run.history,
         };
-        let best = self.polish(&ctx, r.best, seed, &mut stats);
-        self.finish("aco", best, seed, stats)
+        let best = self.polish(&ctx, best, seed, &mut stats);
+        self.finish(name, best, seed, stats)
     }
 
     /// Proves the max-weight optimum (needs the `exact` feature).

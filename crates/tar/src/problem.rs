@@ -1,10 +1,10 @@
 //! The TAR as `metaheur` problems: priority vectors for the continuous solvers (GA, BBO, PSO
 //! and any user solver) and a construction for the ACO.
 
-use armsp_metaheur::aco::{Candidate, Construction, Finished};
+use armsp_metaheur::aco::{Ant, Candidate, Construction};
 use armsp_metaheur::{Bounds, MetaheurError, Problem};
 
-use crate::context::{Evaluated, TarContext};
+use crate::context::TarContext;
 use crate::decode::{Decoded, Decoder, Scratch};
 
 /// Lower bound of a priority (thesis §3.2.1: priorities in [−200, 100]).
@@ -78,7 +78,7 @@ impl<'c, 'n> AntProblem<'c, 'n> {
 
 impl Construction for AntProblem<'_, '_> {
     type State = AntState;
-    type Solution = Evaluated;
+    type Solution = Decoded;
 
     fn components(&self) -> usize {
         self.ctx.node_count()
@@ -146,18 +146,21 @@ impl Construction for AntProblem<'_, '_> {
         st.done
     }
 
-    fn finish(&self, st: AntState, _trail: &[usize]) -> Finished<Evaluated> {
+    fn finish(&self, st: AntState) -> Decoded {
         let complete = st.done || (self.ctx.closed && st.route.len() == 1);
-        let e = self.ctx.evaluate_route(Decoded {
+        Decoded {
             route: st.route,
             complete,
-        });
-        let trail = Some(e.route.clone());
-        Finished {
-            cost: e.cost,
-            solution: e,
-            trail,
         }
+    }
+
+    /// The route's cost after the improvement step ([`TarContext::evaluate_route`]); the ant
+    /// then holds the improved route, and its trail — what the pheromone reinforces — is it.
+    fn evaluate(&self, ant: &mut Ant<Decoded>) -> f64 {
+        let e = self.ctx.evaluate_route(ant.solution.clone());
+        ant.solution.route.clone_from(&e.route);
+        ant.trail = e.route;
+        e.cost
     }
 }
 

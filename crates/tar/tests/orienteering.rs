@@ -198,3 +198,37 @@ fn the_polish_never_loses_and_finds_better_routes() {
     }
     assert!(better >= 1, "the polish improved none of the 8 runs");
 }
+
+/// The colony runs on the `metaheur` executor like every other solver: `plan_constructive`
+/// with the built-in `Aco` and the general stagnation window is `plan_aco` with the colony's
+/// window set to it — the same route, history and evaluations — and a run with the window
+/// stops on it.
+#[test]
+fn the_colony_is_a_constructive_solver_on_the_shared_executor() {
+    let (_, net, _) = instances()
+        .into_iter()
+        .find(|(n, _, _)| n == "eil51-gen2-50")
+        .unwrap();
+    let window = 7;
+    let c = TarConfig {
+        stagnation_window: window,
+        aco_stagnation_window: window,
+        ..max_weight()
+    };
+    let planner = Planner::new(&net, c.clone()).unwrap();
+    let builtin = planner.plan(Algorithm::Aco, 3).unwrap();
+    let plugged = planner
+        .plan_constructive("aco", armsp_metaheur::Aco::new(c.aco.clone()), 3)
+        .unwrap();
+    assert_eq!(builtin.route, plugged.route);
+    assert_eq!(builtin.history, plugged.history);
+    assert_eq!(builtin.evals, plugged.evals);
+    let b: Vec<f64> = builtin.history.iter().map(|h| h.best).collect();
+    assert!(
+        b.len() < 101,
+        "stopped on its window: {} iterations",
+        b.len() - 1
+    );
+    assert_eq!(b[b.len() - 1], b[b.len() - 1 - window]);
+    route::check(&net, &builtin.route, false).unwrap();
+}
