@@ -16,9 +16,9 @@
 
 use armsp::ArmspConfig;
 use armsp::mission::{MissionSetup, Solvers, run_mission};
+use armsp_metaheur::aco::{Ant, Construction};
 use armsp_metaheur::population::{initial_points, ranking, standard_normal};
 use armsp_metaheur::testfns::{TestFn, TestProblem};
-use armsp_metaheur::aco::{Ant, Construction};
 use armsp_metaheur::{Constructive, Context, Executor, MetaheurError, Solver, Termination};
 use armsp_orpp::scenario::{ScenarioFile, ScenarioWorld};
 use armsp_orpp::{LegRequest, OrppAlgorithm, execute_leg};
@@ -142,7 +142,9 @@ impl<C: Construction> Solver<Constructive<C>> for Grasp {
     }
     fn step(&mut self, ctx: &mut Context<'_, Constructive<C>>) {
         let problem = ctx.problem();
-        let n = ctx.evals_left().map_or(self.ants, |left| left.min(self.ants));
+        let n = ctx
+            .evals_left()
+            .map_or(self.ants, |left| left.min(self.ants));
         let mut ants = Vec::with_capacity(n);
         for rng in &mut ctx.fork(n) {
             let (mut state, first) = problem.start();

@@ -201,6 +201,42 @@ fn main() {
         .unwrap();
     }
 
+    // 1b. A single run on thesis-style networks of 50 waypoints.
+    writeln!(md, "\n## A single run at 50 waypoints\n\nThesis-style networks as in the gap study but of exactly 50 waypoints, \
+        20 networks per task count (seeds 3000–3019, not used while building), objective max-weight, seed 1; the thread's CPU per run.\n").unwrap();
+    writeln!(
+        md,
+        "| tasks | aco median (max) ms | ga | bbo | pso |\n|---|---|---|---|---|"
+    )
+    .unwrap();
+    for tasks in [15usize, 30] {
+        let mut cpus: Vec<Vec<f64>> = vec![Vec::new(); 4];
+        for seed in 0..20u64 {
+            let cfg = NetworkConfig {
+                tasks,
+                waypoints_min: 50,
+                waypoints_max: 50,
+                ..Default::default()
+            };
+            let net = network::generate(&cfg, &map, 3000 + seed).unwrap();
+            let mut tc = base();
+            tc.objective.kind = ObjectiveKind::MaxWeight;
+            let planner = Planner::new(&net, tc).unwrap();
+            for (i, alg) in Algorithm::METAHEURISTICS.iter().enumerate() {
+                cpus[i].push(1e3 * planner.plan(*alg, 1).unwrap().cpu_s);
+            }
+        }
+        let cells: Vec<String> = cpus
+            .iter_mut()
+            .map(|c| {
+                let max = c.iter().copied().fold(0.0, f64::max);
+                format!("{:.1} ({:.1})", median(c), max)
+            })
+            .collect();
+        writeln!(md, "| {tasks} | {} |", cells.join(" | ")).unwrap();
+        println!("50 waypoints, {tasks} tasks: done");
+    }
+
     // 2. Figure 3.4: CPU time and cost against network size.
     writeln!(md, "\n## CPU time and cost against network size (thesis Figure 3.4)\n\n30 tasks, budget 3.42 × 10⁴ s (thesis ch. 3), objective (3-5), \
         5 networks per size (seeds 2000–2004), mean over networks; seed 1.\n").unwrap();

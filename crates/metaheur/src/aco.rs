@@ -100,6 +100,15 @@ pub trait Construction: Sync {
     fn accept(&self, _state: &Self::State, _component: usize) -> bool {
         true
     }
+
+    /// The heuristic η of every pair `(from, to)` whose η depends on nothing but the pair (a
+    /// graph whose edges carry it), as `(from, to, η)`; `None` (the default) when η depends on
+    /// the partial solution. With it, the colony raises each pair's η to β once per colony
+    /// instead of once per candidate per ant, and [`Candidate::heuristic`] is used only for
+    /// a pair the list leaves out — so it must give the same η as the list.
+    fn pair_heuristics(&self) -> Option<Vec<(usize, usize, f64)>> {
+        None
+    }
 }
 
 /// ACO parameters. `Default` is the thesis's TAR setting (§3.5): 70 ants, τ0 = 1.5, α = 1.5,
@@ -192,8 +201,24 @@ struct Colony {
     tau: Pheromone,
     alpha: f64,
     beta: f64,
+    /// The static η of the pairs [`Construction::pair_heuristics`] lists, as
+    /// `(from · n + to, η)`, and `eta_beta`, their η^β for the current β (NaN for the pairs
+    /// left out).
+    eta: Vec<(usize, f64)>,
+    eta_beta: Option<Vec<f64>>,
     /// The last colony's costs.
     costs: Vec<f64>,
+}
+
+impl Colony {
+    /// Raises the listed pairs' η to the current β.
+    fn refresh_eta(&mut self) {
+        if let Some(t) = &mut self.eta_beta {
+            for &(i, eta) in &self.eta {
+                t[i] = eta.max(1e-12).powf(self.beta);
+            }
+        }
+    }
 }
 
 /// The pheromone matrix. Most pairs are never reinforced and share one "background" value,
@@ -265,11 +290,13 @@ impl Pheromone {
     }
 }
 
-/// One ant's walk (3-6), finished into a solution (not yet evaluated).
+/// One ant's walk (3-6), finished into a solution (not yet evaluated). `eta_beta` holds η^β
+/// of the pairs with a static η (NaN for the others, whose candidates' η is raised here).
 fn construct<P: Construction>(
     problem: &P,
     tau: &Pheromone,
     beta: f64,
+    eta_beta: Option<&[f64]>,
     rng: &mut Rng,
 ) -> Ant<P::Solution> {
     let (mut state, first) = problem.start();
@@ -286,11 +313,15 @@ fn construct<P: Construction>(
         let last = *trail.last().unwrap_or(&first);
         weights.clear();
         // (3-6): p ∝ τ^α η^β over the candidates.
-        weights.extend(
-            cands
-                .iter()
-                .map(|c| tau.get_alpha(last, c.component) * c.heuristic.max(1e-12).powf(beta)),
-        );
+        let n = tau.n;
+        weights.extend(cands.iter().map(|c| {
+            let listed = eta_beta
+                .and_then(|t| t.get(last * n + c.component))
+                .copied()
+                .filter(|v| !v.is_nan());
+            let eta_b = listed.unwrap_or_else(|| c.heuristic.max(1e-12).powf(beta));
+            tau.get_alpha(last, c.component) * eta_b
+        }));
         let mut pick = None;
         while weights.iter().any(|w| *w > 0.0) {
             let k = crate::population::roulette(rng, &weights);
@@ -330,7 +361,15 @@ impl Aco {
         let ants = ctx.evals_left().map_or(c.ants, |left| c.ants.min(left));
         let mut streams = ctx.fork(ants);
         col.tau.refresh(col.alpha);
-        let mut built = build(problem, &col.tau, col.beta, &mut streams, ctx.parallel());
+        col.refresh_eta();
+        let mut built = build(
+            problem,
+            &col.tau,
+            col.beta,
+            col.eta_beta.as_deref(),
+            &mut streams,
+            ctx.parallel(),
+        );
         let mut costs = vec![0.0; built.len()];
         ctx.evaluate(&mut built, &mut costs);
         // The iteration's best: the first of the least cost.
@@ -374,10 +413,20 @@ impl<C: Construction> Solver<Constructive<C>> for Aco {
     /// The warm starts (evaluated), then the first colony.
     fn init(&mut self, ctx: &mut Context<'_, Constructive<C>>) {
         let c = &self.config;
+        let n = ctx.problem().components();
+        let eta: Option<Vec<(usize, f64)>> = ctx.problem().pair_heuristics().map(|pairs| {
+            pairs
+                .into_iter()
+                .filter(|&(a, b, _)| a < n && b < n)
+                .map(|(a, b, eta)| (a * n + b, eta))
+                .collect()
+        });
         self.state = Some(Colony {
-            tau: Pheromone::new(ctx.problem().components(), c.tau0),
+            tau: Pheromone::new(n, c.tau0),
             alpha: c.alpha,
             beta: c.beta,
+            eta_beta: eta.as_ref().map(|_| vec![f64::NAN; n * n]),
+            eta: eta.unwrap_or_default(),
             costs: Vec::new(),
         });
         let mut warm = ctx.warm_start().to_vec();
@@ -405,6 +454,7 @@ fn build<P: Construction>(
     problem: &P,
     tau: &Pheromone,
     beta: f64,
+    eta_beta: Option<&[f64]>,
     streams: &mut [Rng],
     parallel: bool,
 ) -> Vec<Ant<P::Solution>> {
@@ -413,13 +463,13 @@ fn build<P: Construction>(
         use rayon::prelude::*;
         return streams
             .par_iter_mut()
-            .map(|r| construct(problem, tau, beta, r))
+            .map(|r| construct(problem, tau, beta, eta_beta, r))
             .collect();
     }
     let _ = parallel;
     streams
         .iter_mut()
-        .map(|r| construct(problem, tau, beta, r))
+        .map(|r| construct(problem, tau, beta, eta_beta, r))
         .collect()
 }
 

@@ -311,3 +311,81 @@ fn a_constructive_solver_of_ones_own_runs_on_the_executor() {
         r.best_cost
     );
 }
+
+/// The circle with a skewed η, `(1 + b/10) / d(a, b)` from `a` to `b`, listed per pair or
+/// not: the colony raises the listed η once per colony, and the run is the one that raises
+/// each candidate's η (the same values) — bit for bit.
+struct Skewed {
+    c: Circle,
+    list: bool,
+}
+
+impl Skewed {
+    fn eta(&self, a: usize, b: usize) -> f64 {
+        (1.0 + b as f64 / 10.0) / self.c.d(a, b)
+    }
+}
+
+impl Construction for Skewed {
+    type State = Vec<usize>;
+    type Solution = Vec<usize>;
+    fn components(&self) -> usize {
+        self.c.components()
+    }
+    fn start(&self) -> (Vec<usize>, usize) {
+        self.c.start()
+    }
+    fn candidates(&self, s: &Vec<usize>, out: &mut Vec<Candidate>) {
+        let last = *s.last().unwrap();
+        self.c.candidates(s, out);
+        for c in out.iter_mut() {
+            c.heuristic = self.eta(last, c.component);
+        }
+    }
+    fn extend(&self, s: &mut Vec<usize>, c: usize) {
+        self.c.extend(s, c)
+    }
+    fn is_complete(&self, s: &Vec<usize>) -> bool {
+        self.c.is_complete(s)
+    }
+    fn finish(&self, s: Vec<usize>) -> Vec<usize> {
+        s
+    }
+    fn evaluate(&self, ant: &mut Ant<Vec<usize>>) -> f64 {
+        self.c.evaluate(ant)
+    }
+    fn pair_heuristics(&self) -> Option<Vec<(usize, usize, f64)>> {
+        let n = self.c.pts.len();
+        // Every pair but those out of 3, which the candidates' own η then covers.
+        self.list.then(|| {
+            (0..n)
+                .flat_map(|a| (0..n).map(move |b| (a, b)))
+                .filter(|&(a, b)| a != b && a != 3)
+                .map(|(a, b)| (a, b, self.eta(a, b)))
+                .collect()
+        })
+    }
+}
+
+#[test]
+fn listed_pair_heuristics_give_the_same_run() {
+    let run = |list: bool| {
+        let p = Skewed {
+            c: Circle::new(12),
+            list,
+        };
+        // Serial evaluation, so that the costs are recorded in the ants' order.
+        let r = Executor::construction(&p, Aco::new(AcoConfig::default()))
+            .termination(Termination::iterations(30))
+            .seed(5)
+            .parallel(false)
+            .run()
+            .unwrap();
+        let costs = p.c.finished.lock().unwrap().clone();
+        (r, costs)
+    };
+    let ((a, ca), (b, cb)) = (run(false), run(true));
+    assert_eq!(a.best_x, b.best_x);
+    assert_eq!(a.history, b.history);
+    assert!(ca == cb, "every ant's cost the same, in the same order");
+}

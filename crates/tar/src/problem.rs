@@ -76,6 +76,24 @@ impl<'c, 'n> AntProblem<'c, 'n> {
     }
 }
 
+impl AntProblem<'_, '_> {
+    /// The heuristic desirability of the move to `w` over edge `k` (thesis §3.4.1):
+    /// η = (weight the move collects + floor) / time it takes, the move's own task and the
+    /// task at `w` (none when it closes a tour at the start). It depends on the pair alone.
+    fn eta(&self, w: usize, k: usize) -> f64 {
+        let ctx = self.ctx;
+        let closing = ctx.closed && w == ctx.start;
+        let (node_w, node_t) = if closing {
+            (0.0, 0.0)
+        } else {
+            (ctx.node_weight[w], ctx.node_time[w])
+        };
+        let gain = ctx.edge_weight[k] + node_w;
+        let dt = (ctx.edge_time[k] + node_t).max(1e-9);
+        (gain.max(0.0) + self.eta_floor) / dt
+    }
+}
+
 impl Construction for AntProblem<'_, '_> {
     type State = AntState;
     type Solution = Decoded;
@@ -97,30 +115,34 @@ impl Construction for AntProblem<'_, '_> {
     }
 
     /// Next waypoints that pass the cheap part of the decoder's mask (unvisited, and for the
-    /// budget-aware mask within budget by the static shortest completion), with
-    /// η = (weight collected + floor) / time taken; [`accept`](Construction::accept) makes
-    /// the exact reachability check for the one an ant picks.
+    /// budget-aware mask within budget by the static shortest completion), with the pair's
+    /// η ([`eta`](Self::eta)); [`accept`](Construction::accept) makes the exact reachability
+    /// check for the one an ant picks.
     fn candidates(&self, st: &AntState, out: &mut Vec<Candidate>) {
         if st.done {
             return;
         }
         let ctx = self.ctx;
-        let floor = self.eta_floor;
         crate::decode::with_scratch(|s| {
-            ctx.cheap_moves(&st.route, st.time, s, |w, k, t_new| {
-                let node = if w == ctx.start && ctx.closed {
-                    0.0
-                } else {
-                    ctx.node_weight[w]
-                };
-                let gain = ctx.edge_weight[k] + node;
-                let dt = (t_new - st.time).max(1e-9);
+            ctx.cheap_moves(&st.route, st.time, s, |w, k, _| {
                 out.push(Candidate {
                     component: w,
-                    heuristic: (gain.max(0.0) + floor) / dt,
+                    heuristic: self.eta(w, k),
                 });
             })
         });
+    }
+
+    /// Every edge's η both ways: the colony raises them to β once per colony.
+    fn pair_heuristics(&self) -> Option<Vec<(usize, usize, f64)>> {
+        let ctx = self.ctx;
+        let mut out = Vec::new();
+        for a in 0..ctx.node_count() {
+            for &(w, k) in &ctx.adjacency[a] {
+                out.push((a, w, self.eta(w, k)));
+            }
+        }
+        Some(out)
     }
 
     fn accept(&self, st: &AntState, w: usize) -> bool {
