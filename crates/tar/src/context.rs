@@ -51,6 +51,15 @@ pub struct TarContext<'a> {
     pub(crate) near: Vec<Vec<(usize, usize)>>,
     /// Whether some node has more than [`NEAR`] neighbours (the candidate lists are cut).
     pub(crate) dense: bool,
+    /// Dense networks: each node's adjacency sorted by edge time (ties by neighbour index), as
+    /// `(neighbour, edge, its place in the adjacency)`; empty on a sparse network.
+    pub(crate) by_time: Vec<Vec<(usize, usize, usize)>>,
+    /// Dense networks: by how much an edge `(a, v)` can outlast the way round through a third
+    /// node, `max t(a, v) − t(a, b) − t(b, v)` (0 when the edge times keep the triangle
+    /// inequality), and the least node time (≤ 0): what bounds an insertion's added time from
+    /// below (local.rs, `insertion_bound`).
+    pub(crate) triangle_slack: f64,
+    pub(crate) node_time_floor: f64,
     /// Whether some active edge carries weight (a 2-opt move can change the route's weight,
     /// so time alone cannot prune it).
     pub(crate) edge_weighted: bool,
@@ -86,25 +95,63 @@ impl<'a> TarContext<'a> {
         }
         let edge_time: Vec<f64> = net.edges().iter().map(|e| e.time_s).collect();
         let dense = adjacency.iter().any(|a| a.len() > NEAR);
+        let by_time: Vec<Vec<(usize, usize, usize)>> = if dense {
+            adjacency
+                .iter()
+                .map(|a| {
+                    let mut l: Vec<(usize, usize, usize)> = a
+                        .iter()
+                        .enumerate()
+                        .map(|(idx, &(v, k))| (v, k, idx))
+                        .collect();
+                    l.sort_by(|x, y| {
+                        edge_time[x.1]
+                            .total_cmp(&edge_time[y.1])
+                            .then(x.0.cmp(&y.0))
+                            .then(x.2.cmp(&y.2))
+                    });
+                    l
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         let near: Vec<Vec<(usize, usize)>> = adjacency
             .iter()
-            .map(|a| {
+            .enumerate()
+            .map(|(v, a)| {
                 if a.len() <= NEAR {
                     return a.clone();
                 }
-                let mut l = a.clone();
-                l.sort_by(|x, y| {
-                    edge_time[x.1]
-                        .total_cmp(&edge_time[y.1])
-                        .then(x.0.cmp(&y.0))
-                });
-                l.truncate(NEAR);
-                l
+                by_time[v][..NEAR].iter().map(|&(w, k, _)| (w, k)).collect()
             })
             .collect();
+        let triangle_slack = if dense {
+            let edge_at = |a: usize, b: usize| {
+                let k = edge_matrix[a * n + b];
+                (k != NO_EDGE).then_some(k as usize)
+            };
+            let mut slack = 0.0f64;
+            for adj in &adjacency {
+                for &(v, e1) in adj {
+                    for &(b, o) in adj {
+                        if b == v {
+                            continue;
+                        }
+                        if let Some(k) = edge_at(b, v) {
+                            slack = slack.max(edge_time[e1] - edge_time[o] - edge_time[k]);
+                        }
+                    }
+                }
+            }
+            slack
+        } else {
+            0.0
+        };
         let edge_weighted = net.active_edges().any(|(_, e)| e.weight != 0.0);
         let edge_weight: Vec<f64> = net.edges().iter().map(|e| e.weight).collect();
         let node_time: Vec<f64> = (0..n).map(|v| net.node_time(v)).collect();
+        let node_time_floor = node_time.iter().copied().fold(0.0, f64::min);
         let node_weight: Vec<f64> = (0..n).map(|v| net.node_weight(v)).collect();
         let dest = net.destination;
         let dist_static = net.shortest_times_to(dest, |_| false);
@@ -153,6 +200,9 @@ impl<'a> TarContext<'a> {
             adjacency,
             near,
             dense,
+            by_time,
+            triangle_slack,
+            node_time_floor,
             edge_weighted,
             edge_matrix,
             edge_time,

@@ -65,25 +65,50 @@ impl TarContext<'_> {
             // (best ratio over all positions: the classic orienteering insertion).
             let mut best_ins: Option<(usize, usize, f64, f64, f64, f64)> = None;
             if self.valid_len(m + 1) {
+                // Inserting v between a and b over edges e1 = (a, v), e2 = (v, b) in place of
+                // o = (a, b): its (time, weight, cost) and gain per second, if it keeps the
+                // budget and lowers the cost.
+                let insertion = |v: usize, e1: usize, e2: usize, o: usize| {
+                    let dt = self.edge_time[e1] + self.edge_time[e2] + self.node_time[v]
+                        - self.edge_time[o];
+                    let nt = t + dt;
+                    if nt > budget {
+                        return None;
+                    }
+                    let nw = w + self.edge_weight[e1] + self.edge_weight[e2] + self.node_weight[v]
+                        - self.edge_weight[o];
+                    let nc = self.cost_of(nt, nw);
+                    (nc < cost - 1e-12).then(|| (nt, nw, nc, (cost - nc) / dt.max(1e-9)))
+                };
                 for i in 0..m.saturating_sub(1) {
                     let (a, b) = (r[i], r[i + 1]);
                     let Some(o) = self.edge(a, b) else { continue };
+                    if full && self.dense {
+                        // Every off-route neighbour of a, nearest first, until the insertion
+                        // bound rules out the rest; the best ratio, ties to the place in a's
+                        // adjacency — the move the scan of the whole adjacency picks.
+                        let mut here: Option<(usize, usize, f64, f64, f64, f64)> = None;
+                        // Added time ≥ 2 t(a, v) − 2 t(a, b) − δ + least node time.
+                        let reach = self.reach(budget - t + 2.0 * self.edge_time[o]);
+                        for (v, e1, e2, idx) in self.nearest_off_route(a, b, reach, &on_route) {
+                            if let Some((nt, nw, nc, ratio)) = insertion(v, e1, e2, o) {
+                                if here.is_none_or(|h| ratio > h.5 || (ratio == h.5 && idx < h.1)) {
+                                    here = Some((v, idx, nt, nw, nc, ratio));
+                                }
+                            }
+                        }
+                        if let Some((v, _, nt, nw, nc, ratio)) = here {
+                            if best_ins.is_none_or(|bi| ratio > bi.5) {
+                                best_ins = Some((i, v, nt, nw, nc, ratio));
+                            }
+                        }
+                        continue;
+                    }
                     for (v, e1, e2) in self.between(a, b, full) {
                         if on_route[v] {
                             continue;
                         }
-                        let dt = self.edge_time[e1] + self.edge_time[e2] + self.node_time[v]
-                            - self.edge_time[o];
-                        let nt = t + dt;
-                        if nt > budget {
-                            continue;
-                        }
-                        let nw =
-                            w + self.edge_weight[e1] + self.edge_weight[e2] + self.node_weight[v]
-                                - self.edge_weight[o];
-                        let nc = self.cost_of(nt, nw);
-                        if nc < cost - 1e-12 {
-                            let ratio = (cost - nc) / dt.max(1e-9);
+                        if let Some((nt, nw, nc, ratio)) = insertion(v, e1, e2, o) {
                             if best_ins.is_none_or(|bi| ratio > bi.5) {
                                 best_ins = Some((i, v, nt, nw, nc, ratio));
                             }
@@ -157,23 +182,38 @@ impl TarContext<'_> {
                         }
                     }
                 }
-                // Swap x for an off-route waypoint.
-                for (v, e1, e2) in self.between(a, b, full) {
-                    if on_route[v] {
-                        continue;
-                    }
+                // Swap x for an off-route waypoint: the first that keeps the budget and lowers
+                // the cost, in the order of a's adjacency.
+                let swap = |v: usize, e1: usize, e2: usize| {
                     let nt = base_t + self.edge_time[e1] + self.edge_time[e2] + self.node_time[v];
                     let nw =
                         base_w + self.edge_weight[e1] + self.edge_weight[e2] + self.node_weight[v];
                     let nc = self.cost_of(nt, nw);
-                    if nt <= budget && nc < cost - 1e-12 {
-                        r[i] = v;
-                        on_route[x] = false;
-                        on_route[v] = true;
-                        (t, w, cost) = (nt, nw, nc);
-                        improvements += 1;
-                        continue 'outer;
-                    }
+                    (nt <= budget && nc < cost - 1e-12).then_some((nt, nw, nc))
+                };
+                let found = if full && self.dense {
+                    // Nearest first until the bound rules out the rest (time ≥ base + 2 t(a, v)
+                    // − t(a, b) − δ + least node time; no bound without the edge (a, b)); the
+                    // first in adjacency order among those that improve.
+                    let reach = self.edge(a, b).map_or(f64::INFINITY, |o| {
+                        self.reach(budget - base_t + self.edge_time[o])
+                    });
+                    self.nearest_off_route(a, b, reach, &on_route)
+                        .filter_map(|(v, e1, e2, idx)| swap(v, e1, e2).map(|s| (idx, v, s)))
+                        .min_by_key(|&(idx, _, _)| idx)
+                        .map(|(_, v, s)| (v, s))
+                } else {
+                    self.between(a, b, full)
+                        .filter(|&(v, _, _)| !on_route[v])
+                        .find_map(|(v, e1, e2)| swap(v, e1, e2).map(|s| (v, s)))
+                };
+                if let Some((v, (nt, nw, nc))) = found {
+                    r[i] = v;
+                    on_route[x] = false;
+                    on_route[v] = true;
+                    (t, w, cost) = (nt, nw, nc);
+                    improvements += 1;
+                    continue 'outer;
                 }
             }
             if !full {
@@ -350,6 +390,33 @@ impl TarContext<'_> {
     /// Off-route candidates `(v, edge a–v, edge v–b)` for a waypoint between `a` and `b`: the
     /// neighbours of `a` adjacent to `b` — on a dense network, unless `full`, only the near
     /// neighbours of `a` and of `b` (a waypoint may then appear twice; the moves are the same).
+    /// The longest edge `(a, v)` a move can use when the time it adds is at least
+    /// `2 t(a, v) − room` (the triangle inequality up to [`TarContext::triangle_slack`] and
+    /// the least node time folded in here) and must stay within the budget: `room` is the
+    /// budget left plus what the bound subtracts. A margin covers rounding, so an edge past it
+    /// can never fit.
+    fn reach(&self, room: f64) -> f64 {
+        let margin = 1e-9 * (self.budget.abs() + room.abs() + 1.0);
+        (room + self.triangle_slack - self.node_time_floor) / 2.0 + margin
+    }
+
+    /// Dense networks: the off-route neighbours `v` of `a` that also neighbour `b`, nearest to
+    /// `a` first, as `(v, edge (a, v), edge (v, b), place in a's adjacency)`, up to the first
+    /// edge longer than `reach`.
+    fn nearest_off_route<'s>(
+        &'s self,
+        a: usize,
+        b: usize,
+        reach: f64,
+        on_route: &'s [bool],
+    ) -> impl Iterator<Item = (usize, usize, usize, usize)> + 's {
+        self.by_time[a]
+            .iter()
+            .take_while(move |&&(_, e1, _)| self.edge_time[e1] <= reach)
+            .filter(move |&&(v, _, _)| !on_route[v])
+            .filter_map(move |&(v, e1, idx)| Some((v, e1, self.edge(v, b)?, idx)))
+    }
+
     fn between(
         &self,
         a: usize,
@@ -628,5 +695,111 @@ mod tests {
             );
         }
         assert!(found >= 50, "only {found} walks with an improving move");
+    }
+
+    /// A complete graph of 24 waypoints whose edge lengths are their distances stretched by
+    /// U(0.7, 1.5) (so the triangle inequality fails by up to ~800 m), node tasks with values and
+    /// durations, budget 4000 s at 1 m/s.
+    fn stretched(seed: u64) -> Network {
+        use armsp_metaheur::population::uniform;
+        let mut rng = armsp_metaheur::rng::seeded(seed);
+        let n = 24;
+        let pts: Vec<(f64, f64)> = (0..n)
+            .map(|_| {
+                (
+                    uniform(&mut rng, 0.0, 1000.0),
+                    uniform(&mut rng, 0.0, 1000.0),
+                )
+            })
+            .collect();
+        let nodes: Vec<String> = (0..n)
+            .map(|i| {
+                format!(
+                    r#"{{"id": {i}, "x": {:.3}, "y": {:.3}, "task": {{"value": {:.0}, "duration_s": {:.0}}}}}"#,
+                    pts[i].0,
+                    pts[i].1,
+                    uniform(&mut rng, 1.0, 10.0),
+                    uniform(&mut rng, 0.0, 30.0)
+                )
+            })
+            .collect();
+        let mut edges = Vec::new();
+        for i in 0..n {
+            for j in i + 1..n {
+                let d = ((pts[i].0 - pts[j].0).powi(2) + (pts[i].1 - pts[j].1).powi(2)).sqrt();
+                let d = (d * uniform(&mut rng, 0.7, 1.5)).max(1.0);
+                edges.push(format!(
+                    r#"{{"from": {i}, "to": {j}, "distance_m": {d:.3}}}"#
+                ));
+            }
+        }
+        let json = format!(
+            r#"{{"speed_mps": 1, "budget_s": 4000, "start": 0, "destination": 1, "untasked_edge_weight": 0, "nodes": [{}], "edges": [{}]}}"#,
+            nodes.join(","),
+            edges.join(",")
+        );
+        let file: NetworkFile = serde_json::from_str(&json).unwrap();
+        Network::from_file(&file).unwrap()
+    }
+
+    /// On dense networks the full pass skips the insertions and swaps whose added time the
+    /// triangle bound rules out: on complete graphs that break the triangle inequality, every
+    /// route improves to what the unbounded scan gives (the bound switched off by an infinite
+    /// slack), for both objectives — and the bound does rule out moves on them.
+    #[test]
+    fn the_bounded_full_pass_improves_as_the_whole_scan_does() {
+        let mut rng = armsp_metaheur::rng::seeded(11);
+        let mut bounded_places = 0;
+        for seed in 0..4 {
+            let net = stretched(seed);
+            for kind in [
+                crate::ObjectiveKind::MaxWeight,
+                crate::ObjectiveKind::Thesis,
+            ] {
+                let objective = Objective {
+                    kind,
+                    ..Objective::default()
+                };
+                let ctx = TarContext::new(&net, objective, Decoder::BudgetAware, true);
+                assert!(
+                    ctx.dense && ctx.triangle_slack > 100.0,
+                    "{}",
+                    ctx.triangle_slack
+                );
+                let mut open = TarContext::new(&net, objective, Decoder::BudgetAware, true);
+                open.triangle_slack = f64::INFINITY;
+                for _ in 0..40 {
+                    // A random simple path 0 → … → 1 within the budget.
+                    let mut r = vec![0];
+                    let len = 1 + armsp_metaheur::population::index(&mut rng, 12);
+                    while r.len() < len {
+                        let v = 2 + armsp_metaheur::population::index(&mut rng, ctx.n - 2);
+                        if !r.contains(&v) {
+                            r.push(v);
+                        }
+                    }
+                    r.push(1);
+                    let (t, _) = ctx.time_weight(&r);
+                    if t > ctx.budget {
+                        continue;
+                    }
+                    for p in r.windows(2) {
+                        let o = ctx.edge(p[0], p[1]).unwrap();
+                        let reach = ctx.reach(ctx.budget - t + 2.0 * ctx.edge_time[o]);
+                        let longest = ctx.by_time[p[0]].last().map_or(0.0, |x| ctx.edge_time[x.1]);
+                        bounded_places += usize::from(reach < longest);
+                    }
+                    assert_eq!(
+                        ctx.improve_route(r.clone()),
+                        open.improve_route(r.clone()),
+                        "{r:?}"
+                    );
+                }
+            }
+        }
+        assert!(
+            bounded_places > 100,
+            "the bound ruled out moves at {bounded_places} places"
+        );
     }
 }

@@ -2,7 +2,7 @@
 
 use armsp_metaheur::{
     Aco, AcoConfig, Bbo, BboConfig, Constructive, De, DeConfig, Executor, Ga, GaConfig, IterRecord,
-    MutationOp, Pso, PsoConfig, Solver, Stagnation, Termination,
+    MutationOp, Pso, PsoConfig, RunResult, Solver, Stagnation, Termination,
 };
 use serde::{Deserialize, Serialize};
 
@@ -410,14 +410,7 @@ impl<'a> Planner<'a> {
             .warm_start(warm)
             .run()?;
         let best = ctx.evaluate_priorities(&run.best_x);
-        let mut stats = RunStats {
-            cpu_s: run.cpu_s,
-            wall_s: run.wall_s,
-            evals: run.evals,
-            history: run.history,
-        };
-        let best = self.polish(&ctx, best, seed, &mut stats);
-        self.finish(name, best, seed, stats)
+        self.conclude(&ctx, name, best, run, seed)
     }
 
     /// Runs the ant colony (on the same [`Executor`] as every other solver, with the
@@ -465,14 +458,26 @@ impl<'a> Planner<'a> {
             .parallel(self.config.parallel)
             .run()?;
         // The best ant's route is already improved: its cost as it is.
-        let best = ctx.costed(run.best_x.solution);
+        let best = ctx.costed(run.best_x.solution.clone());
+        self.conclude(&ctx, name, best, run, seed)
+    }
+
+    /// A run's end, whatever its solver: the polish of its best route, then the result.
+    fn conclude<X>(
+        &self,
+        ctx: &TarContext<'_>,
+        name: &str,
+        best: Evaluated,
+        run: RunResult<X>,
+        seed: u64,
+    ) -> Result<TarResult, TarError> {
         let mut stats = RunStats {
             cpu_s: run.cpu_s,
             wall_s: run.wall_s,
             evals: run.evals,
             history: run.history,
         };
-        let best = self.polish(&ctx, best, seed, &mut stats);
+        let best = self.polish(ctx, best, seed, &mut stats);
         self.finish(name, best, seed, stats)
     }
 
