@@ -16,7 +16,7 @@
 
 use armsp::ArmspConfig;
 use armsp::mission::{MissionSetup, Solvers, run_mission};
-use armsp_metaheur::aco::{Ant, Construction};
+use armsp_metaheur::aco::{Construction, walk};
 use armsp_metaheur::population::{initial_points, ranking, standard_normal};
 use armsp_metaheur::testfns::{TestFn, TestProblem};
 use armsp_metaheur::{Constructive, Context, Executor, MetaheurError, Solver, Termination};
@@ -147,32 +147,20 @@ impl<C: Construction> Solver<Constructive<C>> for Grasp {
             .map_or(self.ants, |left| left.min(self.ants));
         let mut ants = Vec::with_capacity(n);
         for rng in &mut ctx.fork(n) {
-            let (mut state, first) = problem.start();
-            let mut trail = vec![first];
-            let mut cands = Vec::new();
-            while !problem.is_complete(&state) {
-                cands.clear();
-                problem.candidates(&state, &mut cands);
-                cands.sort_by(|a, b| b.heuristic.total_cmp(&a.heuristic));
-                // The first pick of the list that the problem's final check accepts.
-                cands.truncate(self.rcl);
-                let mut pick = None;
-                while !cands.is_empty() {
-                    let k = armsp_metaheur::population::index(rng, cands.len());
-                    let c = cands.swap_remove(k).component;
-                    if problem.accept(&state, c) {
-                        pick = Some(c);
-                        break;
+            // The restricted list, then the first pick of it the problem's final check accepts.
+            ants.push(walk(problem, |state, _, cands| {
+                let mut rcl = cands.to_vec();
+                rcl.sort_by(|a, b| b.heuristic.total_cmp(&a.heuristic));
+                rcl.truncate(self.rcl);
+                while !rcl.is_empty() {
+                    let k = armsp_metaheur::population::index(rng, rcl.len());
+                    let c = rcl.swap_remove(k).component;
+                    if problem.accept(state, c) {
+                        return Some(c);
                     }
                 }
-                let Some(c) = pick else { break };
-                problem.extend(&mut state, c);
-                trail.push(c);
-            }
-            ants.push(Ant {
-                solution: problem.finish(state),
-                trail,
-            });
+                None
+            }));
         }
         self.costs = vec![0.0; ants.len()];
         ctx.evaluate(&mut ants, &mut self.costs);

@@ -290,19 +290,20 @@ impl Pheromone {
     }
 }
 
-/// One ant's walk (3-6), finished into a solution (not yet evaluated). `eta_beta` holds η^β
-/// of the pairs with a static η (NaN for the others, whose candidates' η is raised here).
-fn construct<P: Construction>(
+/// One walk of a constructive solver: from the problem's start, `pick` chooses the next
+/// component from the candidates (given the partial solution and the last component; `None`
+/// ends the walk), until the partial solution is complete, stuck without candidates, or
+/// `4 × components + 4` long; then finished into an [`Ant`] (not yet evaluated), its trail the
+/// components walked. The colony picks by its roulette (3-6); a solver of one's own passes its
+/// own rule (`crates/armsp/examples/custom_solver.rs`). A `pick` that wants the problem's final
+/// check calls [`Construction::accept`] itself.
+pub fn walk<P: Construction>(
     problem: &P,
-    tau: &Pheromone,
-    beta: f64,
-    eta_beta: Option<&[f64]>,
-    rng: &mut Rng,
+    mut pick: impl FnMut(&P::State, usize, &[Candidate]) -> Option<usize>,
 ) -> Ant<P::Solution> {
     let (mut state, first) = problem.start();
     let mut trail = vec![first];
     let mut cands = Vec::new();
-    let mut weights = Vec::new();
     let guard = 4 * problem.components() + 4;
     while !problem.is_complete(&state) && trail.len() < guard {
         cands.clear();
@@ -311,9 +312,32 @@ fn construct<P: Construction>(
             break;
         }
         let last = *trail.last().unwrap_or(&first);
+        let Some(c) = pick(&state, last, &cands) else {
+            break;
+        };
+        problem.extend(&mut state, c);
+        trail.push(c);
+    }
+    Ant {
+        solution: problem.finish(state),
+        trail,
+    }
+}
+
+/// One ant's walk (3-6): each pick drawn with probability ∝ τ^α η^β, a pick the problem's
+/// [`accept`](Construction::accept) rejects drawn again among the rest. `eta_beta` holds η^β
+/// of the pairs with a static η (NaN for the others, whose candidates' η is raised here).
+fn construct<P: Construction>(
+    problem: &P,
+    tau: &Pheromone,
+    beta: f64,
+    eta_beta: Option<&[f64]>,
+    rng: &mut Rng,
+) -> Ant<P::Solution> {
+    let mut weights = Vec::new();
+    let n = tau.n;
+    walk(problem, |state, last, cands| {
         weights.clear();
-        // (3-6): p ∝ τ^α η^β over the candidates.
-        let n = tau.n;
         weights.extend(cands.iter().map(|c| {
             let listed = eta_beta
                 .and_then(|t| t.get(last * n + c.component))
@@ -322,24 +346,15 @@ fn construct<P: Construction>(
             let eta_b = listed.unwrap_or_else(|| c.heuristic.max(1e-12).powf(beta));
             tau.get_alpha(last, c.component) * eta_b
         }));
-        let mut pick = None;
         while weights.iter().any(|w| *w > 0.0) {
             let k = crate::population::roulette(rng, &weights);
-            if problem.accept(&state, cands[k].component) {
-                pick = Some(k);
-                break;
+            if problem.accept(state, cands[k].component) {
+                return Some(cands[k].component);
             }
             weights[k] = 0.0;
         }
-        let Some(pick) = pick else { break };
-        let c = cands[pick].component;
-        problem.extend(&mut state, c);
-        trail.push(c);
-    }
-    Ant {
-        solution: problem.finish(state),
-        trail,
-    }
+        None
+    })
 }
 
 impl Aco {

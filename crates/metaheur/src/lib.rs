@@ -40,7 +40,7 @@ pub mod pso;
 pub mod rng;
 pub mod testfns;
 
-pub use aco::{Aco, AcoConfig, Ant, Candidate, Construction};
+pub use aco::{Aco, AcoConfig, Ant, Candidate, Construction, walk};
 pub use bbo::{Bbo, BboConfig};
 pub use de::{De, DeConfig, DonorScheme};
 pub use error::MetaheurError;

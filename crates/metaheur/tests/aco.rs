@@ -259,23 +259,9 @@ impl<C: Construction> armsp_metaheur::Solver<Constructive<C>> for RandomWalks {
         let n = ctx.evals_left().map_or(8, |l| l.min(8));
         let mut ants = Vec::new();
         for rng in &mut ctx.fork(n) {
-            let (mut state, first) = problem.start();
-            let mut trail = vec![first];
-            let mut cands = Vec::new();
-            while !problem.is_complete(&state) {
-                cands.clear();
-                problem.candidates(&state, &mut cands);
-                if cands.is_empty() {
-                    break;
-                }
-                let c = cands[armsp_metaheur::population::index(rng, cands.len())].component;
-                problem.extend(&mut state, c);
-                trail.push(c);
-            }
-            ants.push(Ant {
-                solution: problem.finish(state),
-                trail,
-            });
+            ants.push(walk(problem, |_, _, cands| {
+                Some(cands[armsp_metaheur::population::index(rng, cands.len())].component)
+            }));
         }
         self.costs = vec![0.0; ants.len()];
         ctx.evaluate(&mut ants, &mut self.costs);
