@@ -8,7 +8,8 @@
 //! A run searches a [`Space`]: [`Continuous`] (a [`Problem`]'s box, points `Vec<f64>`: every
 //! population solver, and the default of every type here) or [`Constructive`] (a
 //! [`Construction`], points [`Ant`]s: the ant colony, [`Executor::construction`]). Both get
-//! the same termination, evaluation budget, warm starts, observers, history and result.
+//! the same termination, evaluation budget, warm starts, observers, history and result — as
+//! does a space of one's own ([`Executor::over`]).
 
 use std::marker::PhantomData;
 use std::time::{Duration, Instant};
@@ -649,7 +650,11 @@ impl<'a, C: Construction + 'a, S: Solver<Constructive<C>>> Executor<'a, S, Const
 }
 
 impl<'a, K: Space + 'a, S: Solver<K>> Executor<'a, S, K> {
-    fn over(problem: &'a K::Problem<'a>, solver: S) -> Self {
+    /// A run of `solver` over a space of one's own `K` (name it:
+    /// `Executor::<_, MySpace>::over(&problem, solver)`), with the defaults of
+    /// [`new`](Executor::new); [`new`](Executor::new) and
+    /// [`construction`](Executor::construction) are this for the two built-in spaces.
+    pub fn over(problem: &'a K::Problem<'a>, solver: S) -> Self {
         Executor {
             problem,
             solver,

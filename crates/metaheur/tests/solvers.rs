@@ -750,3 +750,84 @@ fn a_solver_stops_itself_after_the_termination_is_asked() {
         assert!(!s.converged(), "{name}");
     }
 }
+
+/// A space of one's own on the shared executor: integers, costed by a closure, searched by a
+/// solver that tries the neighbours of the best so far. The executor's budget, history and
+/// warm-start check hold for it as for the built-in spaces.
+mod own_space {
+    use armsp_metaheur::{
+        Context, Executor, MetaheurError, Solver, Space, StopReason, Termination,
+    };
+
+    struct Integers;
+
+    impl Space for Integers {
+        type Point = i64;
+        type Problem<'p> = dyn Fn(i64) -> f64 + Sync + 'p;
+        fn dim(_: &Self::Problem<'_>) -> usize {
+            1
+        }
+        fn check_start(_: &Self::Problem<'_>, x: &i64) -> Result<(), String> {
+            if x.abs() > 1000 {
+                return Err(format!("{x} is outside ±1000"));
+            }
+            Ok(())
+        }
+        fn evaluate(f: &Self::Problem<'_>, xs: &mut [i64], _: Option<&[f64]>, out: &mut [f64]) {
+            for (x, o) in xs.iter().zip(out.iter_mut()) {
+                *o = f(*x);
+            }
+        }
+    }
+
+    /// Each iteration evaluates the two neighbours of the best point so far.
+    #[derive(Default)]
+    struct Neighbours {
+        costs: Vec<f64>,
+    }
+
+    impl Solver<Integers> for Neighbours {
+        fn name(&self) -> &str {
+            "neighbours"
+        }
+        fn validate(&self, _: usize) -> Result<(), MetaheurError> {
+            Ok(())
+        }
+        fn init(&mut self, ctx: &mut Context<'_, Integers>) {
+            let mut xs: Vec<i64> = ctx.warm_start().to_vec();
+            if xs.is_empty() {
+                xs.push(0);
+            }
+            self.costs = vec![0.0; xs.len()];
+            ctx.evaluate(&mut xs, &mut self.costs);
+        }
+        fn step(&mut self, ctx: &mut Context<'_, Integers>) {
+            let b = *ctx.best_point().expect("evaluated at init").0;
+            let mut xs = vec![b - 1, b + 1];
+            self.costs = vec![0.0; 2];
+            ctx.evaluate(&mut xs, &mut self.costs);
+        }
+        fn population_costs(&self) -> &[f64] {
+            &self.costs
+        }
+    }
+
+    #[test]
+    fn a_space_of_ones_own_runs_on_the_executor() {
+        let f = |x: i64| ((x - 37) as f64).powi(2);
+        let r = Executor::<_, Integers>::over(&f, Neighbours::default())
+            .termination(Termination::evaluations(61))
+            .warm_start(vec![10])
+            .run()
+            .unwrap();
+        assert_eq!(r.best_x, 37);
+        assert_eq!(r.evals, 61);
+        assert_eq!(r.stop, StopReason::Evaluations);
+        assert_eq!(r.history.len(), 31);
+        let e = Executor::<_, Integers>::over(&f, Neighbours::default())
+            .warm_start(vec![5000])
+            .run()
+            .unwrap_err();
+        assert!(e.to_string().contains("5000 is outside"), "{e}");
+    }
+}
