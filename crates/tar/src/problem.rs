@@ -115,9 +115,10 @@ impl Construction for AntProblem<'_, '_> {
     }
 
     /// Next waypoints that pass the cheap part of the decoder's mask (unvisited, and for the
-    /// budget-aware mask within budget by the static shortest completion), with the pair's
-    /// η ([`eta`](Self::eta)); [`accept`](Construction::accept) makes the exact reachability
-    /// check for the one an ant picks.
+    /// budget-aware mask within budget by the static shortest completion), with the move's η
+    /// (weight it collects + floor, over its time: the pair's alone);
+    /// [`accept`](Construction::accept) makes the exact reachability check for the one an ant
+    /// picks.
     fn candidates(&self, st: &AntState, out: &mut Vec<Candidate>) {
         if st.done {
             return;
