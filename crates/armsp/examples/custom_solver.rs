@@ -251,7 +251,7 @@ fn main() {
 
     // 4. A whole mission: the Synchron re-routes with the ES TAR and plans every leg with
     // the ES ORPP.
-    let tar_es = || -> Box<dyn Solver + Send> { Box::new(OnePlusLambda::new(70)) };
+    let tar_es = || armsp_tar::TarSolver::Priorities(Box::new(OnePlusLambda::new(70)));
     let setup = MissionSetup {
         env: &prepared.env,
         mask: &prepared.mask,

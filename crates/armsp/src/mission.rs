@@ -599,16 +599,18 @@ pub struct FaultRecord {
     pub leg: Option<usize>,
 }
 
-/// Makes a fresh solver for each of the TAR's route plans (a user's own, say).
-pub type TarSolverFactory<'f> = dyn Fn() -> Box<dyn armsp_metaheur::Solver + Send> + Sync + 'f;
+/// Makes a fresh solver for each of the TAR's route plans (a user's own, say): a continuous
+/// one on priority vectors or a constructive one on routes built by ants
+/// ([`armsp_tar::TarSolver`]).
+pub type TarSolverFactory<'f> = dyn Fn() -> armsp_tar::TarSolver + Sync + 'f;
 
 /// Solvers of one's own a mission plans with, in place of the built-in algorithms that
 /// `mission.tar` and `mission.orpp` name (`None` keeps the named one). The mission's log and
 /// records carry each solver's own name.
 #[derive(Clone, Copy, Default)]
 pub struct Solvers<'a> {
-    /// The TAR's solver: run on priority vectors through the decoder
-    /// ([`armsp_tar::Planner::plan_with`]), one per route plan.
+    /// The TAR's solver, one per route plan: on priority vectors through the decoder or on
+    /// routes built by ants ([`armsp_tar::Planner::plan_own`]).
     pub tar: Option<&'a TarSolverFactory<'a>>,
     /// The ORPP's solvers: one per path plan and re-plan, with the population asked for
     /// ([`armsp_orpp::SolverFactory`]).
@@ -915,11 +917,7 @@ impl<'a> Synchron<'a> {
             .map_err(|e| ArmspError::Mission(e.to_string()))?;
         let seed = derive_seed(self.seed, "tar", k);
         match self.setup.solvers.tar {
-            Some(make) => {
-                let solver = make();
-                let name = solver.name().to_string();
-                planner.plan_with(&name, solver, seed)
-            }
+            Some(make) => planner.plan_own(make(), seed),
             None => planner.plan(self.tar_alg, seed),
         }
         .map(|r| (r, b))

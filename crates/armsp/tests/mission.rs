@@ -1272,9 +1272,9 @@ fn a_mission_flies_with_solvers_of_ones_own() {
     let p = runner::prepare(small(), None).unwrap();
     let builtin = runner::fly(&p).unwrap();
     let (tar_calls, orpp_calls) = (AtomicUsize::new(0), AtomicUsize::new(0));
-    let tar = || -> Box<dyn armsp_metaheur::Solver + Send> {
+    let tar = || {
         tar_calls.fetch_add(1, Ordering::Relaxed);
-        Box::new(armsp_metaheur::Ga::new(p.config.tar.ga.clone()))
+        armsp_tar::TarSolver::Priorities(Box::new(armsp_metaheur::Ga::new(p.config.tar.ga.clone())))
     };
     let orpp = |population: Option<usize>| {
         orpp_calls.fetch_add(1, Ordering::Relaxed);
@@ -1312,6 +1312,47 @@ fn a_mission_flies_with_solvers_of_ones_own() {
         orpp_calls.load(Ordering::Relaxed) >= path_plans,
         "one per path plan at least"
     );
+}
+
+#[test]
+fn a_mission_flies_with_a_constructive_tar_solver_of_ones_own() {
+    // A factory handing out the built-in colony as a constructive solver of one's own: the
+    // mission is the one the configuration's ACO flies, to the bit (the colony's own
+    // stagnation window set to the general one, which a solver of one's own gets).
+    use armsp::mission::{MissionSetup, Solvers, run_mission};
+    let mut config = small();
+    config.mission.tar = "aco".into();
+    config.tar.aco_stagnation_window = config.tar.stagnation_window;
+    let p = runner::prepare(config, None).unwrap();
+    let builtin = runner::fly(&p).unwrap();
+    let calls = std::sync::atomic::AtomicUsize::new(0);
+    let tar = || {
+        calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        armsp_tar::TarSolver::Routes(Box::new(armsp_metaheur::Aco::new(p.config.tar.aco.clone())))
+    };
+    let setup = MissionSetup {
+        env: &p.env,
+        mask: &p.mask,
+        tar: &p.config.tar,
+        orpp: &p.config.orpp,
+        mission: &p.config.mission,
+        solvers: Solvers {
+            tar: Some(&tar),
+            orpp: None,
+        },
+    };
+    let own = run_mission(&setup, p.config.seed).unwrap();
+    let json = |log| {
+        let mut v = runner::mission_json(&p, log);
+        strip_timing(&mut v);
+        v
+    };
+    assert_eq!(own.tar, "aco");
+    assert!(
+        calls.load(std::sync::atomic::Ordering::Relaxed) > own.routes.len(),
+        "one per route plan, and the name"
+    );
+    assert_eq!(json(&own), json(&builtin));
 }
 
 #[test]

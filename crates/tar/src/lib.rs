@@ -44,4 +44,7 @@ pub const EXACT_AVAILABLE: bool = cfg!(feature = "exact");
 pub use decode::Decoder;
 pub use error::TarError;
 pub use objective::{Objective, ObjectiveKind};
-pub use planner::{Algorithm, Planner, STAGNATION_WINDOW, TarConfig, TarResult, reroute_network};
+pub use planner::{
+    Algorithm, Planner, RouteSolver, STAGNATION_WINDOW, TarConfig, TarResult, TarSolver,
+    reroute_network,
+};

@@ -531,6 +531,39 @@ impl<'a> Planner<'a> {
     }
 }
 
+/// A constructive solver of one's own for the TAR, boxed: it runs on routes built waypoint by
+/// waypoint ([`Planner::plan_constructive`]).
+pub type RouteSolver = Box<dyn for<'c, 'n> Solver<Constructive<AntProblem<'c, 'n>>> + Send>;
+
+/// A solver of one's own for the TAR, of either kind (what a mission's TAR factory hands out).
+pub enum TarSolver {
+    /// A continuous solver on priority vectors through the decoder ([`Planner::plan_with`]).
+    Priorities(Box<dyn Solver + Send>),
+    /// A constructive solver on routes built by ants ([`Planner::plan_constructive`]).
+    Routes(RouteSolver),
+}
+
+impl TarSolver {
+    /// The solver's own name.
+    pub fn name(&self) -> &str {
+        match self {
+            TarSolver::Priorities(s) => s.name(),
+            TarSolver::Routes(s) => s.name(),
+        }
+    }
+}
+
+impl Planner<'_> {
+    /// Runs a solver of one's own of either kind, under its own name.
+    pub fn plan_own(&self, solver: TarSolver, seed: u64) -> Result<TarResult, TarError> {
+        let name = solver.name().to_string();
+        match solver {
+            TarSolver::Priorities(s) => self.plan_with(&name, s, seed),
+            TarSolver::Routes(s) => self.plan_constructive(&name, s, seed),
+        }
+    }
+}
+
 /// The network the Synchron re-plans on (thesis §5.4.1): start at `at`, `remaining_budget_s`
 /// left, the `traversed` edges removed and the tasks of the `visited` waypoints done (their
 /// node tasks no longer count).
