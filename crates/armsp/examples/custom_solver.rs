@@ -15,7 +15,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::print_stdout)]
 
 use armsp::ArmspConfig;
-use armsp::mission::{MissionSetup, Solvers, run_mission};
+use armsp::mission::{Solvers, run_mission};
 use armsp_metaheur::aco::{Construction, walk};
 use armsp_metaheur::population::{initial_points, ranking, standard_normal};
 use armsp_metaheur::testfns::{TestFn, TestProblem};
@@ -252,17 +252,10 @@ fn main() {
     // 4. A whole mission: the Synchron re-routes with the ES TAR and plans every leg with
     // the ES ORPP.
     let tar_es = || armsp_tar::TarSolver::Priorities(Box::new(OnePlusLambda::new(70)));
-    let setup = MissionSetup {
-        env: &prepared.env,
-        mask: &prepared.mask,
-        tar: &prepared.config.tar,
-        orpp: &prepared.config.orpp,
-        mission: &prepared.config.mission,
-        solvers: Solvers {
-            tar: Some(&tar_es),
-            orpp: Some(&es),
-        },
-    };
+    let setup = prepared.setup(Solvers {
+        tar: Some(&tar_es),
+        orpp: Some(&es),
+    });
     let log = run_mission(&setup, prepared.config.seed).unwrap();
     let s = &log.summary;
     println!(

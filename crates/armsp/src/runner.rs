@@ -8,7 +8,7 @@ use serde_json::json;
 
 use crate::config::ArmspConfig;
 use crate::error::ArmspError;
-use crate::mission::{MissionLog, MissionSetup, run_mission};
+use crate::mission::{MissionLog, MissionSetup, Solvers, run_mission};
 use crate::outputs::OutDir;
 use crate::{exports, render};
 
@@ -20,6 +20,21 @@ pub struct Prepared {
     pub env: Environment,
     /// The coast dilated by the ORPP's clearance.
     pub mask: armsp_environment::map::CellMask,
+}
+
+impl Prepared {
+    /// The mission's inputs: this world and its configuration, planned with `solvers` (the
+    /// default: the algorithms the configuration names).
+    pub fn setup<'a>(&'a self, solvers: Solvers<'a>) -> MissionSetup<'a> {
+        MissionSetup {
+            env: &self.env,
+            mask: &self.mask,
+            tar: &self.config.tar,
+            orpp: &self.config.orpp,
+            mission: &self.config.mission,
+            solvers,
+        }
+    }
 }
 
 /// Maps loaded from charts, kept for the next world on the same chart: a chart's classified
@@ -94,15 +109,7 @@ pub fn fly(p: &Prepared) -> Result<MissionLog, ArmspError> {
 /// Flies the mission of a prepared world with the planners seeded by `seed` instead of the
 /// world's seed (the world, its sensing and its obstacles stay those of the world's seed).
 pub fn fly_with_seed(p: &Prepared, seed: u64) -> Result<MissionLog, ArmspError> {
-    let setup = MissionSetup {
-        env: &p.env,
-        mask: &p.mask,
-        tar: &p.config.tar,
-        orpp: &p.config.orpp,
-        mission: &p.config.mission,
-        solvers: Default::default(),
-    };
-    run_mission(&setup, seed)
+    run_mission(&p.setup(Solvers::default()), seed)
 }
 
 /// The full `mission.json`: summary, settings, network, routes and legs.

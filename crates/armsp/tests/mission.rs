@@ -1267,7 +1267,7 @@ fn a_mission_flies_with_solvers_of_ones_own() {
     // Factories that hand out the very solvers the configuration names (GA for the TAR, DE
     // for the ORPP), counting their calls: the mission is the built-in one to the bit, and
     // every route plan and path plan went through the factories.
-    use armsp::mission::{MissionSetup, Solvers, run_mission};
+    use armsp::mission::{Solvers, run_mission};
     use std::sync::atomic::{AtomicUsize, Ordering};
     let p = runner::prepare(small(), None).unwrap();
     let builtin = runner::fly(&p).unwrap();
@@ -1284,17 +1284,10 @@ fn a_mission_flies_with_solvers_of_ones_own() {
             population,
         )
     };
-    let setup = MissionSetup {
-        env: &p.env,
-        mask: &p.mask,
-        tar: &p.config.tar,
-        orpp: &p.config.orpp,
-        mission: &p.config.mission,
-        solvers: Solvers {
-            tar: Some(&tar),
-            orpp: Some(&orpp),
-        },
-    };
+    let setup = p.setup(Solvers {
+        tar: Some(&tar),
+        orpp: Some(&orpp),
+    });
     let own = run_mission(&setup, p.config.seed).unwrap();
     let json = |log| {
         let mut v = runner::mission_json(&p, log);
@@ -1319,7 +1312,7 @@ fn a_mission_flies_with_a_constructive_tar_solver_of_ones_own() {
     // A factory handing out the built-in colony as a constructive solver of one's own: the
     // mission is the one the configuration's ACO flies, to the bit (the colony's own
     // stagnation window set to the general one, which a solver of one's own gets).
-    use armsp::mission::{MissionSetup, Solvers, run_mission};
+    use armsp::mission::{Solvers, run_mission};
     let mut config = small();
     config.mission.tar = "aco".into();
     config.tar.aco_stagnation_window = config.tar.stagnation_window;
@@ -1330,17 +1323,10 @@ fn a_mission_flies_with_a_constructive_tar_solver_of_ones_own() {
         calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         armsp_tar::TarSolver::Routes(Box::new(armsp_metaheur::Aco::new(p.config.tar.aco.clone())))
     };
-    let setup = MissionSetup {
-        env: &p.env,
-        mask: &p.mask,
-        tar: &p.config.tar,
-        orpp: &p.config.orpp,
-        mission: &p.config.mission,
-        solvers: Solvers {
-            tar: Some(&tar),
-            orpp: None,
-        },
-    };
+    let setup = p.setup(Solvers {
+        tar: Some(&tar),
+        orpp: None,
+    });
     let own = run_mission(&setup, p.config.seed).unwrap();
     let json = |log| {
         let mut v = runner::mission_json(&p, log);
