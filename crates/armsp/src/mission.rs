@@ -1144,12 +1144,11 @@ impl<'a> Synchron<'a> {
     /// for `mission.contingency_turn_back` of its expected time, then the fastest way home over
     /// the edges neither it nor found blocked (negative: the margin). `None` when the leg is
     /// not threatened, or has no way home without its edge (a bridge: no route keeps one).
-    /// Times are the routing network's expectations, the tasks done left out.
-    fn commit_late(&self, route: &[usize]) -> Option<f64> {
+    /// Times are `net`'s expectations: the routing network with the tasks done left out.
+    fn commit_late(&self, net: &Network, route: &[usize]) -> Option<f64> {
         let [i, j, ..] = route[..] else { return None };
-        let net = self.routing_net().with_node_tasks_done(&self.visited);
         let k = net.edge_between(i, j)?;
-        let leg = expected_leg_s(&net, k, j);
+        let leg = expected_leg_s(net, k, j);
         let from = net.node(i).position;
         let threats = armsp_orpp::leg_threats(
             &self.world.obstacles.sense(&from, self.elapsed),
@@ -1162,7 +1161,7 @@ impl<'a> Synchron<'a> {
         if threats.is_empty() {
             return None;
         }
-        let home = self.home_time_without(&net, i, k);
+        let home = self.home_time_without(net, i, k);
         let left = net.budget_s - self.elapsed;
         home.is_finite()
             .then_some(self.setup.mission.contingency_turn_back * leg + home - left)
@@ -1184,7 +1183,9 @@ impl<'a> Synchron<'a> {
         {
             return None;
         }
-        let late = self.commit_late(&self.route[self.pos_in_route..])?;
+        let net = self.routing_net();
+        let todo = net.clone().with_node_tasks_done(&self.visited);
+        let late = self.commit_late(&todo, &self.route[self.pos_in_route..])?;
         if late <= 0.0 {
             return None;
         }
@@ -1213,7 +1214,7 @@ impl<'a> Synchron<'a> {
             if r.metrics.time_s > fits {
                 break;
             }
-            match self.commit_late(&r.route) {
+            match self.commit_late(&todo, &r.route) {
                 Some(l) if l > 0.0 => avoid = net0.edge_between(r.route[0], r.route[1]),
                 _ => {
                     let rec =
@@ -1224,13 +1225,11 @@ impl<'a> Synchron<'a> {
             }
         }
         if found.is_none() {
-            let net = self.routing_net();
-            let todo = net.clone().with_node_tasks_done(&self.visited);
             found = self
                 .home_from(i)
                 .filter(|home| {
                     route_expected_s(&todo, home) <= fits
-                        && !self.commit_late(home).is_some_and(|l| l > 0.0)
+                        && !self.commit_late(&todo, home).is_some_and(|l| l > 0.0)
                 })
                 .map(|home| {
                     let rec = home_record(&net, self.elapsed, why, &home, remaining);

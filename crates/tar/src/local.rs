@@ -387,9 +387,6 @@ impl TarContext<'_> {
         Some(path)
     }
 
-    /// Off-route candidates `(v, edge a–v, edge v–b)` for a waypoint between `a` and `b`: the
-    /// neighbours of `a` adjacent to `b` — on a dense network, unless `full`, only the near
-    /// neighbours of `a` and of `b` (a waypoint may then appear twice; the moves are the same).
     /// The longest edge `(a, v)` a move can use when the time it adds is at least
     /// `2 t(a, v) − room` (the triangle inequality up to [`TarContext::triangle_slack`] and
     /// the least node time folded in here) and must stay within the budget: `room` is the
@@ -417,6 +414,9 @@ impl TarContext<'_> {
             .filter_map(move |&(v, e1, idx)| Some((v, e1, self.edge(v, b)?, idx)))
     }
 
+    /// Off-route candidates `(v, edge a–v, edge v–b)` for a waypoint between `a` and `b`: the
+    /// neighbours of `a` adjacent to `b` — on a dense network, unless `full`, only the near
+    /// neighbours of `a` and of `b` (a waypoint may then appear twice; the moves are the same).
     fn between(
         &self,
         a: usize,

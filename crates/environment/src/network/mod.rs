@@ -616,6 +616,31 @@ impl Network {
     /// `v` (its own task already done) to being at `target` with its task done. Nodes with
     /// `blocked(v)` are not passed through (the target never counts as blocked).
     pub fn shortest_times_to(&self, target: usize, blocked: impl Fn(usize) -> bool) -> Vec<f64> {
+        self.times_to(target, blocked, |_| true)
+    }
+
+    /// The fastest time from `from` to `to` over the edges `usable(k)` allows, counting the
+    /// edge times and the durations of the nodes entered (`to`'s included, `from`'s not) —
+    /// [`shortest_times_to`](Self::shortest_times_to)'s time, over those edges; `INFINITY`
+    /// when no such way exists.
+    pub fn fastest_time_between(
+        &self,
+        from: usize,
+        to: usize,
+        usable: impl Fn(usize) -> bool,
+    ) -> f64 {
+        self.times_to(to, |_| false, usable)[from]
+    }
+
+    /// Dijkstra from `target` backwards over the edges `usable(k)` allows and through the
+    /// nodes not `blocked` (the target excepted): the times of
+    /// [`shortest_times_to`](Self::shortest_times_to).
+    fn times_to(
+        &self,
+        target: usize,
+        blocked: impl Fn(usize) -> bool,
+        usable: impl Fn(usize) -> bool,
+    ) -> Vec<f64> {
         let n = self.nodes.len();
         let mut dist = vec![f64::INFINITY; n];
         let mut heap = BinaryHeap::new();
@@ -627,7 +652,7 @@ impl Network {
             }
             // Moving v → u costs edge time + node time of u.
             for &(v, k) in &self.adjacency[u] {
-                if v != target && blocked(v) {
+                if (v != target && blocked(v)) || !usable(k) {
                     continue;
                 }
                 let nd = d + self.edges[k].time_s + self.node_time(u);
@@ -638,40 +663,6 @@ impl Network {
             }
         }
         dist
-    }
-
-    /// The fastest time from `from` to `to` over the edges `usable(k)` allows (Dijkstra),
-    /// counting the edge times and the durations of the nodes entered (`to`'s included,
-    /// `from`'s not); `INFINITY` when no such way exists.
-    pub fn fastest_time_between(
-        &self,
-        from: usize,
-        to: usize,
-        usable: impl Fn(usize) -> bool,
-    ) -> f64 {
-        let mut dist = vec![f64::INFINITY; self.nodes.len()];
-        let mut heap = BinaryHeap::new();
-        dist[from] = 0.0;
-        heap.push(HeapItem(0.0, from));
-        while let Some(HeapItem(d, u)) = heap.pop() {
-            if u == to {
-                return d;
-            }
-            if d > dist[u] {
-                continue;
-            }
-            for &(v, k) in &self.adjacency[u] {
-                if !usable(k) {
-                    continue;
-                }
-                let nd = d + self.edges[k].time_s + self.node_time(v);
-                if nd < dist[v] {
-                    dist[v] = nd;
-                    heap.push(HeapItem(nd, v));
-                }
-            }
-        }
-        f64::INFINITY
     }
 
     /// Shortest route time from start to destination (node durations of start and
