@@ -290,6 +290,13 @@ impl Pheromone {
     }
 }
 
+thread_local! {
+    /// Reused buffers of the walks on this thread: the candidates of a step, and the colony's
+    /// roulette weights.
+    static CANDIDATES: std::cell::RefCell<Vec<Candidate>> = const { std::cell::RefCell::new(Vec::new()) };
+    static WEIGHTS: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// One walk of a constructive solver: from the problem's start, `pick` chooses the next
 /// component from the candidates (given the partial solution and the last component; `None`
 /// ends the walk), until the partial solution is complete, stuck without candidates, or
@@ -302,8 +309,11 @@ pub fn walk<P: Construction>(
     mut pick: impl FnMut(&P::State, usize, &[Candidate]) -> Option<usize>,
 ) -> Ant<P::Solution> {
     let (mut state, first) = problem.start();
-    let mut trail = vec![first];
-    let mut cands = Vec::new();
+    let mut trail = Vec::with_capacity(problem.components() + 2);
+    trail.push(first);
+    // The candidate buffer is this thread's, taken for the walk (a walk inside a pick gets
+    // an empty one).
+    let mut cands = CANDIDATES.with(|c| std::mem::take(&mut *c.borrow_mut()));
     let guard = 4 * problem.components() + 4;
     while !problem.is_complete(&state) && trail.len() < guard {
         cands.clear();
@@ -318,6 +328,8 @@ pub fn walk<P: Construction>(
         problem.extend(&mut state, c);
         trail.push(c);
     }
+    cands.clear();
+    CANDIDATES.with(|c| *c.borrow_mut() = cands);
     Ant {
         solution: problem.finish(state),
         trail,
@@ -334,9 +346,9 @@ fn construct<P: Construction>(
     eta_beta: Option<&[f64]>,
     rng: &mut Rng,
 ) -> Ant<P::Solution> {
-    let mut weights = Vec::new();
+    let mut weights = WEIGHTS.with(|w| std::mem::take(&mut *w.borrow_mut()));
     let n = tau.n;
-    walk(problem, |state, last, cands| {
+    let ant = walk(problem, |state, last, cands| {
         weights.clear();
         weights.extend(cands.iter().map(|c| {
             let listed = eta_beta
@@ -354,7 +366,9 @@ fn construct<P: Construction>(
             weights[k] = 0.0;
         }
         None
-    })
+    });
+    WEIGHTS.with(|w| *w.borrow_mut() = weights);
+    ant
 }
 
 impl Aco {

@@ -82,6 +82,11 @@ pub struct TarContext<'a> {
     memo: Mutex<HashMap<Vec<u32>, Evaluated>>,
 }
 
+thread_local! {
+    /// The memo's lookup key, reused by every evaluation on this thread.
+    static MEMO_KEY: std::cell::RefCell<Vec<u32>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 impl<'a> TarContext<'a> {
     /// Precomputes `net` for `objective` and `decoder`, with or without route improvement.
     pub fn new(net: &'a Network, objective: Objective, decoder: Decoder, improve: bool) -> Self {
@@ -280,18 +285,39 @@ impl<'a> TarContext<'a> {
         if !d.complete || !self.improve {
             return self.costed(d);
         }
-        let key: Vec<u32> = d.route.iter().map(|&v| v as u32).collect();
-        if let Ok(m) = self.memo.lock() {
-            if let Some(e) = m.get(&key) {
-                return e.clone();
-            }
+        self.improve_memoised(&d.route)
+    }
+
+    /// A decoded route evaluated as [`evaluate_route`](Self::evaluate_route) does, the
+    /// route borrowed (copied only where the result needs it).
+    pub(crate) fn evaluate_route_ref(&self, d: &Decoded) -> Evaluated {
+        if !d.complete || !self.improve {
+            return self.costed(d.clone());
         }
-        let route = self.improve_route(d.route.clone());
-        let (t, w) = self.time_weight(&route);
-        let improved = route != d.route;
+        self.improve_memoised(&d.route)
+    }
+
+    /// The improvement step of a complete route and its cost, through the memo (looked up
+    /// with this thread's key buffer; a key is allocated only when stored).
+    fn improve_memoised(&self, route: &[usize]) -> Evaluated {
+        let hit = MEMO_KEY.with(|k| {
+            let mut key = k.borrow_mut();
+            key.clear();
+            key.extend(route.iter().map(|&v| v as u32));
+            self.memo
+                .lock()
+                .ok()
+                .and_then(|m| m.get(key.as_slice()).cloned())
+        });
+        if let Some(e) = hit {
+            return e;
+        }
+        let improved_route = self.improve_route(route.to_vec());
+        let (t, w) = self.time_weight(&improved_route);
+        let improved = improved_route != route;
         let e = Evaluated {
             cost: self.cost_of(t, w),
-            route,
+            route: improved_route,
             time_s: t,
             weight: w,
             complete: true,
@@ -299,7 +325,7 @@ impl<'a> TarContext<'a> {
         };
         if let Ok(mut m) = self.memo.lock() {
             if m.len() < 200_000 {
-                m.insert(key, e.clone());
+                m.insert(route.iter().map(|&v| v as u32).collect(), e.clone());
             }
         }
         e

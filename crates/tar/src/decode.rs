@@ -66,20 +66,6 @@ pub(crate) fn with_scratch<R>(f: impl FnOnce(&mut Scratch) -> R) -> R {
 }
 
 impl Scratch {
-    /// Marks exactly the waypoints of `route` as visited (the closing start of a closed tour
-    /// stays visited).
-    pub(crate) fn sync_visited(&mut self, n: usize, route: &[usize], _closed: bool) {
-        self.reset(n);
-        for &v in route {
-            self.visited[v] = true;
-        }
-    }
-
-    /// Whether `v` is marked visited.
-    pub(crate) fn is_visited(&self, v: usize) -> bool {
-        self.visited[v]
-    }
-
     fn reset(&mut self, n: usize) {
         if self.visited.len() != n {
             self.visited = vec![false; n];
@@ -96,6 +82,11 @@ impl TarContext<'_> {
     /// Starts an A* search from `v` (static times as the heuristic): a fresh generation of
     /// stamps, `v` alone on the heap at `g = 0`; returns the generation.
     fn start_search(&self, v: usize, s: &mut Scratch) -> u32 {
+        if s.g.len() != self.n {
+            s.g = vec![f64::INFINITY; self.n];
+            s.stamp = vec![0; self.n];
+            s.generation = 0;
+        }
         s.generation = s.generation.wrapping_add(1);
         if s.generation == 0 {
             s.stamp.iter_mut().for_each(|x| *x = 0);
@@ -109,12 +100,19 @@ impl TarContext<'_> {
     }
 
     /// Relaxes the edges out of `u` (popped at `s.g[u]`) of the search from `v` started in
-    /// generation `gen_`: never over `blocked_edge`, never into a visited waypoint (the
+    /// generation `gen_`: never over `blocked_edge`, never into a waypoint of `visited` (the
     /// destination excepted) or back into `v`.
-    fn expand(&self, u: usize, v: usize, blocked_edge: Option<usize>, gen_: u32, s: &mut Scratch) {
+    fn expand(
+        &self,
+        (u, v): (usize, usize),
+        blocked_edge: Option<usize>,
+        visited: &[bool],
+        gen_: u32,
+        s: &mut Scratch,
+    ) {
         let (d, gu) = (self.destination, s.g[u]);
         for &(w, k) in &self.adjacency[u] {
-            if Some(k) == blocked_edge || (w != d && (s.visited[w] || w == v)) {
+            if Some(k) == blocked_edge || (w != d && (visited[w] || w == v)) {
                 continue;
             }
             let ng = gu + self.edge_time[k] + self.node_time[w];
@@ -130,7 +128,7 @@ impl TarContext<'_> {
     }
 
     /// Whether the destination can be reached from `v` (its task done, at time `t`) through
-    /// unvisited waypoints, never over edge `blocked_edge`, by `budget`: the answer of
+    /// waypoints not in `visited`, never over edge `blocked_edge`, by `budget`: the answer of
     /// `t + remaining(v, blocked_edge) <= budget` without finding the fastest way. The A*
     /// search of [`remaining`](Self::remaining) stops as soon as it pops a waypoint whose
     /// static shortest-path tree path avoids every visited waypoint, `v` and the blocked edge
@@ -140,8 +138,8 @@ impl TarContext<'_> {
         &self,
         v: usize,
         blocked_edge: Option<usize>,
-        t: f64,
-        budget: f64,
+        (t, budget): (f64, f64),
+        visited: &[bool],
         s: &mut Scratch,
     ) -> bool {
         let d = self.destination;
@@ -150,21 +148,21 @@ impl TarContext<'_> {
         }
         // The static tree path from `u` avoids the visited waypoints, `v` (after the first
         // hop) and the blocked edge.
-        let clean = |u: usize, s: &Scratch| {
+        let clean = |u: usize| {
             if !self.dist_static[u].is_finite() {
                 return false;
             }
             let mut u = u;
             while u != d {
                 let (w, k) = self.next_hop[u];
-                if Some(k) == blocked_edge || (w != d && (s.visited[w] || w == v)) {
+                if Some(k) == blocked_edge || (w != d && (visited[w] || w == v)) {
                     return false;
                 }
                 u = w;
             }
             true
         };
-        if clean(v, s) {
+        if clean(v) {
             return t + self.dist_static[v] <= budget;
         }
         let gen_ = self.start_search(v, s);
@@ -175,10 +173,10 @@ impl TarContext<'_> {
             if u == d {
                 return true;
             }
-            if u != v && clean(u, s) {
+            if u != v && clean(u) {
                 return true;
             }
-            self.expand(u, v, blocked_edge, gen_, s);
+            self.expand((u, v), blocked_edge, visited, gen_, s);
         }
         false
     }
@@ -213,7 +211,9 @@ impl TarContext<'_> {
             if u == d {
                 return gu;
             }
-            self.expand(u, v, blocked_edge, gen_, s);
+            let visited = std::mem::take(&mut s.visited);
+            self.expand((u, v), blocked_edge, &visited, gen_, s);
+            s.visited = visited;
         }
         f64::INFINITY
     }
@@ -301,7 +301,10 @@ impl TarContext<'_> {
                         } else {
                             None
                         };
-                        if self.reaches_within(w, blocked, t_new, budget, s) {
+                        let visited = std::mem::take(&mut s.visited);
+                        let reaches = self.reaches_within(w, blocked, (t_new, budget), &visited, s);
+                        s.visited = visited;
+                        if reaches {
                             chosen = Some((w, k));
                             break;
                         }
@@ -437,8 +440,9 @@ mod tests {
                 t + 2000.0 * next(4) as f64,
             ] {
                 let want = t + fastest <= budget;
+                let visited = s.visited.clone();
                 assert_eq!(
-                    ctx.reaches_within(v, blocked, t, budget, &mut s),
+                    ctx.reaches_within(v, blocked, (t, budget), &visited, &mut s),
                     want,
                     "from {v}, blocked {blocked:?}, t {t}, budget {budget}, fastest {fastest}"
                 );

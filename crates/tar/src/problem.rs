@@ -53,6 +53,9 @@ impl Problem for PriorityProblem<'_, '_> {
 #[derive(Debug, Clone)]
 pub struct AntState {
     route: Vec<usize>,
+    /// `visited[v]`: `v` is on `route` (kept as the route grows, so that a step's mask does
+    /// not rebuild it).
+    visited: Vec<bool>,
     time: f64,
     done: bool,
 }
@@ -103,10 +106,15 @@ impl Construction for AntProblem<'_, '_> {
     }
 
     fn start(&self) -> (AntState, usize) {
-        let s = self.ctx.start;
+        let (s, n) = (self.ctx.start, self.ctx.node_count());
+        let mut route = Vec::with_capacity(n + 1);
+        route.push(s);
+        let mut visited = vec![false; n];
+        visited[s] = true;
         (
             AntState {
-                route: vec![s],
+                route,
+                visited,
                 time: self.ctx.node_time[s],
                 done: false,
             },
@@ -123,15 +131,13 @@ impl Construction for AntProblem<'_, '_> {
         if st.done {
             return;
         }
-        let ctx = self.ctx;
-        crate::decode::with_scratch(|s| {
-            ctx.cheap_moves(&st.route, st.time, s, |w, k, _| {
+        self.ctx
+            .cheap_moves(&st.route, st.time, &st.visited, |w, k, _| {
                 out.push(Candidate {
                     component: w,
                     heuristic: self.eta(w, k),
                 });
-            })
-        });
+            });
     }
 
     /// Every edge's η both ways: the colony raises them to β once per colony.
@@ -148,7 +154,7 @@ impl Construction for AntProblem<'_, '_> {
 
     fn accept(&self, st: &AntState, w: usize) -> bool {
         let ctx = self.ctx;
-        crate::decode::with_scratch(|s| ctx.move_feasible(&st.route, st.time, w, s))
+        crate::decode::with_scratch(|s| ctx.move_feasible(st, w, s))
     }
 
     fn extend(&self, st: &mut AntState, c: usize) {
@@ -158,6 +164,7 @@ impl Construction for AntProblem<'_, '_> {
             st.time += ctx.edge_time[k];
         }
         st.route.push(c);
+        st.visited[c] = true;
         if c == ctx.destination {
             st.done = true;
         } else {
@@ -180,7 +187,7 @@ impl Construction for AntProblem<'_, '_> {
     /// The route's cost after the improvement step ([`TarContext::evaluate_route`]); the ant
     /// then holds the improved route, and its trail — what the pheromone reinforces — is it.
     fn evaluate(&self, ant: &mut Ant<Decoded>) -> f64 {
-        let e = self.ctx.evaluate_route(ant.solution.clone());
+        let e = self.ctx.evaluate_route_ref(&ant.solution);
         ant.solution.route.clone_from(&e.route);
         ant.trail = e.route;
         e.cost
@@ -189,20 +196,20 @@ impl Construction for AntProblem<'_, '_> {
 
 impl TarContext<'_> {
     /// Calls `f(next, edge, time after the move)` for every move from the end of `route`
-    /// (elapsed `time`) that passes the cheap tests of the decoder's mask.
+    /// (elapsed `time`, its waypoints marked in `visited`) that passes the cheap tests of the
+    /// decoder's mask.
     pub(crate) fn cheap_moves(
         &self,
         route: &[usize],
         time: f64,
-        s: &mut Scratch,
+        visited: &[bool],
         mut f: impl FnMut(usize, usize, f64),
     ) {
-        s.sync_visited(self.n, route, self.closed);
         let cur = *route.last().unwrap_or(&self.start);
         let budget = self.budget * (1.0 + 1e-12);
         for &(w, k) in &self.adjacency[cur] {
             let closing = self.closed && w == self.start;
-            if (closing && route.len() < 3) || (!closing && s.is_visited(w)) {
+            if (closing && route.len() < 3) || (!closing && visited[w]) {
                 continue;
             }
             let t_new = time + self.edge_time[k] + if closing { 0.0 } else { self.node_time[w] };
@@ -220,15 +227,10 @@ impl TarContext<'_> {
         }
     }
 
-    /// The exact part of the mask for the move to `w`: the destination stays reachable through
-    /// unvisited waypoints within the budget (always true for the thesis decoder).
-    pub(crate) fn move_feasible(
-        &self,
-        route: &[usize],
-        time: f64,
-        w: usize,
-        s: &mut Scratch,
-    ) -> bool {
+    /// The exact part of the mask for the ant's move to `w`: the destination stays reachable
+    /// through unvisited waypoints within the budget (always true for the thesis decoder).
+    fn move_feasible(&self, st: &AntState, w: usize, s: &mut Scratch) -> bool {
+        let (route, time) = (&st.route, st.time);
         if self.decoder == Decoder::Thesis {
             return true;
         }
@@ -240,13 +242,13 @@ impl TarContext<'_> {
         let Some(k) = self.edge(cur, w) else {
             return false;
         };
-        s.sync_visited(self.n, route, self.closed);
         let t_new = time + self.edge_time[k] + self.node_time[w];
         let blocked = if self.closed && cur == self.start {
             Some(k)
         } else {
             None
         };
-        self.reaches_within(w, blocked, t_new, self.budget * (1.0 + 1e-12), s)
+        let budget = self.budget * (1.0 + 1e-12);
+        self.reaches_within(w, blocked, (t_new, budget), &st.visited, s)
     }
 }
