@@ -229,6 +229,7 @@ fn main() {
         initial: None,
         deadline_s: None,
         way_round: false,
+        refuges: Vec::new(),
     };
     let leg = execute_leg(&world.world(), &file.orpp, request, &es).unwrap();
     let builtin = world.fly(&file.orpp, OrppAlgorithm::Pso, 1).unwrap();

@@ -86,6 +86,7 @@ fn main() {
                     initial: None,
                     deadline_s: None,
                     way_round: false,
+                    refuges: Vec::new(),
                 };
                 let plan = |local_first: bool| {
                     let cfg = armsp_orpp::OrppConfig {

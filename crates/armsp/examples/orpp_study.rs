@@ -211,6 +211,7 @@ fn main() {
                             initial: None,
                             deadline_s: None,
                             way_round: false,
+                            refuges: Vec::new(),
                         },
                         &armsp_orpp::planner::factory(alg, &file.orpp),
                     )

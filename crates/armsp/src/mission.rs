@@ -77,6 +77,12 @@ pub struct MissionConfig {
     /// then leaves the waypoint out instead of meeting the obstacle again on another edge into
     /// it (docs/MODEL.md "Holding off an obstacle").
     pub close_covered_target: bool,
+    /// A leg that turns back may end at a neighbour of its target, not only at its start:
+    /// the Synchron offers the ORPP the leg's start and the target's other neighbours as
+    /// refuges, each with the fastest way home from there without the target, and the vehicle
+    /// takes the one it reaches and leaves soonest from where it turns (docs/MODEL.md
+    /// "Turning back to a neighbour"). Not for a leg into the destination.
+    pub retreat_to_neighbours: bool,
     /// A threatened leg keeps a way home: before a leg is flown, when an obstacle the sonar
     /// reports is predicted within `contingency_margin_m` of it while it is flown, the
     /// Synchron asks whether the vehicle would still be home by the end of the budget were
@@ -170,6 +176,7 @@ impl Default for MissionConfig {
             endurance_factor: 1.25,
             look_ahead: true,
             close_covered_target: true,
+            retreat_to_neighbours: true,
             contingency: false,
             contingency_turn_back: 2.0,
             contingency_margin_m: 100.0,
@@ -1266,6 +1273,7 @@ impl<'a> Synchron<'a> {
                 net0.node(j).id
             ))
         };
+        let (refuges, refuge_nodes) = self.refuges(i, j, k);
         let mut request = armsp_orpp::LegRequest {
             start: a,
             target: b,
@@ -1274,6 +1282,7 @@ impl<'a> Synchron<'a> {
             initial: preplan.as_ref().map(|p| p.2.clone()),
             deadline_s: Some(self.endurance_s()),
             way_round: self.way_round(i, j, k),
+            refuges,
         };
         let coupling = &setup.mission.coupling;
         // Look before the leap: the leg's planned path time (its first plan, made here, or the
@@ -1342,6 +1351,7 @@ impl<'a> Synchron<'a> {
                 initial: None,
                 deadline_s: None,
                 way_round: false,
+                refuges: Vec::new(),
             };
             armsp_orpp::plan_at(world, setup.orpp, &request, make)
                 .ok()
@@ -1392,16 +1402,28 @@ impl<'a> Synchron<'a> {
             }
         }
         if !exec.feasible {
-            return Ok(self.route_around_blocked(i, j, k, &exec));
+            return Ok(self.route_around_blocked(i, (i, j), k, &exec));
         }
-        if exec.returned.is_some() {
-            // The vehicle turned back to `i`: its time is spent, the edge is blocked.
+        if let Some(r) = &exec.returned {
+            // The vehicle turned back to `i`, or to the refuge it took: its time is spent, the
+            // edge is blocked.
+            let at = r
+                .refuge
+                .and_then(|n| refuge_nodes.get(n).copied())
+                .unwrap_or(i);
             let why = ExecutedLeg {
                 reason: exec.reason.clone(),
                 ..ExecutedLeg::not_flown("")
             };
-            self.book_return(i, exec, expected, preplanned);
-            return Ok(self.route_around_blocked(i, j, k, &why));
+            if at == i {
+                self.book_return(i, exec, expected, preplanned);
+            } else {
+                self.book_refuge(i, at, exec, expected, preplanned);
+                if at == net0.destination && !net0.is_closed_tour() {
+                    return Ok(Flow::Stop);
+                }
+            }
+            return Ok(self.route_around_blocked(at, (i, j), k, &why));
         }
         let actual = self.record_leg(i, j, k, exec, expected, preplanned);
         // A speed drop during the leg: the re-plan below already knows the new speed.
@@ -1491,6 +1513,67 @@ impl<'a> Synchron<'a> {
                 Some(Flow::Stop)
             }
         }
+    }
+
+    /// The refuges a turn back on leg `i → j` (edge `k`) may take
+    /// (`mission.retreat_to_neighbours`): `i` and every other neighbour of `j` that is not
+    /// closed, each with the fastest way home from there over the edges neither `k`, found
+    /// blocked nor into `j` (the neighbour's own task included when not done), and the
+    /// waypoints they are. None for a leg into the destination, whose way round leads into it
+    /// again; the destination itself only when heading home (a refuge there ends the mission).
+    fn refuges(&self, i: usize, j: usize, k: usize) -> (Vec<armsp_orpp::Refuge>, Vec<usize>) {
+        let net0 = &*self.net0;
+        let dest = net0.destination;
+        if !self.setup.mission.retreat_to_neighbours || j == dest || net0.is_closed_tour() {
+            return (Vec::new(), Vec::new());
+        }
+        let todo = self.routing_net().with_node_tasks_done(&self.visited);
+        let into_j: Vec<usize> = net0.neighbours(j).iter().map(|&(_, e)| e).collect();
+        let usable = |e: usize| e != k && !self.removed.contains(&e) && !into_j.contains(&e);
+        let open = |c: usize| {
+            net0.neighbours(c)
+                .iter()
+                .any(|&(_, e)| !self.removed.contains(&e))
+        };
+        let mut nodes = vec![i];
+        nodes.extend(
+            net0.neighbours(j)
+                .iter()
+                .map(|&(c, _)| c)
+                .filter(|&c| c != i && c != j && open(c) && (c != dest || self.heading_home)),
+        );
+        let refuges = nodes
+            .iter()
+            .map(|&c| armsp_orpp::Refuge {
+                position: net0.node(c).position,
+                then_s: if c == dest {
+                    todo.node_time(c)
+                } else {
+                    let task = if c == i { 0.0 } else { todo.node_time(c) };
+                    task + todo.fastest_time_between(c, dest, usable)
+                },
+            })
+            .collect();
+        (refuges, nodes)
+    }
+
+    /// Books a leg the vehicle turned back from to a refuge `c` other than its start: the
+    /// time flown, then `c`'s task when not done yet (as at any arrival), and its record.
+    fn book_refuge(&mut self, i: usize, c: usize, exec: ExecutedLeg, expected: f64, pre: bool) {
+        self.book_leg_flown_part(i, c, exec, expected, pre);
+        if self.visited.contains(&c) {
+            return;
+        }
+        let net0 = Arc::clone(&self.net0);
+        let task = net0.node_time(c);
+        self.elapsed += task;
+        if let Some(leg) = self.legs.last_mut() {
+            leg.task_time_s = task;
+            leg.actual_time_s += task;
+        }
+        self.weight += net0.node_weight(c);
+        self.tasks += usize::from(net0.node(c).task.is_some());
+        self.visited.push(c);
     }
 
     /// Books a leg the vehicle turned back from: its time, and its record (to = from).
@@ -1600,11 +1683,17 @@ impl<'a> Synchron<'a> {
         actual
     }
 
-    /// Edge `k` (`i → j`) has no feasible path: route around it with tasks from here, or, when
-    /// none fits (often the destination is cut off once the traversed edges are gone) or the
-    /// vehicle is already heading home, by the fastest way to the destination, over traversed
-    /// edges if it must.
-    fn route_around_blocked(&mut self, i: usize, j: usize, k: usize, exec: &ExecutedLeg) -> Flow {
+    /// Edge `k` (`i → j`) has no feasible path: route around it with tasks from waypoint `at`,
+    /// where the vehicle is (`i`, or the refuge it turned back to), or, when none fits (often
+    /// the destination is cut off once the traversed edges are gone) or the vehicle is already
+    /// heading home, by the fastest way to the destination, over traversed edges if it must.
+    fn route_around_blocked(
+        &mut self,
+        at: usize,
+        (i, j): (usize, usize),
+        k: usize,
+        exec: &ExecutedLeg,
+    ) -> Flow {
         let net0 = Arc::clone(&self.net0);
         let net0 = &*net0;
         self.removed.push(k);
@@ -1615,7 +1704,7 @@ impl<'a> Synchron<'a> {
             None
         } else {
             let remaining = net0.budget_s - self.elapsed;
-            match self.task_route_from(i) {
+            match self.task_route_from(at) {
                 Ok((r, within)) => {
                     let why = RouteReason::BlockedEdge {
                         from,
@@ -1629,7 +1718,7 @@ impl<'a> Synchron<'a> {
                 Err(e) => Some(e.to_string()),
             }
         };
-        let Some(r) = self.home_from(i) else {
+        let Some(r) = self.home_from(at) else {
             self.failure = Some(MissionFailure::DestinationCutOff {
                 edge: [from, to],
                 no_route: no_task_route,

@@ -5,7 +5,7 @@
 use std::process::Command;
 
 use armsp::config::ArmspConfig;
-use armsp::mission::{FailureCause, MissionFailure, RouteReason, SlowLeg};
+use armsp::mission::{FailureCause, MissionConfig, MissionFailure, RouteReason, SlowLeg};
 use armsp::runner;
 use serde_json::Value;
 
@@ -1452,7 +1452,9 @@ fn the_5_2_coupling_makes_computation_mission_time() {
 }
 
 /// Chapter-5 world `seed` flown by TAR PSO and ORPP DE, with or without the contingency check.
-fn chapter5_world(seed: u64, contingency: bool) -> armsp::mission::MissionLog {
+/// A world of the chapter-5 Monte Carlo with the default pair, its mission settings changed by
+/// `set`.
+fn chapter5_world(seed: u64, set: impl FnOnce(&mut MissionConfig)) -> armsp::mission::MissionLog {
     let mut c = ArmspConfig::from_toml(
         include_str!("../../../configs/chapter5-montecarlo.toml"),
         "chapter5",
@@ -1461,8 +1463,63 @@ fn chapter5_world(seed: u64, contingency: bool) -> armsp::mission::MissionLog {
     c.seed = seed;
     c.mission.tar = "pso".into();
     c.mission.orpp = "de".into();
-    c.mission.contingency = contingency;
+    set(&mut c.mission);
     fly_config(c)
+}
+
+/// The contingency check on or off, a turn back going to the leg's start (as when the check
+/// was measured).
+fn contingency_world(seed: u64, contingency: bool) -> armsp::mission::MissionLog {
+    chapter5_world(seed, |m| {
+        m.contingency = contingency;
+        m.retreat_to_neighbours = false;
+    })
+}
+
+#[test]
+fn a_leg_turned_back_near_its_target_ends_at_a_neighbour_of_it() {
+    // World 6040 of the 10 000-mission hunt at `d7c7161` (docs/reliability.md): at 8013 s the
+    // vehicle sets out on 4 → 5, finds an obstacle sitting on waypoint 5 507 s in, turns back
+    // to 4 and arrives 50 s late.
+    let seed = 10_280_353_561_519_055_249;
+    let back = chapter5_world(seed, |m| m.retreat_to_neighbours = false);
+    assert_eq!(
+        back.summary.failure.as_ref().map(MissionFailure::cause),
+        Some(FailureCause::Late),
+        "{:?}",
+        back.summary
+    );
+    let turned = |log: &armsp::mission::MissionLog| {
+        log.legs
+            .iter()
+            .position(|l| l.from == 4 && l.execution.returned.is_some())
+            .expect("a leg from 4 turned back")
+    };
+    let k = turned(&back);
+    assert_eq!(back.legs[k].to, 4);
+    assert!(
+        back.legs[k]
+            .execution
+            .returned
+            .as_ref()
+            .unwrap()
+            .target_covered
+    );
+    // Offered the neighbours of 5 as refuges, the vehicle goes on from where it turned to one
+    // of them (41), whose way home is short, instead of back to 4: it arrives in time with the
+    // same weight.
+    let on = chapter5_world(seed, |_| {});
+    let k = turned(&on);
+    let leg = &on.legs[k];
+    assert_eq!(leg.to, 41, "{:?}", leg.execution.returned);
+    assert!(leg.execution.returned.as_ref().unwrap().refuge.is_some());
+    assert!(!leg.execution.reached);
+    // The route goes on from the refuge, and never into the covered waypoint.
+    assert_eq!(on.legs[k + 1].from, 41);
+    assert!(on.legs[k..].iter().all(|l| l.to != 5));
+    assert!(on.summary.failure.is_none(), "{:?}", on.summary);
+    assert!(on.summary.residual_time_s > 0.0);
+    assert!((on.summary.weight - back.summary.weight).abs() < 1.0);
 }
 
 #[test]
@@ -1471,7 +1528,7 @@ fn a_threatened_leg_whose_blocking_would_make_the_mission_late_is_left_out() {
     // goes 22 → 19 → 25 → 3 with 2697 s left. Without the check the vehicle sets out on
     // 22 → 19, finds it blocked by the obstacle sonar had reported near it, turns back and
     // arrives late.
-    let off = chapter5_world(8_515_334_084_791_242_475, false);
+    let off = contingency_world(8_515_334_084_791_242_475, false);
     assert_eq!(
         off.summary.failure.as_ref().map(MissionFailure::cause),
         Some(FailureCause::Late),
@@ -1486,7 +1543,7 @@ fn a_threatened_leg_whose_blocking_would_make_the_mission_late_is_left_out() {
     assert!(turned.execution.returned.is_some());
     // With it, the threatened leg 22 → 19, found blocked, would leave the way home late: the
     // route leaves it out, and the mission arrives in time.
-    let on = chapter5_world(8_515_334_084_791_242_475, true);
+    let on = contingency_world(8_515_334_084_791_242_475, true);
     assert!(on.summary.failure.is_none(), "{:?}", on.summary);
     let at = on
         .routes

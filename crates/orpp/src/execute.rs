@@ -127,8 +127,8 @@ pub struct ExecutedLeg {
     pub contacts: Vec<Contact>,
     /// Each time the vehicle held station to let an obstacle clear the path ahead.
     pub holds: Vec<Hold>,
-    /// The retreat to the leg's start, if the vehicle turned back (the leg then ends at its
-    /// start, not reached).
+    /// The retreat, if the vehicle turned back: the leg then ends at its start, or at the
+    /// refuge of [`LegRequest::refuges`] it took ([`Retreat::refuge`]), not reached.
     pub returned: Option<Retreat>,
     /// The leg ended at the request's deadline (the vehicle's endurance), where the vehicle
     /// was then: not reached.
@@ -191,10 +191,14 @@ pub struct Hold {
     pub ended: &'static str,
 }
 
-/// The vehicle turned back to the leg's start: it held as long as allowed and the way ahead
-/// stayed blocked by sensed obstacles.
+/// The vehicle turned back — to the leg's start, or to a refuge the request offered: it held
+/// as long as allowed (or the obstacles were expected to stay) and the way ahead stayed
+/// blocked by sensed obstacles.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Retreat {
+    /// The index in [`LegRequest::refuges`] of the refuge it took; `None` when the request
+    /// offered none (it went back to the leg's start).
+    pub refuge: Option<usize>,
     /// Mission time it turned back, seconds.
     pub at_s: f64,
     /// The obstacles whose predicted boundaries blocked the way.
@@ -444,6 +448,23 @@ pub struct LegRequest {
     /// back at once (`OrppConfig::turn_back_early`). `false` (a leg alone): it flies on and
     /// holds as long as allowed.
     pub way_round: bool,
+    /// Where the leg may end when the vehicle turns back, each with the time the mission
+    /// expects to need from there ([`Refuge`]): the vehicle plans a way to each from where it
+    /// turns and takes the feasible one whose path time plus that time is least. Empty (a leg
+    /// alone): the leg's start, as a retreat always went. A caller that offers refuges lists
+    /// the start among them if it may be taken.
+    pub refuges: Vec<Refuge>,
+}
+
+/// A place a leg that turns back may end at ([`LegRequest::refuges`]): its position and the
+/// time the caller expects the mission to need from there (e.g. the fastest way home from a
+/// waypoint), which the choice between refuges adds to the way there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Refuge {
+    /// Where it is.
+    pub position: Vec3,
+    /// What the mission needs from there, seconds.
+    pub then_s: f64,
 }
 
 /// Plans the leg `start → target` as the vehicle would at mission time `t`, from what it
@@ -522,6 +543,7 @@ fn execute(
         initial,
         deadline_s,
         way_round,
+        refuges,
     } = request;
     // The vehicle's own speed when the leg starts (a speed drop is known to it).
     let planning = world.faults.config_at(cfg, t_start);
@@ -622,7 +644,15 @@ fn execute(
         collisions: 0,
         contacts: Vec::new(),
         holds: Vec::new(),
-        leg_start: start,
+        offered: !refuges.is_empty(),
+        refuges: if refuges.is_empty() {
+            vec![Refuge {
+                position: start,
+                then_s: 0.0,
+            }]
+        } else {
+            refuges
+        },
         appeared: Vec::new(),
         retreat: None,
         holding: false,
@@ -716,8 +746,10 @@ struct Flight<'w, 'f> {
     collisions: usize,
     contacts: Vec<Contact>,
     holds: Vec<Hold>,
-    /// Where the leg started (where a retreat goes).
-    leg_start: Vec3,
+    /// Where a retreat may go ([`LegRequest::refuges`], or the leg's start alone).
+    refuges: Vec<Refuge>,
+    /// Whether the request offered the refuges (else the one is the leg's start).
+    offered: bool,
     /// Obstacles that appeared during the leg (`Fault::ObstacleAhead`): id, centre, radius,
     /// time.
     appeared: Vec<(usize, Vec3, f64, f64)>,
@@ -1353,8 +1385,10 @@ impl Flight<'_, '_> {
         self.replans += 1;
     }
 
-    /// Plans a way back to the leg's start and takes it when it is feasible (the leg then ends
-    /// there, [`ExecutedLeg::returned`]); otherwise the vehicle flies on as it was.
+    /// Plans a way from here to each refuge — the leg's start unless the request offered
+    /// others — and takes the feasible one whose path time plus the refuge's `then_s` is least
+    /// (the leg then ends there, [`ExecutedLeg::returned`]); when none is feasible the vehicle
+    /// flies on as it was. A refuge within a metre is no retreat: the vehicle is there.
     fn turn_back(
         &mut self,
         sensed: &Sensed,
@@ -1362,41 +1396,53 @@ impl Flight<'_, '_> {
         blocking: Vec<usize>,
     ) -> Result<(), OrppError> {
         let (cfg, world) = (self.cfg, self.world);
-        let (pos, t, home) = (self.pos, self.t, self.leg_start);
-        if (home - pos).norm() < 1.0 {
-            return Ok(());
-        }
-        let (grid, _) = sensed_grid(world, t, leg_region(cfg, world.map, pos, home));
-        let view = world.view(&grid, &sensed.estimates, t, sensed.incoming);
+        let (pos, t) = (self.pos, self.t);
         let planning = world.faults.config_at(cfg, t);
-        let Ok(leg) = LegProblem::new(view, &planning, pos, home) else {
-            return Ok(());
-        };
-        let seed = self.seed ^ 0xB4C4_0000_u64.wrapping_add(self.updates);
-        let p = planner::first_plan(&leg, self.make_solver, seed, Vec::new())?;
-        self.cpu += p.cpu_s;
-        self.attempts += 1;
-        let path = leg.points(&p.x);
-        self.plans.push(PlanRecord::searched(
-            t - self.t_start,
-            PlanKind::Return,
-            p.eval.feasible,
-            &path,
-            &p,
-            sensed_field,
-        ));
-        if p.eval.feasible {
+        // `(path time + then, refuge, path, plan record)` of the best feasible way.
+        let mut best: Option<(f64, usize, Vec<Vec3>, usize)> = None;
+        for (n, refuge) in self.refuges.clone().into_iter().enumerate() {
+            let to = refuge.position;
+            if (to - pos).norm() < 1.0 {
+                continue;
+            }
+            let (grid, _) = sensed_grid(world, t, leg_region(cfg, world.map, pos, to));
+            let view = world.view(&grid, &sensed.estimates, t, sensed.incoming);
+            let Ok(leg) = LegProblem::new(view, &planning, pos, to) else {
+                continue;
+            };
+            let seed = (self.seed ^ 0xB4C4_0000_u64.wrapping_add(self.updates))
+                .wrapping_add((n as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+            let p = planner::first_plan(&leg, self.make_solver, seed, Vec::new())?;
+            self.cpu += p.cpu_s;
+            self.attempts += 1;
+            let path = leg.points(&p.x);
+            self.plans.push(PlanRecord::searched(
+                t - self.t_start,
+                PlanKind::Return,
+                false,
+                &path,
+                &p,
+                sensed_field,
+            ));
+            let value = p.eval.time_s + refuge.then_s;
+            if p.eval.feasible && best.as_ref().is_none_or(|b| value < b.0) {
+                best = Some((value, n, path, self.plans.len() - 1));
+            }
+        }
+        if let Some((_, n, path, record)) = best {
+            self.plans[record].adopted = true;
             let target = self.target;
             let target_covered = sensed.estimates.iter().any(|e| {
                 blocking.contains(&e.id)
                     && (target - e.centre_at(t)).norm() < e.radius_m + 2.0 * e.sigma_m
             });
             self.retreat = Some(Retreat {
+                refuge: self.offered.then_some(n),
                 at_s: t,
                 blocking,
                 target_covered,
             });
-            self.target = home;
+            self.target = self.refuges[n].position;
             self.adopt(path, &sensed.estimates, t);
         }
         Ok(())

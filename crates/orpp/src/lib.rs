@@ -30,7 +30,7 @@ pub use config::{
 pub use error::OrppError;
 pub use eval::{PathEval, PathSample};
 pub use execute::{
-    ExecutedLeg, LegFailure, LegRequest, PlanKind, World, execute_leg, execute_leg_from,
+    ExecutedLeg, LegFailure, LegRequest, PlanKind, Refuge, World, execute_leg, execute_leg_from,
     leg_threats, plan_at,
 };
 pub use faults::{Fault, Faults};

@@ -233,6 +233,7 @@ impl ScenarioWorld {
                 initial: None,
                 deadline_s: None,
                 way_round: false,
+                refuges: Vec::new(),
             },
             &crate::planner::factory(alg, cfg),
         )

@@ -7,7 +7,9 @@ use armsp_environment::Vec3;
 use armsp_environment::current::{CurrentConfig, CurrentModel};
 use armsp_environment::map::TerrainMap;
 use armsp_environment::obstacles::{ObstacleConfig, ObstacleField, ObstacleKind};
-use armsp_orpp::{ExecutedLeg, Faults, LegRequest, OrppAlgorithm, OrppConfig, World, execute_leg};
+use armsp_orpp::{
+    ExecutedLeg, Faults, LegRequest, OrppAlgorithm, OrppConfig, Refuge, World, execute_leg,
+};
 
 fn fly(hold_max_s: f64) -> ExecutedLeg {
     fly_on_target(hold_max_s, false)
@@ -42,16 +44,17 @@ fn fly_past(
     way_round: bool,
 ) -> ExecutedLeg {
     let map = TerrainMap::from_values(300, 200, 10.0, vec![1.0; 300 * 200]).unwrap();
-    fly_past_on(&map, cfg, obstacle, start, way_round)
+    fly_past_on(&map, cfg, obstacle, start, way_round, Vec::new())
 }
 
-/// [`fly_past`] on `map`.
+/// [`fly_past`] on `map`, a turn back offered `refuges`.
 fn fly_past_on(
     map: &TerrainMap,
     cfg: &OrppConfig,
     obstacle: (ObstacleKind, f64, Vec3),
     start: Vec3,
     way_round: bool,
+    refuges: Vec<Refuge>,
 ) -> ExecutedLeg {
     let mask = map.coast_mask(0.0);
     let still = CurrentConfig {
@@ -84,6 +87,7 @@ fn fly_past_on(
             initial: None,
             deadline_s: None,
             way_round,
+            refuges,
         },
         &armsp_orpp::planner::factory(OrppAlgorithm::De, cfg),
     )
@@ -136,6 +140,7 @@ fn an_obstacle_that_stays_across_the_way_turns_the_vehicle_back_at_once() {
             ),
             Vec3::new(300.0, 1000.0, 20.0),
             way_round,
+            Vec::new(),
         )
     };
     let (held, leg) = (fly(false), fly(true));
@@ -231,4 +236,66 @@ fn with_every_conflict_counted_at_once_the_same_leg_is_not_flown() {
     let leg = fly_towards_a_distant_conflict(86_400.0);
     assert!(!leg.reached && !leg.feasible && leg.plans.len() == 1);
     assert!(!leg.plans[0].adopted);
+}
+
+/// The leg of [`fly`] (an obstacle on the target, held off, then turned back) offered two
+/// refuges: its start, 2200 m behind, and a waypoint 400 m past the target, off to the side.
+/// The turn back plans a way to each and takes the one whose way there plus what the mission
+/// needs from there is least: the waypoint past the target when both need the same, the start
+/// when the waypoint's way home is an hour longer.
+#[test]
+fn a_turn_back_takes_the_refuge_it_reaches_and_leaves_soonest() {
+    let map = TerrainMap::from_values(300, 200, 10.0, vec![1.0; 300 * 200]).unwrap();
+    let start = Vec3::new(300.0, 1000.0, 20.0);
+    let beyond = Vec3::new(2700.0, 1350.0, 20.0);
+    let fly = |then_beyond: f64| {
+        fly_past_on(
+            &map,
+            &OrppConfig::default(),
+            (
+                ObstacleKind::QuasiStatic,
+                80.0,
+                Vec3::new(2530.0, 1000.0, 20.0),
+            ),
+            start,
+            false,
+            vec![
+                Refuge {
+                    position: start,
+                    then_s: 0.0,
+                },
+                Refuge {
+                    position: beyond,
+                    then_s: then_beyond,
+                },
+            ],
+        )
+    };
+    let end = |l: &ExecutedLeg| {
+        let e = l.samples.last().unwrap();
+        Vec3::new(e.x, e.y, e.z)
+    };
+    let near = fly(0.0);
+    assert_eq!(near.collisions, 0, "{:?}", near.contacts);
+    let back = near.returned.as_ref().expect("it turned back");
+    assert_eq!(back.refuge, Some(1));
+    assert!(!near.reached);
+    assert!((end(&near) - beyond).norm() < 1e-6, "{:?}", end(&near));
+    // Both refuges were planned for at the turn, one way taken.
+    let returns: Vec<_> = near
+        .plans
+        .iter()
+        .filter(|p| p.kind == armsp_orpp::PlanKind::Return)
+        .collect();
+    assert_eq!(returns.len(), 2);
+    assert_eq!(returns.iter().filter(|p| p.adopted).count(), 1);
+    // The way home from the waypoint an hour longer: back to the start, as without refuges.
+    let far = fly(3600.0);
+    assert_eq!(far.returned.as_ref().unwrap().refuge, Some(0));
+    assert!((end(&far) - start).norm() < 1e-6, "{:?}", end(&far));
+    let alone = fly_on_target(300.0, false);
+    assert!((end(&alone) - start).norm() < 1e-6);
+    assert_eq!(alone.returned.as_ref().unwrap().refuge, None);
+    // Nearer than going back: the leg flown to the waypoint took less time.
+    assert!(near.time_s < far.time_s, "{} {}", near.time_s, far.time_s);
 }

@@ -132,6 +132,8 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
             l.execution.replans,
             if !l.execution.feasible {
                 "  BLOCKED"
+            } else if l.execution.returned.is_some() && l.to != l.from {
+                "  TURNED BACK to a neighbour of its target"
             } else if l.execution.returned.is_some() {
                 "  TURNED BACK"
             } else {
