@@ -1576,12 +1576,12 @@ impl<'a> Synchron<'a> {
         self.visited.push(c);
     }
 
-    /// Books a leg the vehicle turned back from: its time, and its record (to = from).
     /// The endurance, seconds of mission time: `mission.endurance_factor · T_budget`.
     fn endurance_s(&self) -> f64 {
         self.net0.budget_s * self.setup.mission.endurance_factor
     }
 
+    /// Books a leg the vehicle turned back from: its time, and its record (to = from).
     fn book_return(&mut self, i: usize, exec: ExecutedLeg, expected: f64, preplanned: bool) {
         self.book_leg_flown_part(i, i, exec, expected, preplanned);
     }
