@@ -1542,15 +1542,17 @@ impl<'a> Synchron<'a> {
                 .map(|&(c, _)| c)
                 .filter(|&c| c != i && c != j && open(c) && (c != dest || self.heading_home)),
         );
+        let home = todo.fastest_times_to(dest, usable);
         let refuges = nodes
             .iter()
             .map(|&c| armsp_orpp::Refuge {
                 position: net0.node(c).position,
                 then_s: if c == dest {
                     todo.node_time(c)
+                } else if c == i {
+                    home[c]
                 } else {
-                    let task = if c == i { 0.0 } else { todo.node_time(c) };
-                    task + todo.fastest_time_between(c, dest, usable)
+                    todo.node_time(c) + home[c]
                 },
             })
             .collect();

@@ -1400,7 +1400,8 @@ impl Flight<'_, '_> {
         let planning = world.faults.config_at(cfg, t);
         // `(path time + then, refuge, path, plan record)` of the best feasible way.
         let mut best: Option<(f64, usize, Vec<Vec3>, usize)> = None;
-        for (n, refuge) in self.refuges.clone().into_iter().enumerate() {
+        for n in 0..self.refuges.len() {
+            let refuge = self.refuges[n];
             let to = refuge.position;
             if (to - pos).norm() < 1.0 {
                 continue;

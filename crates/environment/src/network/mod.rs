@@ -629,7 +629,13 @@ impl Network {
         to: usize,
         usable: impl Fn(usize) -> bool,
     ) -> f64 {
-        self.times_to(to, |_| false, usable)[from]
+        self.fastest_times_to(to, usable)[from]
+    }
+
+    /// [`fastest_time_between`](Self::fastest_time_between) from every node to `to` at once:
+    /// one search over the edges `usable(k)` allows.
+    pub fn fastest_times_to(&self, to: usize, usable: impl Fn(usize) -> bool) -> Vec<f64> {
+        self.times_to(to, |_| false, usable)
     }
 
     /// Dijkstra from `target` backwards over the edges `usable(k)` allows and through the
