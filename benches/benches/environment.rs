@@ -1,6 +1,6 @@
-//! Hot paths of the environment: current sampling (grid and analytic), line of sight across
+//! Hot paths of the environment: current sampling (grid and analytic), an obstacle's predicted
+//! drift, line of sight across the 10 km chart, chart classification, grid construction.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
-//! the 10 km chart, chart classification, grid construction.
 
 use std::hint::black_box;
 use std::sync::Arc;
@@ -8,6 +8,7 @@ use std::sync::Arc;
 use armsp_environment::current::{CurrentConfig, CurrentGrid, CurrentModel, CurrentSampler};
 use armsp_environment::map::TerrainMap;
 use armsp_environment::map::chart::{ClassifyConfig, classify};
+use armsp_environment::obstacles::{ObstacleEstimate, ObstacleKind};
 use armsp_environment::{Vec3, builtin};
 use criterion::{Criterion, criterion_group, criterion_main};
 
@@ -74,6 +75,47 @@ fn current(c: &mut Criterion) {
     });
     g.bench_function("snapshot at t = 7200 s (120 update steps)", |b| {
         b.iter(|| black_box(model.snapshot(7200.0)))
+    });
+    g.finish();
+}
+
+/// A current-driven obstacle's predicted drift (docs/MODEL.md "predicting a drifting
+/// obstacle"): built once per sensing, read at every sample of every evaluated path.
+fn drift(c: &mut Criterion) {
+    let model = CurrentModel::new(&CurrentConfig::default(), 10_000.0, 10_000.0, 1).unwrap();
+    let snap = model.snapshot(0.0);
+    let map = TerrainMap::from_values(1000, 1000, 10.0, vec![1.0; 1000 * 1000]).unwrap();
+    let line = ObstacleEstimate {
+        id: 0,
+        kind: ObstacleKind::CurrentDriven,
+        centre: Vec3::new(4000.0, 5000.0, 30.0),
+        velocity: Vec3::new(0.2, -0.1, 0.0),
+        radius_m: 50.0,
+        sigma_m: 10.0,
+        sigma_growth_mps: 0.02,
+        sigma_diffusion: 0.63,
+        sensed_at_s: 0.0,
+        velocity_until_s: None,
+        drift: None,
+    };
+    let drifting = line.clone().drifting_in(&snap, &map);
+    let mut g = c.benchmark_group("obstacles");
+    g.bench_function(
+        "predict a drift (1800 s in 30 s steps, analytic current)",
+        |b| b.iter(|| black_box(black_box(line.clone()).drifting_in(&snap, &map))),
+    );
+    let mut t = 0.0;
+    g.bench_function("predicted centre and boundary, straight line", |b| {
+        b.iter(|| {
+            t = (t + 7.3) % 2000.0;
+            black_box(line.predict(black_box(t)))
+        })
+    });
+    g.bench_function("predicted centre and boundary, on a drift", |b| {
+        b.iter(|| {
+            t = (t + 7.3) % 2000.0;
+            black_box(drifting.predict(black_box(t)))
+        })
     });
     g.finish();
 }
@@ -178,5 +220,5 @@ fn netcdf(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, current, map, netcdf);
+criterion_group!(benches, current, drift, map, netcdf);
 criterion_main!(benches);

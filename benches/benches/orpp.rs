@@ -20,7 +20,7 @@ fn bench(c: &mut Criterion) {
     let w = ScenarioWorld::build(&file, 1).unwrap();
     let snap = Arc::new(w.current.snapshot(0.0));
     let grid = CurrentGrid::build(snap, [0.0, 0.0, w.map.width_m(), w.map.height_m()], 20.0);
-    let est = w.obstacles.sense(&w.start, 0.0);
+    let est = w.world().sense_obstacles(&w.start, 0.0);
     let leg = LegProblem::new(w.view(&grid, &est, 0.0), &file.orpp, w.start, w.target).unwrap();
     let xs: Vec<Vec<f64>> = (0..64)
         .map(|k| {

@@ -57,7 +57,7 @@ fn plans(
     seed: u64,
 ) -> (Outcome, Option<Outcome>) {
     let g0 = world.sensed_grid(t0);
-    let est0 = world.obstacles.sense(&world.start, t0);
+    let est0 = world.world().sense_obstacles(&world.start, t0);
     let leg0 = LegProblem::new(world.view(&g0, &est0, t0), cfg, world.start, world.target).unwrap();
     let p0 = armsp_orpp::plan_builtin(&leg0, alg, &cfg.plan_budget(), seed, vec![]).unwrap();
     let first = outcome(&p0);
@@ -67,7 +67,7 @@ fn plans(
     };
     let pos = Vec3::new(p0.samples[k].x, p0.samples[k].y, p0.samples[k].z);
     let g1 = world.sensed_grid(t1);
-    let est1 = world.obstacles.sense(&pos, t1);
+    let est1 = world.world().sense_obstacles(&pos, t1);
     let Ok(leg1) = LegProblem::new(world.view(&g1, &est1, t1), cfg, pos, world.target) else {
         return (first, None);
     };

@@ -120,7 +120,7 @@ fn main() {
                     let world = ScenarioWorld::build(&file, seed).unwrap();
                     let t0 = file.scenario.t0_s;
                     let grid = world.sensed_grid(t0);
-                    let est = world.obstacles.sense(&world.start, t0);
+                    let est = world.world().sense_obstacles(&world.start, t0);
                     let leg = LegProblem::new(
                         world.view(&grid, &est, t0),
                         &cfg,

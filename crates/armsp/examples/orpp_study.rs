@@ -194,7 +194,7 @@ fn main() {
                     let world = ScenarioWorld::build(&file, seed).unwrap();
                     let t0 = file.scenario.t0_s;
                     let snap = world.current.snapshot(t0);
-                    let est = world.obstacles.sense(&world.start, t0);
+                    let est = world.world().sense_obstacles(&world.start, t0);
                     let view = world.view(&snap, &est, t0);
                     let reference = LegProblem::new(view, &file.orpp, world.start, world.target)
                         .ok()
@@ -329,7 +329,7 @@ fn main() {
                     let t0 = file.scenario.t0_s;
                     let region = [0.0, 0.0, world.map.width_m(), world.map.height_m()];
                     let g0 = CurrentGrid::build(Arc::new(world.current.snapshot(t0)), region, 20.0);
-                    let est0 = world.obstacles.sense(&world.start, t0);
+                    let est0 = world.world().sense_obstacles(&world.start, t0);
                     let leg0 =
                         LegProblem::new(world.view(&g0, &est0, t0), cfg, world.start, world.target)
                             .unwrap();
@@ -344,7 +344,7 @@ fn main() {
                         p0.samples[k].z,
                     );
                     let g1 = CurrentGrid::build(Arc::new(world.current.snapshot(t1)), region, 20.0);
-                    let est1 = world.obstacles.sense(&pos, t1);
+                    let est1 = world.world().sense_obstacles(&pos, t1);
                     let leg1 =
                         LegProblem::new(world.view(&g1, &est1, t1), cfg, pos, world.target).ok()?;
                     let cold = Executor::new(&leg1, armsp_orpp::planner::solver(alg, cfg))

@@ -1158,7 +1158,7 @@ impl<'a> Synchron<'a> {
         let leg = expected_leg_s(net, k, j);
         let from = net.node(i).position;
         let threats = armsp_orpp::leg_threats(
-            &self.world.obstacles.sense(&from, self.elapsed),
+            &self.world.sense_obstacles(&from, self.elapsed),
             from,
             net.node(j).position,
             self.elapsed,

@@ -1478,10 +1478,10 @@ fn contingency_world(seed: u64, contingency: bool) -> armsp::mission::MissionLog
 
 #[test]
 fn a_leg_turned_back_near_its_target_ends_at_a_neighbour_of_it() {
-    // World 6040 of the 10 000-mission hunt at `d7c7161` (docs/reliability.md): at 8013 s the
-    // vehicle sets out on 4 → 5, finds an obstacle sitting on waypoint 5 507 s in, turns back
-    // to 4 and arrives 50 s late.
-    let seed = 10_280_353_561_519_055_249;
+    // World 1746 of the 10 000-mission hunt (docs/reliability.md): at 5789 s the vehicle sets
+    // out on 41 → 31, finds an obstacle sitting on waypoint 31 451 s in, turns back to 41 and
+    // arrives 125 s late.
+    let seed = 11_465_034_457_253_895_730;
     let back = chapter5_world(seed, |m| m.retreat_to_neighbours = false);
     assert_eq!(
         back.summary.failure.as_ref().map(MissionFailure::cause),
@@ -1492,11 +1492,11 @@ fn a_leg_turned_back_near_its_target_ends_at_a_neighbour_of_it() {
     let turned = |log: &armsp::mission::MissionLog| {
         log.legs
             .iter()
-            .position(|l| l.from == 4 && l.execution.returned.is_some())
-            .expect("a leg from 4 turned back")
+            .position(|l| l.from == 41 && l.execution.returned.is_some())
+            .expect("a leg from 41 turned back")
     };
     let k = turned(&back);
-    assert_eq!(back.legs[k].to, 4);
+    assert_eq!(back.legs[k].to, 41);
     assert!(
         back.legs[k]
             .execution
@@ -1505,18 +1505,18 @@ fn a_leg_turned_back_near_its_target_ends_at_a_neighbour_of_it() {
             .unwrap()
             .target_covered
     );
-    // Offered the neighbours of 5 as refuges, the vehicle goes on from where it turned to one
-    // of them (41), whose way home is short, instead of back to 4: it arrives in time with the
-    // same weight.
+    // Offered the neighbours of 31 as refuges, the vehicle goes on from where it turned to one
+    // of them (21), whose way home is short, instead of back to 41: it arrives in time with
+    // the same weight.
     let on = chapter5_world(seed, |_| {});
     let k = turned(&on);
     let leg = &on.legs[k];
-    assert_eq!(leg.to, 41, "{:?}", leg.execution.returned);
+    assert_eq!(leg.to, 21, "{:?}", leg.execution.returned);
     assert!(leg.execution.returned.as_ref().unwrap().refuge.is_some());
     assert!(!leg.execution.reached);
     // The route goes on from the refuge, and never into the covered waypoint.
-    assert_eq!(on.legs[k + 1].from, 41);
-    assert!(on.legs[k..].iter().all(|l| l.to != 5));
+    assert_eq!(on.legs[k + 1].from, 21);
+    assert!(on.legs[k..].iter().all(|l| l.to != 31));
     assert!(on.summary.failure.is_none(), "{:?}", on.summary);
     assert!(on.summary.residual_time_s > 0.0);
     assert!((on.summary.weight - back.summary.weight).abs() < 1.0);
@@ -1524,11 +1524,12 @@ fn a_leg_turned_back_near_its_target_ends_at_a_neighbour_of_it() {
 
 #[test]
 fn a_threatened_leg_whose_blocking_would_make_the_mission_late_is_left_out() {
-    // A world of the 10 000-mission hunt (docs/reliability.md): at 8103 s the route in force
-    // goes 22 → 19 → 25 → 3 with 2697 s left. Without the check the vehicle sets out on
-    // 22 → 19, finds it blocked by the obstacle sonar had reported near it, turns back and
-    // arrives late.
-    let off = contingency_world(8_515_334_084_791_242_475, false);
+    // World 8722 of the 10 000-mission hunt (docs/reliability.md): at 8973 s the route in
+    // force goes 25 → 37 → 22 → 2 with 1827 s left. Without the check the vehicle sets out on
+    // 25 → 37, finds it blocked by the obstacle sonar had reported near it, turns back and
+    // arrives 181 s late.
+    let seed = 1_737_667_860_284_837_549;
+    let off = contingency_world(seed, false);
     assert_eq!(
         off.summary.failure.as_ref().map(MissionFailure::cause),
         Some(FailureCause::Late),
@@ -1538,32 +1539,32 @@ fn a_threatened_leg_whose_blocking_would_make_the_mission_late_is_left_out() {
     let turned = off
         .legs
         .iter()
-        .find(|l| l.from == 22 && l.to == 22)
-        .expect("a leg turned back at waypoint 22");
+        .find(|l| l.from == 25 && l.to == 25)
+        .expect("a leg turned back at waypoint 25");
     assert!(turned.execution.returned.is_some());
-    // With it, the threatened leg 22 → 19, found blocked, would leave the way home late: the
+    // With it, the threatened leg 25 → 37, found blocked, would leave the way home late: the
     // route leaves it out, and the mission arrives in time.
-    let on = contingency_world(8_515_334_084_791_242_475, true);
+    let on = contingency_world(seed, true);
     assert!(on.summary.failure.is_none(), "{:?}", on.summary);
     let at = on
         .routes
         .iter()
         .position(|r| {
-            matches!(r.cause, RouteReason::Contingency { from: 22, to: 19, late_s } if late_s > 0.0)
+            matches!(r.cause, RouteReason::Contingency { from: 25, to: 37, late_s } if late_s > 0.0)
         })
-        .expect("a contingency route at waypoint 22");
-    assert_eq!(on.routes[at].route.first(), Some(&22));
-    assert_ne!(on.routes[at].route.get(1), Some(&19));
+        .expect("a contingency route at waypoint 25");
+    assert_eq!(on.routes[at].route.first(), Some(&25));
+    assert_ne!(on.routes[at].route.get(1), Some(&37));
     let t = on.routes[at].t_s;
     assert!(
         on.legs
             .iter()
             .filter(|l| l.t_start_s >= t)
-            .all(|l| (l.from, l.to) != (22, 19)),
+            .all(|l| (l.from, l.to) != (25, 37)),
         "{:?}",
         on.legs.iter().map(|l| (l.from, l.to)).collect::<Vec<_>>()
     );
     assert!(on.summary.residual_time_s > 0.0);
-    // The route the check kept: the same weight collected.
-    assert!((on.summary.weight - off.summary.weight).abs() < 1.0);
+    // The route the check kept collects no less.
+    assert!(on.summary.weight >= off.summary.weight - 1e-6);
 }

@@ -250,7 +250,7 @@ impl ObstacleState {
 }
 
 /// What the vehicle's sonar reports of an obstacle, and the prediction it supports.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ObstacleEstimate {
     /// Obstacle index.
     pub id: usize,
@@ -275,14 +275,95 @@ pub struct ObstacleEstimate {
     /// step boundary; after it the walk's increments have mean zero.
     #[serde(default)]
     pub velocity_until_s: Option<f64>,
+    /// A current-driven obstacle's drift through the current the vehicle knows
+    /// ([`drifting_in`](Self::drifting_in)); `None`: the straight line of the sensed velocity.
+    #[serde(skip)]
+    pub drift: Option<std::sync::Arc<DriftTrack>>,
+}
+
+/// Step of a predicted drift, seconds: an Euler step of 60 s predicts the same centres within
+/// a metre at the 90th percentile over 3200 predictions of the chapter-5 worlds (10 s: the
+/// obstacles' own step), so 30 s is well inside what the current's spatial scale needs.
+pub const DRIFT_STEP_S: f64 = 30.0;
+
+/// How far ahead a drift is predicted, seconds; beyond it the centre goes on at the drift's
+/// last velocity. It covers a leg (the chapter-5 legs take 200–1300 s) and its re-plans.
+pub const DRIFT_HORIZON_S: f64 = 1800.0;
+
+/// A predicted drift: the centres every [`DRIFT_STEP_S`] from the time of sensing, then on at
+/// `velocity_after`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriftTrack {
+    centres: Vec<Vec3>,
+    velocity_after: Vec3,
+}
+
+impl DriftTrack {
+    /// The centre `dt_s` after sensing: linear between the predicted centres.
+    #[inline]
+    fn centre_after(&self, dt_s: f64) -> Vec3 {
+        let f = dt_s.max(0.0) / DRIFT_STEP_S;
+        let last = self.centres.len() - 1;
+        if f >= last as f64 {
+            return self.centres[last] + self.velocity_after * (dt_s - last as f64 * DRIFT_STEP_S);
+        }
+        let k = f as usize;
+        let w = f - k as f64;
+        self.centres[k] + (self.centres[k + 1] - self.centres[k]) * w
+    }
 }
 
 impl ObstacleEstimate {
-    /// Predicted centre at mission time `t_s`: the sensed centre moved at the sensed velocity
-    /// from the time of sensing up to `velocity_until_s` (for ever when `None`), held after.
-    /// The centre therefore moves on a straight line, monotonically in `t_s`.
+    /// The estimate with a current-driven obstacle's drift predicted through `current`, the
+    /// field as the vehicle knows it (4-4 with its noise's mean, zero): its own velocity is the
+    /// sensed velocity less `current` at the sensed centre, and from there the centre moves at
+    /// that velocity plus `current` where it is, in Euler steps of [`DRIFT_STEP_S`] for
+    /// [`DRIFT_HORIZON_S`], held where a step would end on land of `map` (as the obstacle
+    /// itself is). Other kinds are returned as they are.
+    ///
+    /// *Why*: a vortex field turns a drifting obstacle within minutes; on 3200 predictions of
+    /// the chapter-5 worlds, ten minutes ahead, the straight line of the sensed drift was 46 m
+    /// off the true centre in the median and 93 m at the 90th percentile, the drift through the
+    /// field 38 m and 75 m; with the sonar's velocity error left out, 29 / 65 m against
+    /// 72 / 458 m twenty minutes ahead (docs/MODEL.md, "predicting a drifting obstacle").
+    pub fn drifting_in(mut self, current: &dyn CurrentSampler, map: &TerrainMap) -> Self {
+        if self.kind != ObstacleKind::CurrentDriven {
+            return self;
+        }
+        let c0 = current.velocity(&self.centre);
+        let own = self.velocity - Vec3::new(c0.x, c0.y, 0.0);
+        let steps = (DRIFT_HORIZON_S / DRIFT_STEP_S).round() as usize;
+        let mut centres = Vec::with_capacity(steps + 1);
+        let mut p = self.centre;
+        let mut v = self.velocity;
+        centres.push(p);
+        for _ in 0..steps {
+            let c = current.velocity(&p);
+            v = own + Vec3::new(c.x, c.y, 0.0);
+            let next = p + v * DRIFT_STEP_S;
+            if map.is_free(next.x, next.y) {
+                p = next;
+            } else {
+                v = Vec3::zeros();
+            }
+            centres.push(p);
+        }
+        self.drift = Some(std::sync::Arc::new(DriftTrack {
+            centres,
+            velocity_after: v,
+        }));
+        self
+    }
+
+    /// Predicted centre at mission time `t_s`: on the predicted drift when there is one
+    /// ([`drifting_in`](Self::drifting_in)); else the sensed centre moved at the sensed velocity
+    /// from the time of sensing up to `velocity_until_s` (for ever when `None`), held after,
+    /// on a straight line, monotonically in `t_s`.
     #[inline]
     pub fn centre_at(&self, t_s: f64) -> Vec3 {
+        if let Some(d) = &self.drift {
+            return d.centre_after(t_s - self.sensed_at_s);
+        }
         let t = match self.velocity_until_s {
             Some(until) => t_s.min(until),
             None => t_s,
@@ -315,6 +396,10 @@ pub struct ObstacleField {
     obstacles: Vec<Obstacle>,
     /// `track[id][k]`: true centre at `k · step_s`.
     track: Vec<Vec<Vec3>>,
+    /// `drift[id][k]`: a generated current-driven obstacle's mean velocity over step `k → k + 1`
+    /// (its own plus the current's, zero where land held it; the step's noise left out);
+    /// empty for the other kinds and for scripted tracks.
+    drift: Vec<Vec<Vec3>>,
 }
 
 impl ObstacleField {
@@ -330,6 +415,7 @@ impl ObstacleField {
             seed: 0,
             obstacles: vec![],
             track: vec![],
+            drift: vec![],
         }
     }
 
@@ -363,6 +449,7 @@ impl ObstacleField {
             config: config.clone(),
             seed,
             obstacles,
+            drift: vec![Vec::new(); track.len()],
             track,
         })
     }
@@ -494,6 +581,13 @@ impl ObstacleField {
                 v
             })
             .collect();
+        let mut drift: Vec<Vec<Vec3>> = obstacles
+            .iter()
+            .map(|o| match o.kind {
+                ObstacleKind::CurrentDriven => Vec::with_capacity(n_steps),
+                _ => Vec::new(),
+            })
+            .collect();
         let mut snap: Option<CurrentSnapshot> = None;
         for k in 1..n_steps {
             let t = (k - 1) as f64 * config.step_s;
@@ -503,8 +597,9 @@ impl ObstacleField {
                     snap = Some(model.truth_at_step(step));
                 }
             }
-            for (ob, tr) in obstacles.iter().zip(track.iter_mut()) {
+            for ((ob, tr), dr) in obstacles.iter().zip(track.iter_mut()).zip(drift.iter_mut()) {
                 let p = tr[k - 1];
+                let mut mean = Vec3::zeros();
                 let mut rng: SimRng = stream(
                     derive_seed(seed, "obstacle-walk", ob.id as u64),
                     "step",
@@ -520,6 +615,7 @@ impl ObstacleField {
                     ObstacleKind::CurrentDriven => {
                         let c = snap.as_ref().map_or(Vec3::zeros(), |s| s.velocity(&p));
                         let v = Vec3::from(ob.self_velocity) + Vec3::new(c.x, c.y, 0.0);
+                        mean = v;
                         let n: [f64; 2] = [
                             StandardNormal.sample(&mut rng),
                             StandardNormal.sample(&mut rng),
@@ -530,11 +626,15 @@ impl ObstacleField {
                 // Obstacles stay on water, in the map and in their depth band.
                 let mut next = next;
                 next.z = next.z.clamp(config.depth_min_m, config.depth_max_m);
-                tr.push(if map.is_free(next.x, next.y) {
+                let free = map.is_free(next.x, next.y);
+                tr.push(if free {
                     next
                 } else {
                     Vec3::new(p.x, p.y, next.z)
                 });
+                if ob.kind == ObstacleKind::CurrentDriven {
+                    dr.push(if free { mean } else { Vec3::zeros() });
+                }
             }
         }
         Ok(Self {
@@ -542,6 +642,7 @@ impl ObstacleField {
             seed,
             obstacles,
             track,
+            drift,
         })
     }
 
@@ -579,7 +680,10 @@ impl ObstacleField {
             ObstacleKind::QuasiStatic => (c.sigma_growth_mps, 0.0),
             // A random walk with steps U(−s, s) per axis spreads as s/√3 per √step.
             ObstacleKind::Moving => (0.0, c.moving_step_m / 3f64.sqrt() / c.step_s.sqrt()),
-            // Gaussian drift noise per step, plus an allowance for the velocity estimate.
+            // Gaussian drift noise per step, plus an allowance for the velocity estimate. The
+            // sonar's velocity error alone (0.05 m/s per axis with the defaults) would ask for
+            // more; measured, the wider boundary made missions later and no safer
+            // (docs/MODEL.md "predicting a drifting obstacle").
             ObstacleKind::CurrentDriven => (0.02, c.drift_noise_m / c.step_s.sqrt()),
         }
     }
@@ -619,6 +723,20 @@ impl ObstacleField {
             .collect()
     }
 
+    /// The velocity a tracker reports of obstacle state `s` at `t_s`: a generated
+    /// current-driven obstacle's mean drift (its own velocity plus the current where it is),
+    /// else the true velocity. The drift's Gaussian step (4-4) has mean zero and lasts one
+    /// `step_s`: with the defaults (2 m per 10 s) its finite difference is 0.2 m/s per axis of
+    /// noise, which a straight line held for minutes turns into hundreds of metres.
+    fn tracked_velocity(&self, s: &ObstacleState, t_s: f64) -> Vec3 {
+        let dr = &self.drift[s.id];
+        if dr.is_empty() {
+            return s.velocity;
+        }
+        let k = (t_s.max(0.0) / self.config.step_s) as usize;
+        dr.get(k).copied().unwrap_or_else(Vec3::zeros)
+    }
+
     /// What the sonar reports at `t_s` from a vehicle at `vehicle`: every obstacle whose
     /// surface is within `sensor_range_m`, with Gaussian position and velocity errors drawn
     /// from a stream of `(seed, obstacle, trajectory step)`.
@@ -637,7 +755,7 @@ impl ObstacleField {
                     id: s.id,
                     kind: s.kind,
                     centre: s.centre + noise,
-                    velocity: s.velocity + vnoise,
+                    velocity: self.tracked_velocity(&s, t_s) + vnoise,
                     radius_m: s.radius_m,
                     sigma_m: s.sigma_m + sigma,
                     sigma_growth_mps: self.prediction_growth(s.kind).0,
@@ -648,6 +766,7 @@ impl ObstacleField {
                         ObstacleKind::Moving => Some((step + 1) as f64 * self.config.step_s),
                         ObstacleKind::QuasiStatic | ObstacleKind::CurrentDriven => None,
                     },
+                    drift: None,
                 }
             })
             .collect()
@@ -665,7 +784,7 @@ impl ObstacleField {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::current::CurrentConfig;
+    use crate::current::{CurrentConfig, UniformCurrent};
 
     /// `n` quasi-static obstacles and no other, the rest default.
     fn quasi_static_only(n: usize) -> ObstacleConfig {
@@ -792,6 +911,178 @@ mod tests {
             "{inside} of {total} inside"
         );
         assert!(err_held < 0.7 * err_linear, "{err_held} vs {err_linear}");
+    }
+
+    /// A current-driven obstacle drifted through the field the vehicle senses is closer to its
+    /// true centre ten minutes ahead, and inside its boundary more often, than on the straight
+    /// line of its sensed velocity; with a sharper sonar (its velocity error then small beside
+    /// the field's turns) the drift is much the closer of the two.
+    #[test]
+    fn drifting_obstacles_are_predicted_within_their_boundary() {
+        let map = water(300);
+        let cur = CurrentModel::new(&CurrentConfig::default(), 3000.0, 3000.0, 1).unwrap();
+        let run = |sonar_sigma_m: f64| {
+            let cfg = ObstacleConfig {
+                horizon_s: 3600.0,
+                sonar_sigma_m,
+                ..Default::default()
+            };
+            let (mut inside, mut inside_line, mut total) = (0usize, 0usize, 0usize);
+            let (mut err_drift, mut err_line) = (0.0, 0.0);
+            for seed in 0..20 {
+                let f = ObstacleField::generate(
+                    &cfg,
+                    seed,
+                    &Placement::Region([0.0, 0.0, 3000.0, 3000.0]),
+                    &map,
+                    Some(&cur),
+                    &[Vec3::new(100.0, 100.0, 10.0)],
+                )
+                .unwrap();
+                for k in 0..40 {
+                    let t = 37.0 + 71.0 * k as f64;
+                    let snap = cur.snapshot(t);
+                    for e in f.sense(&Vec3::new(1500.0, 1500.0, 50.0), t) {
+                        if e.kind != ObstacleKind::CurrentDriven {
+                            continue;
+                        }
+                        let ahead = t + 600.0;
+                        let truth = f.true_state(e.id, ahead).centre;
+                        let (cl, _) = e.predict(ahead);
+                        let drift = e.drifting_in(&snap, &map);
+                        let (c, r) = drift.predict(ahead);
+                        let within = r - drift.radius_m;
+                        total += 1;
+                        inside += usize::from((truth - c).norm() <= within);
+                        inside_line += usize::from((truth - cl).norm() <= within);
+                        err_drift += (truth - c).norm();
+                        err_line += (truth - cl).norm();
+                    }
+                }
+            }
+            assert!(total >= 250, "{total} predictions");
+            (inside, inside_line, total, err_drift / err_line)
+        };
+        let (inside, inside_line, total, ratio) = run(5.0);
+        assert!(
+            inside > inside_line,
+            "{inside} against {inside_line} of {total}"
+        );
+        assert!(ratio < 0.9, "drift error / line error {ratio}");
+        let (.., ratio) = run(0.5);
+        assert!(
+            ratio < 0.65,
+            "drift error / line error {ratio} with a sharp sonar"
+        );
+    }
+
+    /// With the sonar exact, a drifting obstacle's sensed velocity is its own plus the current
+    /// where it is: the tracker leaves out the drift's random step, whose finite difference is
+    /// `drift_noise_m / step_s` = 0.2 m/s per axis.
+    #[test]
+    fn a_tracked_drift_leaves_out_the_steps_noise() {
+        let map = water(300);
+        let cur = CurrentModel::new(&CurrentConfig::default(), 3000.0, 3000.0, 1).unwrap();
+        let cfg = ObstacleConfig {
+            quasi_static: 0,
+            moving: 0,
+            current_driven: 3,
+            sonar_sigma_m: 0.0,
+            sensor_range_m: 1e6,
+            horizon_s: 3600.0,
+            ..Default::default()
+        };
+        let f = ObstacleField::generate(
+            &cfg,
+            4,
+            &Placement::Region([500.0, 500.0, 2500.0, 2500.0]),
+            &map,
+            Some(&cur),
+            &[],
+        )
+        .unwrap();
+        let mut noisy = 0.0f64;
+        for t in [0.0, 55.0, 1234.5, 3000.0] {
+            let truth = cur.truth(t);
+            for e in f.sense(&Vec3::zeros(), t) {
+                let ob = &f.obstacles()[e.id];
+                let k = (t / cfg.step_s) as usize;
+                let p = f.track[e.id][k];
+                let c = truth.velocity(&p);
+                let mean = Vec3::from(ob.self_velocity) + Vec3::new(c.x, c.y, 0.0);
+                // Zero where land (here the map's edge) held it over the step.
+                let held = f.track[e.id][k + 1].xy() == p.xy();
+                let expected = if held { Vec3::zeros() } else { mean };
+                assert!(
+                    (e.velocity - expected).norm() < 1e-9,
+                    "{} vs {expected}",
+                    e.velocity
+                );
+                noisy = noisy.max((f.true_state(e.id, t).velocity - mean).norm());
+            }
+        }
+        assert!(
+            noisy > 0.05,
+            "the true step differs from its mean by {noisy} m/s"
+        );
+    }
+
+    /// The predicted drift: a straight line in a uniform current (and on at its last velocity
+    /// past the horizon), round the centre in a rotating field, and held at the coast.
+    #[test]
+    fn a_drift_follows_the_known_current_and_stops_at_land() {
+        struct Rotation;
+        impl CurrentSampler for Rotation {
+            fn velocity(&self, p: &Vec3) -> Vec3 {
+                // Solid-body rotation about (1500, 1500), 1 turn per ~2 h.
+                Vec3::new(-(p.y - 1500.0), p.x - 1500.0, 0.0) * 8.7e-4
+            }
+        }
+        let estimate = |centre: Vec3, velocity: Vec3| ObstacleEstimate {
+            id: 0,
+            kind: ObstacleKind::CurrentDriven,
+            centre,
+            velocity,
+            radius_m: 20.0,
+            sigma_m: 5.0,
+            sigma_growth_mps: 0.0,
+            sigma_diffusion: 0.0,
+            sensed_at_s: 100.0,
+            velocity_until_s: None,
+            drift: None,
+        };
+        let map = water(300);
+        let c0 = Vec3::new(1000.0, 1000.0, 30.0);
+        let v = Vec3::new(0.3, -0.1, 0.0);
+        let d = estimate(c0, v).drifting_in(&UniformCurrent(Vec3::new(0.2, 0.1, 0.0)), &map);
+        for t in [100.0, 415.0, 1900.0, 2500.0] {
+            assert!(
+                (d.centre_at(t) - (c0 + v * (t - 100.0))).norm() < 1e-9,
+                "t = {t}"
+            );
+        }
+        // Sensed at rest relative to the water, 500 m from the axis: it circles.
+        let p = Vec3::new(2000.0, 1500.0, 30.0);
+        let d = estimate(p, Rotation.velocity(&p)).drifting_in(&Rotation, &map);
+        let r = |q: Vec3| (q - Vec3::new(1500.0, 1500.0, 30.0)).norm();
+        let (q, line) = (d.centre_at(1900.0), p + Rotation.velocity(&p) * 1800.0);
+        assert!((r(q) - 500.0).abs() < 40.0, "radius {}", r(q));
+        assert!(r(line) > r(q) + 200.0, "{}", r(line));
+        // A quarter turn anticlockwise: near (1500, 2000).
+        assert!(q.y > 1900.0 && q.x < 1600.0, "{q}");
+        // A drift towards land (x ≥ 1500 m) stops short of it.
+        let mut cells = vec![1.0; 300 * 300];
+        for (i, c) in cells.iter_mut().enumerate() {
+            if i % 300 >= 150 {
+                *c = 0.0;
+            }
+        }
+        let coast = TerrainMap::from_values(300, 300, 10.0, cells).unwrap();
+        let d = estimate(c0, Vec3::new(0.5, 0.0, 0.0))
+            .drifting_in(&UniformCurrent(Vec3::zeros()), &coast);
+        let end = d.centre_at(1900.0);
+        assert!(coast.is_free(end.x, end.y) && end.x > 1400.0, "{end}");
+        assert_eq!(d.centre_at(5000.0), end);
     }
 
     #[test]

@@ -390,6 +390,24 @@ impl World<'_> {
         (snap.scaled(factor), field)
     }
 
+    /// What the sonar reports at `t` from `from`, each current-driven obstacle's drift
+    /// predicted through the current as the vehicle holds it then
+    /// ([`ObstacleEstimate::drifting_in`]).
+    pub fn sense_obstacles(&self, from: &Vec3, t: f64) -> Vec<ObstacleEstimate> {
+        let mut estimates = self.obstacles.sense(from, t);
+        if estimates
+            .iter()
+            .any(|e| e.kind == ObstacleKind::CurrentDriven)
+        {
+            let (snap, _) = self.sensed(t);
+            estimates = estimates
+                .into_iter()
+                .map(|e| e.drifting_in(&snap, self.map))
+                .collect();
+        }
+        estimates
+    }
+
     /// The current the vehicle flies in at `t`: the truth, with any surge in force.
     fn true_current(&self, t: f64) -> CurrentSnapshot {
         self.current.truth(t).scaled(self.faults.current_factor(t))
@@ -478,7 +496,7 @@ pub fn plan_at(
     let (start, target, t) = (request.start, request.target, request.t_start);
     let cfg = &*world.faults.config_at(cfg, t);
     let (grid, _) = sensed_grid(world, t, leg_region(cfg, world.map, start, target));
-    let estimates = world.obstacles.sense(&start, t);
+    let estimates = world.sense_obstacles(&start, t);
     let leg = LegProblem::new(world.view(&grid, &estimates, t, None), cfg, start, target)?;
     planner::first_plan(&leg, make_solver, request.seed, Vec::new())
 }
@@ -550,7 +568,7 @@ fn execute(
     let cfg_start = &*planning;
     let (grid, sensed_field) =
         sensed_grid(world, t_start, leg_region(cfg, world.map, start, target));
-    let estimates = world.obstacles.sense(&start, t_start);
+    let estimates = world.sense_obstacles(&start, t_start);
     let leg = LegProblem::new(
         world.view(&grid, &estimates, t_start, None),
         cfg_start,
@@ -1073,7 +1091,7 @@ impl Flight<'_, '_> {
     /// What the sonar reports now: the world's obstacles and those that appeared, within range
     /// (an appeared one seen exactly, with the sonar's σ).
     fn sensed_obstacles(&self) -> Vec<ObstacleEstimate> {
-        let mut v = self.world.obstacles.sense(&self.pos, self.t);
+        let mut v = self.world.sense_obstacles(&self.pos, self.t);
         let cfg = self.world.obstacles.config();
         v.extend(
             self.appeared
@@ -1090,6 +1108,7 @@ impl Flight<'_, '_> {
                     sigma_diffusion: 0.0,
                     sensed_at_s: self.t,
                     velocity_until_s: None,
+                    drift: None,
                 }),
         );
         v
@@ -1681,6 +1700,7 @@ mod tests {
             sigma_diffusion: 0.0,
             sensed_at_s: 100.0,
             velocity_until_s: None,
+            drift: None,
         };
         // Reaches (600, 0) at 100 + 300 s, when the vehicle (2 m/s) is there.
         let crossing = estimate(0, Vec3::new(600.0, -300.0, 20.0), Vec3::new(0.0, 1.0, 0.0));
@@ -1710,13 +1730,14 @@ mod tests {
             sigma_diffusion: 0.0,
             sensed_at_s: 100.0,
             velocity_until_s: None,
+            drift: None,
         };
         let (a, b) = (Vec3::new(0.0, 0.0, 20.0), Vec3::new(1000.0, 0.0, 20.0));
         let still = Vec3::zeros();
         let near = estimate(1, Vec3::new(500.0, 150.0, 20.0), still);
         let closing = estimate(2, Vec3::new(700.0, -300.0, 20.0), Vec3::new(0.0, 1.0, 0.0));
         let behind = estimate(3, Vec3::new(-450.0, 0.0, 20.0), still);
-        let all = [near, closing, behind];
+        let all = [near.clone(), closing, behind];
         assert_eq!(leg_threats(&all, a, b, 100.0, 500.0, 120.0), vec![1, 2]);
         assert_eq!(leg_threats(&all, a, b, 100.0, 500.0, 80.0), vec![2]);
         // Over a 100 s window the closing one is still 200 m off the leg.
@@ -1746,6 +1767,7 @@ mod tests {
             sigma_diffusion: diffusion,
             sensed_at_s: 100.0,
             velocity_until_s: None,
+            drift: None,
         };
         let stay = |e: ObstacleEstimate| expected_stay(&[e], &rest, 100.0, 500.0, 300.0, 60.0);
         let still = Vec3::zeros();

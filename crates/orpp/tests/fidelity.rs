@@ -49,7 +49,7 @@ fn agreement(n: usize, seed: u64, alg: OrppAlgorithm) -> (Vec<f64>, usize) {
     let world = ScenarioWorld::build(&file, seed).unwrap();
     let t0 = file.scenario.t0_s;
     let grid = world.sensed_grid(t0);
-    let est = world.obstacles.sense(&world.start, t0);
+    let est = world.world().sense_obstacles(&world.start, t0);
     let leg = LegProblem::new(
         world.view(&grid, &est, t0),
         &file.orpp,
@@ -185,7 +185,7 @@ fn a_plan_takes_a_verified_candidate_that_passes_when_one_does() {
         let file = scenario(n);
         let world = ScenarioWorld::build(&file, 4).unwrap();
         let grid = world.sensed_grid(0.0);
-        let est = world.obstacles.sense(&world.start, 0.0);
+        let est = world.world().sense_obstacles(&world.start, 0.0);
         let leg = LegProblem::new(
             world.view(&grid, &est, 0.0),
             &file.orpp,

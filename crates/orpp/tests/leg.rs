@@ -351,6 +351,7 @@ fn feasible_paths_keep_clear_of_coast_obstacles_and_depth_limits() {
                 sigma_diffusion: 0.5,
                 sensed_at_s: 0.0,
                 velocity_until_s: None,
+                drift: None,
             };
             let obs = [obstacle];
             let cur = UniformCurrent(Vec3::new(0.2, -0.1, 0.0));
@@ -441,6 +442,7 @@ fn feasible_paths_keep_clear_of_coast_obstacles_and_depth_limits() {
             sigma_diffusion: 0.0,
             sensed_at_s: 0.0,
             velocity_until_s: None,
+            drift: None,
         }];
         let cur = UniformCurrent(Vec3::new(0.2, -0.1, 0.0));
         let leg = LegProblem::new(view_at_start(&map, &mask, &cur, &obs), &cfg, a, b).unwrap();
@@ -504,7 +506,7 @@ proptest! {
         prop_assume!(free.len() > 100);
         let (a, b, dist) = pick_ends(&free, pick);
         prop_assume!(dist > 200.0);
-        let obstacle = ObstacleEstimate { id: 0, kind: ObstacleKind::Moving, centre: Vec3::new(750.0, 750.0, 20.0), velocity: Vec3::new(0.3, -0.2, 0.0), radius_m: 60.0, sigma_m: 5.0, sigma_growth_mps: 0.01, sigma_diffusion: 0.5, sensed_at_s: 0.0, velocity_until_s: None };
+        let obstacle = ObstacleEstimate { id: 0, kind: ObstacleKind::Moving, centre: Vec3::new(750.0, 750.0, 20.0), velocity: Vec3::new(0.3, -0.2, 0.0), radius_m: 60.0, sigma_m: 5.0, sigma_growth_mps: 0.01, sigma_diffusion: 0.5, sensed_at_s: 0.0, velocity_until_s: None, drift: None };
         let obs = [obstacle];
         let cur = UniformCurrent(Vec3::new(0.5, -0.1, 0.0));
         let leg = LegProblem::new(view_at_start(&map, &mask, &cur, &obs), &cfg, Vec3::new(a.0, a.1, 10.0), Vec3::new(b.0, b.1, 30.0)).unwrap();

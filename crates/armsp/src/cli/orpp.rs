@@ -397,8 +397,8 @@ fn flown_reason(l: &armsp_orpp::ExecutedLeg) -> Option<String> {
 pub(crate) fn reference_time(world: &ScenarioWorld) -> Option<f64> {
     let snap = world.current.snapshot(world.file.scenario.t0_s);
     let est = world
-        .obstacles
-        .sense(&world.start, world.file.scenario.t0_s);
+        .world()
+        .sense_obstacles(&world.start, world.file.scenario.t0_s);
     let view = armsp_orpp::LegView {
         map: &world.map,
         mask: &world.mask,

@@ -224,7 +224,7 @@ fn convergence(
     let cfg = file.orpp.clone().thesis();
     let t0 = file.scenario.t0_s;
     let grid = world.sensed_grid(t0);
-    let est = world.obstacles.sense(&world.start, t0);
+    let est = world.world().sense_obstacles(&world.start, t0);
     let leg = LegProblem::new(world.view(&grid, &est, t0), &cfg, world.start, world.target)
         .map_err(orpp_error(format!("scenario {}", file.scenario.name)))?;
     let watched = Watched {
