@@ -800,22 +800,49 @@ mod tests {
         TerrainMap::from_values(n, n, 10.0, vec![1.0; n * n]).unwrap()
     }
 
+    /// The default current over the 3 km test map.
+    fn current() -> CurrentModel {
+        CurrentModel::new(&CurrentConfig::default(), 3000.0, 3000.0, 1).unwrap()
+    }
+
     fn field(seed: u64) -> ObstacleField {
-        let map = water(300);
-        let cur = CurrentModel::new(&CurrentConfig::default(), 3000.0, 3000.0, 1).unwrap();
-        let cfg = ObstacleConfig {
-            horizon_s: 3600.0,
-            ..Default::default()
-        };
+        field_with(
+            &ObstacleConfig {
+                horizon_s: 3600.0,
+                ..Default::default()
+            },
+            seed,
+        )
+    }
+
+    /// The obstacles of `cfg` over the 3 km water map, drifting in [`current`].
+    fn field_with(cfg: &ObstacleConfig, seed: u64) -> ObstacleField {
         ObstacleField::generate(
-            &cfg,
+            cfg,
             seed,
             &Placement::Region([0.0, 0.0, 3000.0, 3000.0]),
-            &map,
-            Some(&cur),
+            &water(300),
+            Some(&current()),
             &[Vec3::new(100.0, 100.0, 10.0)],
         )
         .unwrap()
+    }
+
+    /// What the sonar at the map's centre reports of the obstacles of `kind` at each of `times`,
+    /// with the time of sensing.
+    fn sensed_of_kind(
+        f: &ObstacleField,
+        kind: ObstacleKind,
+        times: impl Iterator<Item = f64>,
+    ) -> Vec<(f64, ObstacleEstimate)> {
+        times
+            .flat_map(|t| {
+                f.sense(&Vec3::new(1500.0, 1500.0, 50.0), t)
+                    .into_iter()
+                    .filter(|e| e.kind == kind)
+                    .map(move |e| (t, e))
+            })
+            .collect()
     }
 
     #[test]
@@ -887,22 +914,17 @@ mod tests {
         let (mut err_held, mut err_linear) = (0.0, 0.0);
         for seed in 0..20 {
             let f = field(seed);
-            for k in 0..30 {
-                let t = 37.0 + 97.0 * k as f64;
-                for e in f.sense(&Vec3::new(1500.0, 1500.0, 50.0), t) {
-                    if e.kind != ObstacleKind::Moving {
-                        continue;
-                    }
-                    let ahead = t + 60.0;
-                    let truth = f.true_state(e.id, ahead).centre;
-                    let (c, r) = e.predict(ahead);
-                    total += 1;
-                    if (truth - c).norm() <= r - e.radius_m {
-                        inside += 1;
-                    }
-                    err_held += (truth - c).norm();
-                    err_linear += (truth - (e.centre + e.velocity * 60.0)).norm();
+            let times = (0..30).map(|k| 37.0 + 97.0 * f64::from(k));
+            for (t, e) in sensed_of_kind(&f, ObstacleKind::Moving, times) {
+                let ahead = t + 60.0;
+                let truth = f.true_state(e.id, ahead).centre;
+                let (c, r) = e.predict(ahead);
+                total += 1;
+                if (truth - c).norm() <= r - e.radius_m {
+                    inside += 1;
                 }
+                err_held += (truth - c).norm();
+                err_linear += (truth - (e.centre + e.velocity * 60.0)).norm();
             }
         }
         assert!(total >= 500, "{total} predictions");
@@ -920,7 +942,7 @@ mod tests {
     #[test]
     fn drifting_obstacles_are_predicted_within_their_boundary() {
         let map = water(300);
-        let cur = CurrentModel::new(&CurrentConfig::default(), 3000.0, 3000.0, 1).unwrap();
+        let cur = current();
         let run = |sonar_sigma_m: f64| {
             let cfg = ObstacleConfig {
                 horizon_s: 3600.0,
@@ -930,34 +952,20 @@ mod tests {
             let (mut inside, mut inside_line, mut total) = (0usize, 0usize, 0usize);
             let (mut err_drift, mut err_line) = (0.0, 0.0);
             for seed in 0..20 {
-                let f = ObstacleField::generate(
-                    &cfg,
-                    seed,
-                    &Placement::Region([0.0, 0.0, 3000.0, 3000.0]),
-                    &map,
-                    Some(&cur),
-                    &[Vec3::new(100.0, 100.0, 10.0)],
-                )
-                .unwrap();
-                for k in 0..40 {
-                    let t = 37.0 + 71.0 * k as f64;
-                    let snap = cur.snapshot(t);
-                    for e in f.sense(&Vec3::new(1500.0, 1500.0, 50.0), t) {
-                        if e.kind != ObstacleKind::CurrentDriven {
-                            continue;
-                        }
-                        let ahead = t + 600.0;
-                        let truth = f.true_state(e.id, ahead).centre;
-                        let (cl, _) = e.predict(ahead);
-                        let drift = e.drifting_in(&snap, &map);
-                        let (c, r) = drift.predict(ahead);
-                        let within = r - drift.radius_m;
-                        total += 1;
-                        inside += usize::from((truth - c).norm() <= within);
-                        inside_line += usize::from((truth - cl).norm() <= within);
-                        err_drift += (truth - c).norm();
-                        err_line += (truth - cl).norm();
-                    }
+                let f = field_with(&cfg, seed);
+                let times = (0..40).map(|k| 37.0 + 71.0 * f64::from(k));
+                for (t, e) in sensed_of_kind(&f, ObstacleKind::CurrentDriven, times) {
+                    let ahead = t + 600.0;
+                    let truth = f.true_state(e.id, ahead).centre;
+                    let (cl, _) = e.predict(ahead);
+                    let drift = e.drifting_in(&cur.snapshot(t), &map);
+                    let (c, r) = drift.predict(ahead);
+                    let within = r - drift.radius_m;
+                    total += 1;
+                    inside += usize::from((truth - c).norm() <= within);
+                    inside_line += usize::from((truth - cl).norm() <= within);
+                    err_drift += (truth - c).norm();
+                    err_line += (truth - cl).norm();
                 }
             }
             assert!(total >= 250, "{total} predictions");
@@ -982,7 +990,7 @@ mod tests {
     #[test]
     fn a_tracked_drift_leaves_out_the_steps_noise() {
         let map = water(300);
-        let cur = CurrentModel::new(&CurrentConfig::default(), 3000.0, 3000.0, 1).unwrap();
+        let cur = current();
         let cfg = ObstacleConfig {
             quasi_static: 0,
             moving: 0,
